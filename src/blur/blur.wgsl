@@ -1,0 +1,58 @@
+// Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
+// passes of a separable bilateral Gaussian weighted by depth and normal similarity.
+#import bevy_npr_ssao::common::{settings, is_sky, prepass_texel, world_normal}
+
+@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+@group(2) @binding(0) var ao_input: texture_2d<f32>;
+
+@fragment
+fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let pixel = vec2<i32>(floor(position.xy));
+    let last = vec2<i32>(settings.ao_size) - 1;
+    let depth = textureLoad(linear_depth, pixel, 0).r;
+    if is_sky(depth) {
+        return vec4(1.0);
+    }
+#ifdef BOX
+    // Offsets -2..1 cover exactly one 4x4 noise tile.
+    var sum = 0.0;
+    var count = 0.0;
+    for (var y = -2; y < 2; y++) {
+        for (var x = -2; x < 2; x++) {
+            let p = clamp(pixel + vec2(x, y), vec2(0), last);
+            if !is_sky(textureLoad(linear_depth, p, 0).r) {
+                sum += textureLoad(ao_input, p, 0).r;
+                count += 1.0;
+            }
+        }
+    }
+    return vec4(sum / max(count, 1.0));
+#else
+#ifdef HORIZONTAL
+    let step = vec2(1, 0);
+#else
+    let step = vec2(0, 1);
+#endif
+    let radius = i32(settings.blur_radius);
+    let spatial_sigma = max(f32(radius) * 0.5, 0.5);
+    let normal = world_normal(prepass_texel(pixel));
+    var sum = 0.0;
+    var weight_sum = 0.0;
+    for (var i = -radius; i <= radius; i++) {
+        let p = clamp(pixel + step * i, vec2(0), last);
+        let d = textureLoad(linear_depth, p, 0).r;
+        if is_sky(d) {
+            continue;
+        }
+        let depth_difference = (d - depth) / max(abs(depth) * settings.depth_sigma, 1e-20);
+        let normal_difference = length(world_normal(prepass_texel(p)) - normal) / settings.normal_sigma;
+        let spatial = f32(i) / spatial_sigma;
+        let weight = exp(-0.5 * (spatial * spatial + depth_difference * depth_difference
+            + normal_difference * normal_difference));
+        sum += weight * textureLoad(ao_input, p, 0).r;
+        weight_sum += weight;
+    }
+    // The centre always weighs 1, so weight_sum >= 1.
+    return vec4(sum / weight_sum);
+#endif
+}

@@ -1,0 +1,163 @@
+//! Per-camera debug view: draw one of the NPR buffers instead of the scene.
+
+use bevy::{
+    asset::{embedded_asset, load_embedded_asset},
+    core_pipeline::{
+        FullscreenShader,
+        schedule::{Core3d, Core3dSystems},
+        upscaling::upscaling,
+    },
+    prelude::*,
+    render::{
+        Render, RenderApp, RenderStartup, RenderSystems,
+        camera::ExtractedCamera,
+        render_resource::*,
+        renderer::{RenderContext, ViewQuery},
+        view::{ViewTarget, ViewUniformOffset},
+    },
+};
+
+use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, fullscreen_pipeline};
+
+/// Draws one of the camera's NPR buffers to its target instead of the scene (after
+/// tonemapping, so the values are shown as they are). Needs [`Ssao`](crate::ssao::Ssao)
+/// on the same camera. `Off` (the default) costs nothing.
+///
+/// The buffer's value `v` is stored as the byte `round(255 * v)` in an 8-bit sRGB
+/// target, so screenshots of `RawAo` and `BlurredAo` are the AO values themselves.
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Component, Default, Debug, Clone, PartialEq, Hash)]
+pub enum NprDebugView {
+    /// The scene, as rendered.
+    #[default]
+    Off,
+    /// Linear view depth: 1 at the camera, 0.5 at 16 AO radii, black sky.
+    Depth,
+    /// World-space normals as `n * 0.5 + 0.5`.
+    Normals,
+    /// SSAO before the blur (white = unoccluded).
+    RawAo,
+    /// SSAO after the blur: what is multiplied into the colour.
+    BlurredAo,
+}
+
+pub(crate) struct DebugViewPlugin;
+
+impl Plugin for DebugViewPlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "debug_view.wgsl");
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .init_resource::<SpecializedRenderPipelines<DebugViewPipeline>>()
+            .add_systems(RenderStartup, init_debug_view_pipeline.after(crate::view::init_layouts))
+            .add_systems(Render, prepare_debug_view_pipelines.in_set(RenderSystems::Prepare))
+            .add_systems(
+                Core3d,
+                debug_view_node
+                    .after(Core3dSystems::PostProcess)
+                    .before(upscaling),
+            );
+    }
+}
+
+#[derive(Resource)]
+pub(crate) struct DebugViewPipeline {
+    layouts: NprViewLayouts,
+    shader: Handle<Shader>,
+    fullscreen: FullscreenShader,
+}
+
+fn init_debug_view_pipeline(
+    mut commands: Commands,
+    layouts: Res<NprViewLayouts>,
+    fullscreen: Res<FullscreenShader>,
+    asset_server: Res<AssetServer>,
+) {
+    commands.insert_resource(DebugViewPipeline {
+        layouts: layouts.clone(),
+        shader: load_embedded_asset!(asset_server.as_ref(), "debug_view.wgsl"),
+        fullscreen: fullscreen.clone(),
+    });
+}
+
+impl SpecializedRenderPipeline for DebugViewPipeline {
+    type Key = (NprDebugView, TextureFormat);
+
+    fn specialize(&self, (mode, format): Self::Key) -> RenderPipelineDescriptor {
+        let defs = match mode {
+            NprDebugView::Depth => vec!["DEPTH".into()],
+            NprDebugView::Normals => vec!["NORMALS".into()],
+            _ => vec![],
+        };
+        fullscreen_pipeline(
+            "npr_debug_view_pipeline",
+            vec![
+                self.layouts.view.clone(),
+                self.layouts.linear_depth.clone(),
+                self.layouts.ao.clone(),
+            ],
+            &self.fullscreen,
+            self.shader.clone(),
+            defs,
+            ColorTargetState::from(format),
+        )
+    }
+}
+
+#[derive(Component)]
+pub(crate) struct DebugViewPipelineId(CachedRenderPipelineId);
+
+fn prepare_debug_view_pipelines(
+    mut commands: Commands,
+    pipeline_cache: Res<PipelineCache>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
+    pipeline: Res<DebugViewPipeline>,
+    views: Query<(Entity, &ExtractedNpr, &ViewTarget)>,
+) {
+    for (entity, npr, target) in &views {
+        if npr.debug_view == NprDebugView::Off {
+            commands.entity(entity).remove::<DebugViewPipelineId>();
+            continue;
+        }
+        let key = (npr.debug_view, target.main_texture_format());
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
+        commands.entity(entity).insert(DebugViewPipelineId(id));
+    }
+}
+
+fn debug_view_node(
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &ExtractedNpr,
+        &ViewTarget,
+        &DebugViewPipelineId,
+        &NprBindGroups,
+        &ViewUniformOffset,
+    )>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (camera, npr, target, pipeline_id, bind_groups, view_offset) = view.into_inner();
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
+        return;
+    };
+    let ao = match npr.debug_view {
+        NprDebugView::RawAo => &bind_groups.raw_ao,
+        _ => &bind_groups.final_ao,
+    };
+    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some("npr_debug_view"),
+        color_attachments: &[Some(target.get_unsampled_color_attachment())],
+        ..default()
+    });
+    if let Some(viewport) = &camera.viewport {
+        pass.set_camera_viewport(viewport);
+    }
+    pass.set_render_pipeline(pipeline);
+    pass.set_bind_group(0, &bind_groups.view, &[view_offset.offset]);
+    pass.set_bind_group(1, &bind_groups.linear_depth, &[]);
+    pass.set_bind_group(2, ao, &[]);
+    pass.draw(0..3, 0..1);
+}

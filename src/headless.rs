@@ -1,0 +1,320 @@
+//! Render a scene to an image without a window: for tests, benchmarks, screenshots,
+//! and snapshot tests of your own scenes.
+//!
+//! ```no_run
+//! use bevy::{camera::RenderTarget, prelude::*};
+//! use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+//!
+//! let mut renderer = HeadlessRenderer::new(UVec2::new(256, 256));
+//! renderer.app_mut().add_plugins(NprPlugin);
+//! let target = renderer.target();
+//! renderer.app_mut().world_mut().spawn((
+//!     Camera3d::default(),
+//!     RenderTarget::Image(target.into()),
+//!     Ssao::default(),
+//! ));
+//! let frame = renderer.render().expect("rendered");
+//! frame.save_png("scene.png").unwrap();
+//! ```
+
+use std::{
+    path::Path,
+    sync::{
+        Arc, Mutex,
+        atomic::{AtomicBool, Ordering},
+    },
+};
+
+use bevy::{
+    app::{PluginsState, ScheduleRunnerPlugin},
+    asset::RenderAssetUsages,
+    log::LogPlugin,
+    prelude::*,
+    render::{
+        RenderApp, RenderPlugin,
+        pipelined_rendering::PipelinedRenderingPlugin,
+        render_resource::{
+            CachedPipelineState, PipelineCache, PipelineDescriptor, TextureFormat, TextureUsages,
+        },
+        renderer::RenderDevice,
+        view::screenshot::{Screenshot, ScreenshotCaptured},
+    },
+    shader::ShaderCacheError,
+    window::ExitCondition,
+};
+
+/// Why a headless render produced no image.
+#[derive(Debug)]
+pub enum HeadlessError {
+    /// No GPU adapter (not even a software one such as Mesa's lavapipe) was found.
+    NoAdapter,
+    /// A render pipeline failed to compile; the message says which and why.
+    PipelineFailed(String),
+    /// The frame did not settle within the frame budget.
+    Timeout {
+        /// Frames rendered before giving up.
+        frames: u32,
+    },
+}
+
+impl core::fmt::Display for HeadlessError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            HeadlessError::NoAdapter => write!(
+                f,
+                "no GPU adapter: install a Vulkan driver (on Debian: mesa-vulkan-drivers libvulkan1)"
+            ),
+            HeadlessError::PipelineFailed(why) => write!(f, "a render pipeline failed: {why}"),
+            HeadlessError::Timeout { frames } => {
+                write!(f, "the frame did not settle in {frames} frames")
+            }
+        }
+    }
+}
+
+impl std::error::Error for HeadlessError {}
+
+/// An RGBA8 (sRGB) image read back from the GPU.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Width and height in pixels.
+    pub size: UVec2,
+    /// Row-major RGBA8 pixels, sRGB-encoded, `4 * width * height` bytes.
+    pub rgba: Vec<u8>,
+}
+
+impl Frame {
+    /// The RGBA bytes of pixel `(x, y)`, `(0, 0)` at the top left.
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = 4 * (y * self.size.x + x) as usize;
+        self.rgba[i..i + 4].try_into().unwrap()
+    }
+
+    /// The red channel of `(x, y)` in `[0, 1]`. Under
+    /// [`NprDebugView::RawAo`](crate::debug_view::NprDebugView) or `BlurredAo`, this is
+    /// the AO value itself (to 1/255).
+    pub fn value(&self, x: u32, y: u32) -> f32 {
+        self.pixel(x, y)[0] as f32 / 255.0
+    }
+
+    /// Every pixel's [`value`](Self::value), row-major.
+    pub fn values(&self) -> Vec<f32> {
+        self.rgba.chunks_exact(4).map(|p| p[0] as f32 / 255.0).collect()
+    }
+
+    /// Writes the image as a PNG (alpha dropped).
+    pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), image::ImageError> {
+        let rgb: Vec<u8> = self.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+        image::RgbImage::from_raw(self.size.x, self.size.y, rgb)
+            .expect("buffer matches size")
+            .save(path)
+    }
+}
+
+/// A Bevy app with no window that renders into an [`Image`], for tests and screenshots.
+///
+/// Add your plugins (for instance [`NprPlugin`](crate::NprPlugin)) and spawn cameras
+/// with `RenderTarget::Image(renderer.target().into())`, then call [`render`](Self::render).
+pub struct HeadlessRenderer {
+    app: App,
+    target: Handle<Image>,
+    size: UVec2,
+    finished: bool,
+    /// Upper bound on frames spent waiting for pipelines and a stable image.
+    pub max_frames: u32,
+}
+
+/// Only the first app of a process may install the global logger.
+static LOGGER_INSTALLED: AtomicBool = AtomicBool::new(false);
+
+impl HeadlessRenderer {
+    /// A headless app with Bevy's default plugins (no window, no winit) and an 8-bit
+    /// sRGB render target of `size` pixels (each side at least 1).
+    pub fn new(size: UVec2) -> Self {
+        let size = size.max(UVec2::ONE);
+        let mut app = App::new();
+        let plugins = DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                ..default()
+            })
+            .set(RenderPlugin {
+                // Compile pipelines in the frame that queues them: a capture never races
+                // a background compile, and the software driver settles sooner.
+                synchronous_pipeline_compilation: true,
+                ..default()
+            })
+            // Rendering on the main thread lets us inspect the render world between frames.
+            .disable::<PipelinedRenderingPlugin>();
+        if LOGGER_INSTALLED.swap(true, Ordering::SeqCst) {
+            app.add_plugins(plugins.disable::<LogPlugin>());
+        } else {
+            app.add_plugins(plugins);
+        }
+        app.add_plugins(ScheduleRunnerPlugin::default());
+
+        let mut image = Image::new_target_texture(
+            size.x,
+            size.y,
+            TextureFormat::Rgba8UnormSrgb,
+            None,
+        );
+        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+        Self {
+            app,
+            target,
+            size,
+            finished: false,
+            max_frames: 3000,
+        }
+    }
+
+    /// The app, to add plugins, resources, systems and entities.
+    pub fn app_mut(&mut self) -> &mut App {
+        &mut self.app
+    }
+
+    /// The image cameras should render into.
+    pub fn target(&self) -> Handle<Image> {
+        self.target.clone()
+    }
+
+    /// Size of the target in pixels.
+    pub fn size(&self) -> UVec2 {
+        self.size
+    }
+
+    fn finish_setup(&mut self) -> Result<(), HeadlessError> {
+        if self.finished {
+            return Ok(());
+        }
+        while self.app.plugins_state() == PluginsState::Adding {
+            bevy::tasks::tick_global_task_pools_on_main_thread();
+        }
+        self.app.finish();
+        self.app.cleanup();
+        self.finished = true;
+        Ok(())
+    }
+
+    /// Runs one frame.
+    pub fn update(&mut self) -> Result<(), HeadlessError> {
+        self.finish_setup()?;
+        self.app.update();
+        Ok(())
+    }
+
+    /// Pipelines not yet compiled, or the first failure.
+    fn pending_pipelines(&mut self) -> Result<usize, HeadlessError> {
+        let Some(render_app) = self.app.get_sub_app(RenderApp) else {
+            return Err(HeadlessError::NoAdapter);
+        };
+        let world = render_app.world();
+        if world.get_resource::<RenderDevice>().is_none() {
+            return Err(HeadlessError::NoAdapter);
+        }
+        let Some(cache) = world.get_resource::<PipelineCache>() else {
+            return Ok(1);
+        };
+        for pipeline in cache.pipelines() {
+            let CachedPipelineState::Err(error) = &pipeline.state else {
+                continue;
+            };
+            // These two are retried by the cache once the shader assets arrive.
+            if matches!(
+                error,
+                ShaderCacheError::ShaderNotLoaded(_) | ShaderCacheError::ShaderImportNotYetAvailable
+            ) {
+                continue;
+            }
+            let label = match &pipeline.descriptor {
+                PipelineDescriptor::RenderPipelineDescriptor(d) => d.label.clone(),
+                PipelineDescriptor::ComputePipelineDescriptor(d) => d.label.clone(),
+            };
+            return Err(HeadlessError::PipelineFailed(format!(
+                "{}: {error}",
+                label.unwrap_or_default()
+            )));
+        }
+        Ok(cache.waiting_pipelines().count())
+    }
+
+    /// Captures the target once, running frames until the read-back arrives.
+    pub fn capture(&mut self) -> Result<Frame, HeadlessError> {
+        self.finish_setup()?;
+        let slot: Arc<Mutex<Option<Image>>> = default();
+        let sink = slot.clone();
+        self.app
+            .world_mut()
+            .spawn(Screenshot::image(self.target.clone()))
+            .observe(move |captured: On<ScreenshotCaptured>| {
+                *sink.lock().unwrap() = Some(captured.image.clone());
+            });
+        for _ in 0..self.max_frames {
+            self.app.update();
+            self.pending_pipelines()?;
+            if let Some(image) = slot.lock().unwrap().take() {
+                let size = image.size();
+                let mut rgba = image.data.unwrap_or_default();
+                rgba.truncate(4 * (size.x * size.y) as usize);
+                return Ok(Frame { size, rgba });
+            }
+        }
+        Err(HeadlessError::Timeout {
+            frames: self.max_frames,
+        })
+    }
+
+    /// Renders until every pipeline has compiled and two consecutive captures are
+    /// identical, then returns the image. Never a fixed small frame count: the software
+    /// driver takes many frames to compile shaders.
+    pub fn render(&mut self) -> Result<Frame, HeadlessError> {
+        self.finish_setup()?;
+        let mut frames = 0;
+        // Settled: no pipeline waiting for several frames in a row (new pipelines can be
+        // queued once the first ones exist, e.g. when assets finish loading).
+        let mut settled = 0;
+        while settled < 5 {
+            if frames >= self.max_frames {
+                return Err(HeadlessError::Timeout { frames });
+            }
+            self.app.update();
+            frames += 1;
+            settled = if self.pending_pipelines()? == 0 { settled + 1 } else { 0 };
+        }
+        let mut previous = self.capture()?;
+        for _ in 0..8 {
+            let next = self.capture()?;
+            if next == previous {
+                return Ok(next);
+            }
+            previous = next;
+        }
+        Err(HeadlessError::Timeout {
+            frames: self.max_frames,
+        })
+    }
+
+    /// Runs `frames` frames (animations advance), then captures without waiting for
+    /// stability: for dynamic scenes. Pipelines are compiled first.
+    pub fn render_after(&mut self, frames: u32) -> Result<Frame, HeadlessError> {
+        self.finish_setup()?;
+        let mut settled = 0;
+        let mut waited = 0;
+        while settled < 5 {
+            if waited >= self.max_frames {
+                return Err(HeadlessError::Timeout { frames: waited });
+            }
+            self.app.update();
+            waited += 1;
+            settled = if self.pending_pipelines()? == 0 { settled + 1 } else { 0 };
+        }
+        for _ in 0..frames {
+            self.app.update();
+        }
+        self.capture()
+    }
+}

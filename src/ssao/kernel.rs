@@ -1,0 +1,105 @@
+//! Deterministic SSAO sample kernel and rotation noise, generated on the CPU.
+//!
+//! The kernel is a low-discrepancy set of points in the unit hemisphere around +Z
+//! (tangent space: +Z is the surface normal): directions on a golden-angle spiral,
+//! cosine-distributed, lengths from a van der Corput sequence, squared so samples are
+//! denser near the shaded point, where occluders matter most.
+
+use bevy::math::{Vec3, Vec4};
+
+/// Samples never point closer than this to the tangent plane (as the Z component of
+/// the unit direction): grazing samples only measure the surface's own tessellation.
+const MIN_ELEVATION: f32 = 0.15;
+/// Shortest sample, as a fraction of the radius.
+const MIN_LENGTH: f32 = 0.1;
+
+/// `count` kernel points in the unit hemisphere `z > 0`, all of length `<= 1`.
+/// Same input, same output, on every machine.
+pub fn hemisphere_kernel(count: u32) -> Vec<Vec3> {
+    let golden_angle = core::f32::consts::PI * (3.0 - 5.0f32.sqrt());
+    (0..count)
+        .map(|i| {
+            let u = (i as f32 + 0.5) / count as f32;
+            // Cosine-weighted elevation: z = sqrt(1 - u), clamped off the tangent plane.
+            let z = (1.0 - u).sqrt().max(MIN_ELEVATION);
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden_angle * i as f32;
+            let direction = Vec3::new(r * phi.cos(), r * phi.sin(), z).normalize();
+            let t = van_der_corput(i + 1);
+            direction * (MIN_LENGTH + (1.0 - MIN_LENGTH) * t * t)
+        })
+        .collect()
+}
+
+/// Radical inverse of `i` in base 2: a well-spread sequence in `[0, 1)`.
+fn van_der_corput(i: u32) -> f32 {
+    i.reverse_bits() as f32 / 4_294_967_296.0
+}
+
+/// The 4x4 tile of unit rotation vectors in the tangent plane (Z = 0) that turns the
+/// kernel per pixel; the box blur averages exactly one tile.
+pub fn rotation_noise() -> [Vec4; 16] {
+    // A 4x4 ordered (Bayer) permutation of 16 evenly spread angles, so neighbouring
+    // pixels get very different rotations and one tile covers the full circle.
+    const BAYER: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+    core::array::from_fn(|i| {
+        let angle = (BAYER[i] as f32 + 0.5) / 16.0 * core::f32::consts::TAU;
+        Vec4::new(angle.cos(), angle.sin(), 0.0, 0.0)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernel_is_deterministic() {
+        assert_eq!(hemisphere_kernel(64), hemisphere_kernel(64));
+    }
+
+    #[test]
+    fn kernel_points_lie_in_unit_hemisphere() {
+        for count in [1, 2, 7, 32, 256] {
+            let kernel = hemisphere_kernel(count);
+            assert_eq!(kernel.len(), count as usize);
+            for p in kernel {
+                assert!(p.is_finite());
+                assert!(p.z > 0.0, "{p} below the tangent plane");
+                assert!(p.length() <= 1.0 + 1e-6, "{p} longer than 1");
+                assert!(p.length() >= MIN_LENGTH - 1e-6);
+                assert!(p.z / p.length() >= MIN_ELEVATION - 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn kernel_is_denser_near_the_centre() {
+        let kernel = hemisphere_kernel(256);
+        let inner = kernel.iter().filter(|p| p.length() < 0.5).count();
+        // Lengths 0.1 + 0.9 t^2 with t uniform: P(length < 0.5) = sqrt(0.4/0.9) ~ 0.67.
+        assert!(inner as f32 / 256.0 > 0.6, "{inner} of 256 inside r = 0.5");
+    }
+
+    #[test]
+    fn kernel_covers_all_azimuths() {
+        let kernel = hemisphere_kernel(32);
+        let mut quadrants = [0; 4];
+        for p in &kernel {
+            quadrants[(p.x >= 0.0) as usize * 2 + (p.y >= 0.0) as usize] += 1;
+        }
+        assert!(quadrants.iter().all(|&q| q >= 5), "{quadrants:?}");
+    }
+
+    #[test]
+    fn noise_vectors_are_unit_and_tangent() {
+        let noise = rotation_noise();
+        for v in noise {
+            assert!((v.truncate().length() - 1.0).abs() < 1e-6);
+            assert_eq!(v.z, 0.0);
+        }
+        let mut sorted: Vec<_> = noise.iter().map(|v| v.y.atan2(v.x)).collect();
+        sorted.sort_by(f32::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), 16, "all 16 rotations distinct");
+    }
+}

@@ -1,0 +1,60 @@
+// Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
+#import bevy_npr_ssao::common::{
+    view, settings, is_sky, view_position, ndc_of_pixel, prepass_texel, view_normal,
+}
+
+@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+
+@fragment
+fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let pixel = vec2<i32>(floor(position.xy));
+    let size = vec2<i32>(settings.ao_size);
+    let depth = textureLoad(linear_depth, pixel, 0).r;
+    if is_sky(depth) {
+        return vec4(1.0);
+    }
+    let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), settings.ao_size), depth);
+    let normal = view_normal(prepass_texel(pixel));
+
+    // Tangent frame rotated by the 4x4 noise tile (Gram-Schmidt); fall back to any
+    // tangent when the noise vector is parallel to the normal.
+    let noise = settings.noise[(pixel.x & 3) + (pixel.y & 3) * 4].xyz;
+    var tangent = noise - normal * dot(noise, normal);
+    if dot(tangent, tangent) < 1e-8 {
+        tangent = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);
+        tangent -= normal * dot(tangent, normal);
+    }
+    tangent = normalize(tangent);
+    let bitangent = cross(normal, tangent);
+
+    let radius = settings.radius;
+    // Relative to the radius, so it means the same at any scene scale; the depth term
+    // covers float precision of far surfaces.
+    let bias = settings.bias * radius + depth * 1e-5;
+    var occlusion = 0.0;
+    for (var i = 0u; i < #{SAMPLE_COUNT}u; i++) {
+        let k = settings.kernel[i].xyz;
+        let sample = origin + (tangent * k.x + bitangent * k.y + normal * k.z) * radius;
+        let clip = view.clip_from_view * vec4(sample, 1.0);
+        if clip.w <= 0.0 {
+            continue;
+        }
+        let ndc = clip.xy / clip.w;
+        let uv = vec2(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+        if any(uv < vec2(0.0)) || any(uv >= vec2(1.0)) {
+            continue;
+        }
+        let sample_pixel = clamp(vec2<i32>(uv * settings.ao_size), vec2(0), size - 1);
+        let scene_depth = textureLoad(linear_depth, sample_pixel, 0).r;
+        if is_sky(scene_depth) {
+            continue;
+        }
+        // Occluded when the depth buffer is in front of the sample; the paper's range
+        // check, made smooth, ignores occluders much farther than the radius.
+        let in_range = smoothstep(0.0, 1.0, radius / max(abs(depth - scene_depth), 1e-30));
+        occlusion += select(0.0, in_range, scene_depth < -sample.z - bias);
+    }
+    let visibility = clamp(1.0 - occlusion / f32(#{SAMPLE_COUNT}u), 0.0, 1.0);
+    // pow(0, 0) is undefined in WGSL: keep the base positive.
+    return vec4(pow(max(visibility, 1e-4), settings.intensity));
+}

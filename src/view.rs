@@ -1,0 +1,420 @@
+//! Render-world state shared by every NPR stage of one camera: the extracted settings,
+//! the per-view uniform, the textures the camera's components ask for, and the bind
+//! groups the stages read them through.
+
+use bevy::{
+    camera::CameraRenderGraph,
+    core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures},
+    ecs::entity::EntityHashSet,
+    image::ToExtents,
+    platform::collections::HashSet,
+    prelude::*,
+    render::{
+        Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems,
+        camera::ExtractedCamera,
+        render_resource::{
+            binding_types::{texture_2d, texture_depth_2d, uniform_buffer},
+            *,
+        },
+        renderer::{RenderDevice, RenderQueue},
+        sync_world::RenderEntity,
+        texture::{CachedTexture, TextureCache},
+        view::{Msaa, ViewUniform, ViewUniforms},
+    },
+};
+
+use crate::blur::AoBlur;
+use crate::debug_view::NprDebugView;
+use crate::ssao::{Ssao, kernel};
+
+/// Linear view depth: the distance in front of the camera, in world units. `R32Float`
+/// so kilometre scenes keep centimetre precision.
+pub(crate) const LINEAR_DEPTH_FORMAT: TextureFormat = TextureFormat::R32Float;
+/// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
+pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+
+pub(crate) struct NprViewPlugin;
+
+impl Plugin for NprViewPlugin {
+    fn build(&self, app: &mut App) {
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .add_systems(RenderStartup, init_layouts)
+            .add_systems(ExtractSchedule, extract_npr_cameras)
+            .add_systems(
+                Render,
+                (
+                    prepare_npr_textures.in_set(RenderSystems::PrepareResources),
+                    prepare_npr_uniforms.in_set(RenderSystems::PrepareResources),
+                    prepare_npr_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                ),
+            );
+    }
+}
+
+/// What one camera asked for, validated, in the render world.
+#[derive(Component, Clone, Copy, Debug)]
+pub(crate) struct ExtractedNpr {
+    pub ssao: Ssao,
+    pub debug_view: NprDebugView,
+}
+
+/// Warnings are logged once per camera and problem, not every frame.
+#[derive(Default)]
+struct WarnedCameras {
+    msaa: EntityHashSet,
+    settings: HashSet<(Entity, &'static str)>,
+    debug_without_ssao: EntityHashSet,
+}
+
+fn extract_npr_cameras(
+    mut commands: Commands,
+    cameras: Extract<
+        Query<(
+            Entity,
+            RenderEntity,
+            &Camera,
+            Option<&Ssao>,
+            Option<&NprDebugView>,
+            Option<&Msaa>,
+        ),
+        With<CameraRenderGraph>,
+    >,
+    mut warned: Local<WarnedCameras>,
+) {
+    for (main_entity, render_entity, camera, ssao, debug_view, msaa) in &cameras {
+        let Ok(mut target) = commands.get_entity(render_entity) else {
+            continue;
+        };
+        let debug_view = debug_view.copied().unwrap_or_default();
+        let msaa_on = msaa.is_some_and(|m| *m != Msaa::Off);
+        let extracted = match ssao {
+            Some(_) if msaa_on => {
+                if warned.msaa.insert(main_entity) {
+                    warn!(
+                        "camera {main_entity}: Ssao needs Msaa::Off (it reads the \
+                         single-sampled prepass); AO is disabled for this camera"
+                    );
+                }
+                None
+            }
+            Some(ssao) if camera.is_active => {
+                let (ssao, fixed) = ssao.sanitized();
+                for field in fixed {
+                    if warned.settings.insert((main_entity, field)) {
+                        warn!("camera {main_entity}: Ssao::{field} is out of range; clamped");
+                    }
+                }
+                Some(ExtractedNpr { ssao, debug_view })
+            }
+            _ => {
+                if debug_view != NprDebugView::Off
+                    && ssao.is_none()
+                    && warned.debug_without_ssao.insert(main_entity)
+                {
+                    warn!(
+                        "camera {main_entity}: NprDebugView::{debug_view:?} shows the \
+                         buffers of Ssao, which this camera lacks; nothing is drawn"
+                    );
+                }
+                None
+            }
+        };
+        match extracted {
+            Some(extracted) => {
+                target.insert(extracted);
+            }
+            None => {
+                target.remove::<(ExtractedNpr, NprTextures, NprBindGroups, NprUniform)>();
+            }
+        }
+    }
+}
+
+/// The textures of one view, allocated only for what its components ask for.
+#[derive(Component)]
+pub(crate) struct NprTextures {
+    /// Size of the AO-resolution textures.
+    pub ao_size: UVec2,
+    pub linear_depth: CachedTexture,
+    pub raw_ao: CachedTexture,
+    /// Intermediate of the separable bilateral blur.
+    pub blur_scratch: Option<CachedTexture>,
+    /// `None` when the blur is off: the raw AO is applied directly.
+    pub blurred_ao: Option<CachedTexture>,
+}
+
+impl NprTextures {
+    /// The AO the composite applies.
+    pub fn final_ao(&self) -> &CachedTexture {
+        self.blurred_ao.as_ref().unwrap_or(&self.raw_ao)
+    }
+}
+
+/// Size of the AO textures for a viewport: rounded up, never zero.
+pub(crate) fn ao_texture_size(viewport: UVec2, divisor: u32) -> UVec2 {
+    viewport.div_ceil(UVec2::splat(divisor)).max(UVec2::ONE)
+}
+
+fn prepare_npr_textures(
+    mut commands: Commands,
+    mut texture_cache: ResMut<TextureCache>,
+    render_device: Res<RenderDevice>,
+    views: Query<(Entity, &ExtractedCamera, &ExtractedNpr)>,
+) {
+    for (entity, camera, npr) in &views {
+        let Some(viewport) = camera.physical_viewport_size else {
+            continue;
+        };
+        let ao_size = ao_texture_size(viewport, npr.ssao.resolution.divisor());
+        let mut texture = |label: &'static str, format: TextureFormat| {
+            texture_cache.get(
+                &render_device,
+                TextureDescriptor {
+                    label: Some(label),
+                    size: ao_size.to_extents(),
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: TextureDimension::D2,
+                    format,
+                    usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+            )
+        };
+        let linear_depth = texture("npr_linear_depth", LINEAR_DEPTH_FORMAT);
+        let raw_ao = texture("npr_raw_ao", AO_FORMAT);
+        let blur_scratch = matches!(npr.ssao.blur, AoBlur::Bilateral { .. })
+            .then(|| texture("npr_blur_scratch", AO_FORMAT));
+        let blurred_ao = (npr.ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
+        commands.entity(entity).insert(NprTextures {
+            ao_size,
+            linear_depth,
+            raw_ao,
+            blur_scratch,
+            blurred_ao,
+        });
+    }
+}
+
+/// Per-view constants of every stage. Field order and types match `NprSettings` in
+/// `common.wgsl`.
+#[derive(ShaderType, Clone)]
+pub(crate) struct NprSettingsUniform {
+    ao_size: Vec2,
+    /// Full-resolution pixels per AO pixel.
+    ao_divisor: f32,
+    radius: f32,
+    intensity: f32,
+    bias: f32,
+    blur_radius: u32,
+    depth_sigma: f32,
+    normal_sigma: f32,
+    noise: [Vec4; 16],
+    kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
+}
+
+/// The uniform buffer of one view, rewritten each frame (4 KiB).
+#[derive(Component)]
+pub(crate) struct NprUniform(UniformBuffer<NprSettingsUniform>);
+
+fn prepare_npr_uniforms(
+    mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
+    mut views: Query<(Entity, &ExtractedNpr, &NprTextures, Option<&mut NprUniform>)>,
+    mut kernel_cache: Local<Option<(u32, [Vec4; Ssao::MAX_SAMPLES as usize])>>,
+) {
+    for (entity, npr, textures, uniform) in &mut views {
+        let ssao = &npr.ssao;
+        let kernel = match *kernel_cache {
+            Some((samples, kernel)) if samples == ssao.samples => kernel,
+            _ => {
+                let mut padded = [Vec4::ZERO; Ssao::MAX_SAMPLES as usize];
+                for (slot, point) in padded.iter_mut().zip(kernel::hemisphere_kernel(ssao.samples)) {
+                    *slot = point.extend(0.0);
+                }
+                *kernel_cache = Some((ssao.samples, padded));
+                padded
+            }
+        };
+        let (blur_radius, depth_sigma, normal_sigma) = match ssao.blur {
+            AoBlur::Bilateral {
+                radius,
+                depth_sigma,
+                normal_sigma,
+            } => (radius, depth_sigma, normal_sigma),
+            _ => (0, 1.0, 1.0),
+        };
+        let value = NprSettingsUniform {
+            ao_size: textures.ao_size.as_vec2(),
+            ao_divisor: ssao.resolution.divisor() as f32,
+            radius: ssao.radius,
+            intensity: ssao.intensity,
+            bias: ssao.bias,
+            blur_radius,
+            depth_sigma,
+            normal_sigma,
+            noise: kernel::rotation_noise(),
+            kernel,
+        };
+        match uniform {
+            Some(mut uniform) => {
+                uniform.0.set(value);
+                uniform.0.write_buffer(&render_device, &render_queue);
+            }
+            None => {
+                let mut buffer = UniformBuffer::from(value);
+                buffer.set_label(Some("npr_settings"));
+                buffer.write_buffer(&render_device, &render_queue);
+                commands.entity(entity).insert(NprUniform(buffer));
+            }
+        }
+    }
+}
+
+/// Bind group layouts shared by the stages:
+/// - `view` (group 0): Bevy's view uniform, our settings, prepass depth and normals;
+/// - `linear_depth` (group 1): the linear depth at AO resolution;
+/// - `ao` (group 2): one AO texture, the input of blur, composite and debug view.
+#[derive(Resource, Clone)]
+pub(crate) struct NprViewLayouts {
+    pub view: BindGroupLayoutDescriptor,
+    pub linear_depth: BindGroupLayoutDescriptor,
+    pub ao: BindGroupLayoutDescriptor,
+}
+
+pub(crate) fn init_layouts(mut commands: Commands) {
+    let unfilterable = TextureSampleType::Float { filterable: false };
+    let stages = ShaderStages::FRAGMENT;
+    commands.insert_resource(NprViewLayouts {
+        view: BindGroupLayoutDescriptor::new(
+            "npr_view_layout",
+            &BindGroupLayoutEntries::sequential(
+                stages,
+                (
+                    uniform_buffer::<ViewUniform>(true),
+                    uniform_buffer::<NprSettingsUniform>(false),
+                    texture_depth_2d(),
+                    texture_2d(unfilterable),
+                ),
+            ),
+        ),
+        linear_depth: BindGroupLayoutDescriptor::new(
+            "npr_linear_depth_layout",
+            &BindGroupLayoutEntries::single(stages, texture_2d(unfilterable)),
+        ),
+        ao: BindGroupLayoutDescriptor::new(
+            "npr_ao_layout",
+            &BindGroupLayoutEntries::single(stages, texture_2d(unfilterable)),
+        ),
+    });
+}
+
+/// Bind groups of one view; `ao_*` bind each AO texture as the input of a later pass.
+#[derive(Component)]
+pub(crate) struct NprBindGroups {
+    pub view: BindGroup,
+    pub linear_depth: BindGroup,
+    pub raw_ao: BindGroup,
+    pub blur_scratch: Option<BindGroup>,
+    pub final_ao: BindGroup,
+}
+
+fn prepare_npr_bind_groups(
+    mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    layouts: Res<NprViewLayouts>,
+    view_uniforms: Res<ViewUniforms>,
+    views: Query<(Entity, &NprTextures, &NprUniform, &ViewPrepassTextures)>,
+) {
+    let Some(view_binding) = view_uniforms.uniforms.binding() else {
+        return;
+    };
+    let view_layout = pipeline_cache.get_bind_group_layout(&layouts.view);
+    let single_layout = |descriptor| pipeline_cache.get_bind_group_layout(descriptor);
+    for (entity, textures, uniform, prepass) in &views {
+        let (Some(depth), Some(normals), Some(settings)) =
+            (prepass.depth_view(), prepass.normal_view(), uniform.0.binding())
+        else {
+            continue;
+        };
+        let view = render_device.create_bind_group(
+            "npr_view_bind_group",
+            &view_layout,
+            &BindGroupEntries::sequential((view_binding.clone(), settings, depth, normals)),
+        );
+        let single = |label, layout: &BindGroupLayoutDescriptor, texture: &CachedTexture| {
+            render_device.create_bind_group(
+                label,
+                &single_layout(layout),
+                &BindGroupEntries::single(&texture.default_view),
+            )
+        };
+        commands.entity(entity).insert(NprBindGroups {
+            view,
+            linear_depth: single("npr_linear_depth_bind_group", &layouts.linear_depth, &textures.linear_depth),
+            raw_ao: single("npr_raw_ao_bind_group", &layouts.ao, &textures.raw_ao),
+            blur_scratch: textures
+                .blur_scratch
+                .as_ref()
+                .map(|t| single("npr_blur_scratch_bind_group", &layouts.ao, t)),
+            final_ao: single("npr_final_ao_bind_group", &layouts.ao, textures.final_ao()),
+        });
+    }
+}
+
+/// A fullscreen-triangle pipeline: every NPR stage is a fragment shader, so it runs
+/// where compute or storage textures are missing (WebGL2, small mobile GPUs).
+pub(crate) fn fullscreen_pipeline(
+    label: &'static str,
+    layout: Vec<BindGroupLayoutDescriptor>,
+    fullscreen: &FullscreenShader,
+    shader: Handle<Shader>,
+    shader_defs: Vec<ShaderDefVal>,
+    target: ColorTargetState,
+) -> RenderPipelineDescriptor {
+    RenderPipelineDescriptor {
+        label: Some(label.into()),
+        layout,
+        vertex: fullscreen.to_vertex_state(),
+        fragment: Some(FragmentState {
+            shader,
+            shader_defs,
+            targets: vec![Some(target)],
+            ..default()
+        }),
+        ..default()
+    }
+}
+
+/// Draws one fullscreen triangle into `target` (cleared first: every pixel is written).
+pub(crate) fn draw_fullscreen(
+    encoder: &mut CommandEncoder,
+    label: &'static str,
+    target: &TextureView,
+    pipeline: &RenderPipeline,
+    bind_groups: &[(&BindGroup, &[u32])],
+) {
+    let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations {
+                load: LoadOp::Clear(LinearRgba::WHITE.into()),
+                store: StoreOp::Store,
+            },
+        })],
+        ..default()
+    });
+    pass.set_pipeline(pipeline);
+    for (index, (group, offsets)) in bind_groups.iter().enumerate() {
+        pass.set_bind_group(index as u32, *group, offsets);
+    }
+    pass.draw(0..3, 0..1);
+}
