@@ -1,0 +1,101 @@
+//! What every example shares: command-line options and running either in a window or
+//! headless for `--screenshot`.
+
+use bevy::{camera::RenderTarget, prelude::*};
+use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+use clap::Parser;
+
+/// Options every example takes.
+#[derive(Parser, Debug, Clone)]
+pub struct Options {
+    /// Render headless, save a PNG here and exit.
+    #[arg(long)]
+    pub screenshot: Option<std::path::PathBuf>,
+    /// Window or image size, as WIDTHxHEIGHT.
+    #[arg(long, default_value = "1024x768", value_parser = parse_size)]
+    pub size: UVec2,
+    /// Show an NPR buffer instead of the scene.
+    #[arg(long, value_enum)]
+    pub debug_view: Option<DebugViewArg>,
+}
+
+/// `--debug-view` values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum DebugViewArg {
+    RawAo,
+    BlurredAo,
+    Normals,
+    Depth,
+}
+
+impl From<DebugViewArg> for NprDebugView {
+    fn from(arg: DebugViewArg) -> Self {
+        match arg {
+            DebugViewArg::RawAo => NprDebugView::RawAo,
+            DebugViewArg::BlurredAo => NprDebugView::BlurredAo,
+            DebugViewArg::Normals => NprDebugView::Normals,
+            DebugViewArg::Depth => NprDebugView::Depth,
+        }
+    }
+}
+
+fn parse_size(text: &str) -> Result<UVec2, String> {
+    let (w, h) = text
+        .split_once('x')
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {text:?}"))?;
+    let parse = |s: &str| s.trim().parse::<u32>().map_err(|e| format!("{s:?}: {e}"));
+    Ok(UVec2::new(parse(w)?, parse(h)?).max(UVec2::ONE))
+}
+
+/// Builds the scene into `world`; `camera` is inserted on the camera the scene spawns.
+pub type SceneBuilder = fn(&mut World, &Options, CameraTarget);
+
+/// Where the scene's camera renders.
+#[derive(Clone)]
+pub struct CameraTarget(pub Option<RenderTarget>);
+
+impl CameraTarget {
+    /// Components every example camera gets: its target and the debug view.
+    pub fn bundle(&self, options: &Options) -> impl Bundle {
+        (
+            self.0.clone().unwrap_or_default(),
+            options.debug_view.map(NprDebugView::from).unwrap_or_default(),
+        )
+    }
+}
+
+/// Parses the options and runs the example: in a window, or headless to a PNG.
+pub fn run(title: &str, scene: SceneBuilder, update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, ()> + Clone) {
+    let options = Options::parse();
+    match options.screenshot.clone() {
+        Some(path) => {
+            let mut renderer = HeadlessRenderer::new(options.size);
+            renderer.app_mut().add_plugins(NprPlugin).add_systems(Update, update);
+            let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
+            scene(renderer.app_mut().world_mut(), &options, target);
+            let frame = renderer.render().unwrap_or_else(|e| {
+                eprintln!("{title}: {e}");
+                std::process::exit(1);
+            });
+            frame.save_png(&path).expect("write the screenshot");
+            println!("saved {}", path.display());
+        }
+        None => {
+            let mut app = App::new();
+            app.add_plugins((
+                DefaultPlugins.set(WindowPlugin {
+                    primary_window: Some(Window {
+                        title: title.into(),
+                        resolution: (options.size.x, options.size.y).into(),
+                        ..default()
+                    }),
+                    ..default()
+                }),
+                NprPlugin,
+            ))
+            .add_systems(Update, update);
+            scene(app.world_mut(), &options, CameraTarget(None));
+            app.run();
+        }
+    }
+}

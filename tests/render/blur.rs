@@ -1,0 +1,75 @@
+//! Stage 4: the blur removes noise without moving silhouettes.
+
+use bevy::prelude::*;
+use bevy_npr_ssao::{headless::Frame, prelude::*};
+
+use crate::common::*;
+
+const SIZE: UVec2 = UVec2::new(160, 128);
+
+#[test]
+fn blur_lowers_variance_on_the_floor() {
+    let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
+    // Few samples: the raw AO near the box is visibly noisy.
+    let ssao = Ssao { samples: 8, ..Ssao::high() };
+    let raw = render_ao(SIZE, view, 1.0, true, ssao, NprDebugView::RawAo);
+    raw.save_png(out_path("blur_raw")).unwrap();
+    // The floor in front of the box, inside the AO radius of it.
+    let region = view.project(Vec3::new(0.7, 0.0, 0.0), SIZE);
+    let (_, raw_variance) = mean_variance(&window(&raw, region, 3));
+    assert!(raw_variance > 0.0, "raw AO shows the noise pattern");
+    for blur in [AoBlur::Box, AoBlur::default()] {
+        let blurred = render_ao(SIZE, view, 1.0, true, Ssao { blur, ..ssao }, NprDebugView::BlurredAo);
+        blurred.save_png(out_path(&format!("blur_{blur:?}").replace([' ', '{', '}', ':', ','], ""))).unwrap();
+        let (_, variance) = mean_variance(&window(&blurred, region, 3));
+        assert!(variance < 0.5 * raw_variance, "{blur:?}: variance {variance} vs raw {raw_variance}");
+    }
+}
+
+/// Column where a row-averaged AO profile crosses half-way between its value 4 px
+/// left and 4 px right of `edge`.
+fn edge_column(frame: &Frame, rows: std::ops::Range<u32>, edge: u32) -> f32 {
+    let profile: Vec<f32> = (0..frame.size.x)
+        .map(|x| rows.clone().map(|y| frame.value(x, y)).sum::<f32>() / rows.len() as f32)
+        .collect();
+    let (left, right) = (profile[edge as usize - 4], profile[edge as usize + 4]);
+    let half = 0.5 * (left + right);
+    for x in edge - 4..edge + 4 {
+        let (a, b) = (profile[x as usize], profile[x as usize + 1]);
+        if (a - half) * (b - half) <= 0.0 && a != b {
+            return x as f32 + (half - a) / (b - a);
+        }
+    }
+    panic!("no AO edge near column {edge}: {left} .. {right}");
+}
+
+#[test]
+fn bilateral_blur_keeps_the_silhouette_edge() {
+    // A box 0.3 in front of a wall, seen head on: the wall around the box's silhouette
+    // is darkened, the box's front face is not.
+    let view = View::new(Vec3::new(0.0, 0.5, 3.0), Vec3::new(0.0, 0.5, 0.0));
+    let scene = |world: &mut World| {
+        spawn_box_on_plane(world, 1.0, true);
+        let wall = world.resource_mut::<Assets<Mesh>>().add(Cuboid::new(10.0, 4.0, 0.1));
+        let material = world.resource_mut::<Assets<StandardMaterial>>().add(StandardMaterial::default());
+        world.spawn((Mesh3d(wall), MeshMaterial3d(material), Transform::from_xyz(0.0, 2.0, -0.85)));
+    };
+    let render = |blur, mode| {
+        render_scene(SIZE, view, true, scene, |c| {
+            c.insert((Ssao { blur, ..Ssao::high() }, mode));
+        })
+    };
+    let raw = render(AoBlur::None, NprDebugView::RawAo);
+    let blurred = render(AoBlur::default(), NprDebugView::BlurredAo);
+    raw.save_png(out_path("silhouette_raw")).unwrap();
+    blurred.save_png(out_path("silhouette_bilateral")).unwrap();
+    // The box's right silhouette, at mid-height of the box.
+    let edge = view.project(Vec3::new(0.5, 0.5, 0.5), SIZE);
+    let rows = edge.y - 8..edge.y + 8;
+    let raw_edge = edge_column(&raw, rows.clone(), edge.x);
+    let blurred_edge = edge_column(&blurred, rows, edge.x);
+    assert!(
+        (raw_edge - blurred_edge).abs() <= 1.0,
+        "edge moved from {raw_edge} to {blurred_edge}"
+    );
+}

@@ -1,0 +1,170 @@
+//! Shared scenes and helpers of the rendering tests. Every test renders on whatever
+//! Vulkan adapter exists (Mesa's lavapipe on CI); with none, `render` panics.
+
+use std::sync::Mutex;
+
+use bevy::{camera::RenderTarget, prelude::*};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
+
+/// One renderer at a time: the software driver already uses every core, and parallel
+/// apps only thrash memory.
+static GPU: Mutex<()> = Mutex::new(());
+
+/// Where tests write the PNGs they render, for people to look at.
+pub fn out_path(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(format!("{name}.png"))
+}
+
+/// A camera description, so tests can also project world points to pixels.
+#[derive(Clone, Copy)]
+pub struct View {
+    pub eye: Vec3,
+    pub look_at: Vec3,
+    pub near: f32,
+    pub orthographic: Option<f32>,
+}
+
+impl View {
+    pub fn new(eye: Vec3, look_at: Vec3) -> Self {
+        Self {
+            eye,
+            look_at,
+            near: 0.1,
+            orthographic: None,
+        }
+    }
+
+    pub fn transform(&self) -> Transform {
+        Transform::from_translation(self.eye).looking_at(self.look_at, Vec3::Y)
+    }
+
+    pub fn projection(&self) -> Projection {
+        match self.orthographic {
+            Some(height) => Projection::Orthographic(OrthographicProjection {
+                scaling_mode: bevy::camera::ScalingMode::FixedVertical {
+                    viewport_height: height,
+                },
+                near: 0.0,
+                far: 1000.0,
+                ..OrthographicProjection::default_3d()
+            }),
+            None => Projection::Perspective(PerspectiveProjection {
+                near: self.near,
+                ..default()
+            }),
+        }
+    }
+
+    /// Pixel of a world point in a `size` target (perspective only).
+    pub fn project(&self, world: Vec3, size: UVec2) -> UVec2 {
+        let Projection::Perspective(p) = self.projection() else {
+            panic!("project() is for perspective views");
+        };
+        let clip_from_view = Mat4::perspective_infinite_reverse_rh(
+            p.fov,
+            size.x as f32 / size.y as f32,
+            p.near,
+        );
+        let view_from_world = self.transform().to_matrix().inverse();
+        let clip = clip_from_view * view_from_world * world.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let uv = Vec2::new(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+        (uv * size.as_vec2()).as_uvec2().min(size - 1)
+    }
+}
+
+/// A floor of `20 * scale` and, optionally, a unit box (times `scale`) standing on it.
+pub fn spawn_box_on_plane(world: &mut World, scale: f32, with_box: bool) {
+    let floor = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Plane3d::default().mesh().size(20.0 * scale, 20.0 * scale));
+    let cube = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_length(scale));
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::srgb(0.8, 0.8, 0.8),
+            perceptual_roughness: 1.0,
+            ..default()
+        });
+    world.spawn((Mesh3d(floor), MeshMaterial3d(material.clone())));
+    if with_box {
+        world.spawn((
+            Mesh3d(cube),
+            MeshMaterial3d(material),
+            Transform::from_xyz(0.0, 0.5 * scale, 0.0),
+        ));
+    }
+    world.spawn((
+        DirectionalLight {
+            illuminance: 5_000.0,
+            ..default()
+        },
+        Transform::from_xyz(1.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+}
+
+/// Renders with one camera. `npr` adds the plugin; `camera_extra` is inserted on the
+/// camera (Ssao, debug view, Msaa, Hdr...).
+pub fn render_scene(
+    size: UVec2,
+    view: View,
+    npr: bool,
+    scene: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    let _gpu = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut renderer = HeadlessRenderer::new(size);
+    if npr {
+        renderer.app_mut().add_plugins(NprPlugin);
+    }
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    scene(world);
+    let mut camera = world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        view.transform(),
+        view.projection(),
+    ));
+    camera_extra(&mut camera);
+    renderer.render().unwrap_or_else(|e| panic!("headless render failed: {e}"))
+}
+
+/// The AO buffer of a box-on-plane scene, drawn by the debug view.
+pub fn render_ao(size: UVec2, view: View, scale: f32, with_box: bool, ssao: Ssao, mode: NprDebugView) -> Frame {
+    render_scene(
+        size,
+        view,
+        true,
+        |world| spawn_box_on_plane(world, scale, with_box),
+        |camera| {
+            camera.insert((ssao, mode));
+        },
+    )
+}
+
+/// Mean and variance of `values`.
+pub fn mean_variance(values: &[f32]) -> (f32, f32) {
+    let n = values.len() as f32;
+    let mean = values.iter().sum::<f32>() / n;
+    let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f32>() / n;
+    (mean, variance)
+}
+
+/// Values of the `radius`-square window around `center`.
+pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
+    let mut out = Vec::new();
+    for y in center.y.saturating_sub(radius)..=(center.y + radius).min(frame.size.y - 1) {
+        for x in center.x.saturating_sub(radius)..=(center.x + radius).min(frame.size.x - 1) {
+            out.push(frame.value(x, y));
+        }
+    }
+    out
+}

@@ -1,0 +1,9 @@
+//! Rendering tests, one module per stage, in one binary so Bevy is linked once.
+//! They run on the machine's Vulkan adapter (Mesa's software driver without a GPU);
+//! a machine with no adapter fails them.
+
+mod blur;
+mod common;
+mod extremes;
+mod plain;
+mod ssao;
