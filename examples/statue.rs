@@ -90,6 +90,7 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
             ..default()
         },
         Ssao::high(),
+        Msaa::Off,
         target.bundle(options),
         Orbit,
     ));

@@ -17,7 +17,7 @@ use bevy::{
     },
 };
 
-use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, fullscreen_pipeline};
+use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline};
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
 /// tonemapping, so the values are shown as they are). Needs [`Ssao`](crate::ssao::Ssao)
@@ -147,17 +147,14 @@ fn debug_view_node(
         NprDebugView::RawAo => &bind_groups.raw_ao,
         _ => &bind_groups.final_ao,
     };
-    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
-        label: Some("npr_debug_view"),
-        color_attachments: &[Some(target.get_unsampled_color_attachment())],
-        ..default()
-    });
-    if let Some(viewport) = &camera.viewport {
-        pass.set_camera_viewport(viewport);
-    }
-    pass.set_render_pipeline(pipeline);
-    pass.set_bind_group(0, &bind_groups.view, &[view_offset.offset]);
-    pass.set_bind_group(1, &bind_groups.linear_depth, &[]);
-    pass.set_bind_group(2, ao, &[]);
-    pass.draw(0..3, 0..1);
+    draw_over_view(
+        &mut ctx,
+        "npr_debug_view",
+        target.get_unsampled_color_attachment(),
+        camera.viewport.as_ref(),
+        pipeline,
+        bind_groups,
+        view_offset.offset,
+        ao,
+    );
 }

@@ -26,7 +26,7 @@ use std::{
 };
 
 use bevy::{
-    app::{PluginsState, ScheduleRunnerPlugin},
+    app::{PluginGroupBuilder, PluginsState, ScheduleRunnerPlugin},
     asset::RenderAssetUsages,
     log::LogPlugin,
     prelude::*,
@@ -128,9 +128,19 @@ pub struct HeadlessRenderer {
 static LOGGER_INSTALLED: AtomicBool = AtomicBool::new(false);
 
 impl HeadlessRenderer {
-    /// A headless app with Bevy's default plugins (no window, no winit) and an 8-bit
-    /// sRGB render target of `size` pixels (each side at least 1).
+    /// A headless app with Bevy's default plugins (no window) and an 8-bit sRGB render
+    /// target of `size` pixels (each side at least 1).
     pub fn new(size: UVec2) -> Self {
+        Self::with_plugins(size, |plugins| plugins)
+    }
+
+    /// Like [`new`](Self::new), with a chance to change Bevy's default plugins first.
+    /// Builds with Bevy's `bevy_winit` feature must disable `WinitPlugin` here (it opens
+    /// a display): `|plugins| plugins.disable::<bevy::winit::WinitPlugin>()`.
+    pub fn with_plugins(
+        size: UVec2,
+        adjust: impl FnOnce(PluginGroupBuilder) -> PluginGroupBuilder,
+    ) -> Self {
         let size = size.max(UVec2::ONE);
         let mut app = App::new();
         let plugins = DefaultPlugins
@@ -147,6 +157,7 @@ impl HeadlessRenderer {
             })
             // Rendering on the main thread lets us inspect the render world between frames.
             .disable::<PipelinedRenderingPlugin>();
+        let plugins = adjust(plugins);
         if LOGGER_INSTALLED.swap(true, Ordering::SeqCst) {
             app.add_plugins(plugins.disable::<LogPlugin>());
         } else {

@@ -3,7 +3,7 @@
 //! groups the stages read them through.
 
 use bevy::{
-    camera::CameraRenderGraph,
+    camera::Viewport,
     core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures},
     ecs::entity::EntityHashSet,
     image::ToExtents,
@@ -11,12 +11,12 @@ use bevy::{
     prelude::*,
     render::{
         Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems,
-        camera::ExtractedCamera,
+        camera::{CameraRenderGraph, ExtractedCamera},
         render_resource::{
             binding_types::{texture_2d, texture_depth_2d, uniform_buffer},
             *,
         },
-        renderer::{RenderDevice, RenderQueue},
+        renderer::{RenderContext, RenderDevice, RenderQueue},
         sync_world::RenderEntity,
         texture::{CachedTexture, TextureCache},
         view::{Msaa, ViewUniform, ViewUniforms},
@@ -37,6 +37,7 @@ pub(crate) struct NprViewPlugin;
 
 impl Plugin for NprViewPlugin {
     fn build(&self, app: &mut App) {
+        app.add_systems(PostUpdate, disable_msaa_for_ssao);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -54,6 +55,21 @@ impl Plugin for NprViewPlugin {
     }
 }
 
+/// Ssao reads the single-sampled prepass, so, as Bevy does for deferred rendering,
+/// MSAA is switched off (with one warning) on cameras that have it.
+fn disable_msaa_for_ssao(mut cameras: Query<(Entity, &mut Msaa), With<Ssao>>) {
+    for (entity, mut msaa) in &mut cameras {
+        if *msaa != Msaa::Off {
+            warn!(
+                "camera {entity}: Ssao is incompatible with MSAA ({:?}); MSAA has been \
+                 disabled on this camera",
+                *msaa
+            );
+            *msaa = Msaa::Off;
+        }
+    }
+}
+
 /// What one camera asked for, validated, in the render world.
 #[derive(Component, Clone, Copy, Debug)]
 pub(crate) struct ExtractedNpr {
@@ -64,7 +80,6 @@ pub(crate) struct ExtractedNpr {
 /// Warnings are logged once per camera and problem, not every frame.
 #[derive(Default)]
 struct WarnedCameras {
-    msaa: EntityHashSet,
     settings: HashSet<(Entity, &'static str)>,
     debug_without_ssao: EntityHashSet,
 }
@@ -81,6 +96,7 @@ fn extract_npr_cameras(
             Option<&Msaa>,
         ),
         With<CameraRenderGraph>,
+        >,
     >,
     mut warned: Local<WarnedCameras>,
 ) {
@@ -89,18 +105,11 @@ fn extract_npr_cameras(
             continue;
         };
         let debug_view = debug_view.copied().unwrap_or_default();
+        // `disable_msaa_for_ssao` runs every frame before extraction; this only
+        // catches a camera whose Msaa changed after it.
         let msaa_on = msaa.is_some_and(|m| *m != Msaa::Off);
         let extracted = match ssao {
-            Some(_) if msaa_on => {
-                if warned.msaa.insert(main_entity) {
-                    warn!(
-                        "camera {main_entity}: Ssao needs Msaa::Off (it reads the \
-                         single-sampled prepass); AO is disabled for this camera"
-                    );
-                }
-                None
-            }
-            Some(ssao) if camera.is_active => {
+            Some(ssao) if camera.is_active && !msaa_on => {
                 let (ssao, fixed) = ssao.sanitized();
                 for field in fixed {
                     if warned.settings.insert((main_entity, field)) {
@@ -155,7 +164,7 @@ impl NprTextures {
 
 /// Size of the AO textures for a viewport: rounded up, never zero.
 pub(crate) fn ao_texture_size(viewport: UVec2, divisor: u32) -> UVec2 {
-    viewport.div_ceil(UVec2::splat(divisor)).max(UVec2::ONE)
+    UVec2::new(viewport.x.div_ceil(divisor), viewport.y.div_ceil(divisor)).max(UVec2::ONE)
 }
 
 fn prepare_npr_textures(
@@ -335,7 +344,6 @@ fn prepare_npr_bind_groups(
         return;
     };
     let view_layout = pipeline_cache.get_bind_group_layout(&layouts.view);
-    let single_layout = |descriptor| pipeline_cache.get_bind_group_layout(descriptor);
     for (entity, textures, uniform, prepass) in &views {
         let (Some(depth), Some(normals), Some(settings)) =
             (prepass.depth_view(), prepass.normal_view(), uniform.0.binding())
@@ -350,7 +358,7 @@ fn prepare_npr_bind_groups(
         let single = |label, layout: &BindGroupLayoutDescriptor, texture: &CachedTexture| {
             render_device.create_bind_group(
                 label,
-                &single_layout(layout),
+                &pipeline_cache.get_bind_group_layout(layout),
                 &BindGroupEntries::single(&texture.default_view),
             )
         };
@@ -374,7 +382,7 @@ pub(crate) fn fullscreen_pipeline(
     layout: Vec<BindGroupLayoutDescriptor>,
     fullscreen: &FullscreenShader,
     shader: Handle<Shader>,
-    shader_defs: Vec<ShaderDefVal>,
+    shader_defs: Vec<bevy::shader::ShaderDefVal>,
     target: ColorTargetState,
 ) -> RenderPipelineDescriptor {
     RenderPipelineDescriptor {
@@ -389,6 +397,33 @@ pub(crate) fn fullscreen_pipeline(
         }),
         ..default()
     }
+}
+
+/// Draws one fullscreen triangle over the camera's viewport of the main colour target,
+/// reading groups 0-2 (view, linear depth, the given AO texture).
+pub(crate) fn draw_over_view(
+    ctx: &mut RenderContext,
+    label: &'static str,
+    attachment: RenderPassColorAttachment,
+    viewport: Option<&Viewport>,
+    pipeline: &RenderPipeline,
+    bind_groups: &NprBindGroups,
+    view_offset: u32,
+    ao: &BindGroup,
+) {
+    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(attachment)],
+        ..default()
+    });
+    if let Some(viewport) = viewport {
+        pass.set_camera_viewport(viewport);
+    }
+    pass.set_render_pipeline(pipeline);
+    pass.set_bind_group(0, &bind_groups.view, &[view_offset]);
+    pass.set_bind_group(1, &bind_groups.linear_depth, &[]);
+    pass.set_bind_group(2, ao, &[]);
+    pass.draw(0..3, 0..1);
 }
 
 /// Draws one fullscreen triangle into `target` (cleared first: every pixel is written).

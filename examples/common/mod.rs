@@ -65,11 +65,17 @@ impl CameraTarget {
 }
 
 /// Parses the options and runs the example: in a window, or headless to a PNG.
-pub fn run(title: &str, scene: SceneBuilder, update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, ()> + Clone) {
+pub fn run<M>(
+    title: &str,
+    scene: SceneBuilder,
+    update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+) {
     let options = Options::parse();
     match options.screenshot.clone() {
         Some(path) => {
-            let mut renderer = HeadlessRenderer::new(options.size);
+            let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
+                plugins.disable::<bevy::winit::WinitPlugin>()
+            });
             renderer.app_mut().add_plugins(NprPlugin).add_systems(Update, update);
             let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
             scene(renderer.app_mut().world_mut(), &options, target);

@@ -133,7 +133,7 @@ fn init_blur_pipelines(
     pipeline_cache: Res<PipelineCache>,
 ) {
     let shader = load_embedded_asset!(asset_server.as_ref(), "blur.wgsl");
-    let mut queue = |label, def: &str| {
+    let queue = |label, def: &str| {
         pipeline_cache.queue_render_pipeline(fullscreen_pipeline(
             label,
             vec![

@@ -23,7 +23,7 @@ use bevy::{
 };
 
 use crate::ssao::AoResolution;
-use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, fullscreen_pipeline};
+use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline};
 
 pub(crate) struct CompositePlugin;
 
@@ -151,19 +151,15 @@ fn composite_node(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/composite");
-    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
-        label: Some("npr_composite"),
-        color_attachments: &[Some(target.get_color_attachment())],
-        ..default()
-    });
-    if let Some(viewport) = &camera.viewport {
-        pass.set_camera_viewport(viewport);
-    }
-    pass.set_render_pipeline(pipeline);
-    pass.set_bind_group(0, &bind_groups.view, &[view_offset.offset]);
-    pass.set_bind_group(1, &bind_groups.linear_depth, &[]);
-    pass.set_bind_group(2, &bind_groups.final_ao, &[]);
-    pass.draw(0..3, 0..1);
-    drop(pass);
+    draw_over_view(
+        &mut ctx,
+        "npr_composite",
+        target.get_color_attachment(),
+        camera.viewport.as_ref(),
+        pipeline,
+        bind_groups,
+        view_offset.offset,
+        &bind_groups.final_ao,
+    );
     span.end(ctx.command_encoder());
 }

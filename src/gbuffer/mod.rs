@@ -75,7 +75,7 @@ impl Plugin for GBufferPlugin {
 }
 
 #[derive(Resource)]
-struct GBufferPipeline(CachedRenderPipelineId);
+pub(crate) struct GBufferPipeline(CachedRenderPipelineId);
 
 fn init_gbuffer_pipeline(
     mut commands: Commands,

@@ -15,7 +15,7 @@ use bevy::{
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
-        view::{Msaa, ViewUniformOffset},
+        view::ViewUniformOffset,
     },
 };
 
@@ -32,9 +32,10 @@ use crate::view::{
 /// in front of it. The noisy result is blurred (see [`AoBlur`]) and applied after the
 /// opaque main pass, before transparent geometry, so glass is not darkened.
 ///
-/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically) and
-/// `Msaa::Off` (added automatically when spawned together with the camera; a camera
-/// with MSAA on gets one warning and no AO).
+/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). MSAA is
+/// incompatible (the prepass would be multisampled): like Bevy does for deferred
+/// rendering, the plugin sets `Msaa::Off` on cameras with `Ssao`, with one warning.
+/// Spawn the camera with `Msaa::Off` to silence it.
 ///
 /// # Cost
 /// Per frame: one linear-depth pass, one SSAO pass of `samples` depth reads per pixel,
@@ -44,7 +45,7 @@ use crate::view::{
 /// resolution. Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
-#[require(DepthPrepass, NormalPrepass, Msaa = Msaa::Off)]
+#[require(DepthPrepass, NormalPrepass)]
 pub struct Ssao {
     /// Radius of the sampled hemisphere, in world units. Occluders farther than this
     /// from the shaded point fade out (the paper's range check, made smooth).
@@ -223,7 +224,7 @@ impl SpecializedRenderPipeline for SsaoPipeline {
             vec![self.layouts.view.clone(), self.layouts.linear_depth.clone()],
             &self.fullscreen,
             self.shader.clone(),
-            vec![ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples)],
+            vec![bevy::shader::ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples)],
             ColorTargetState::from(crate::view::AO_FORMAT),
         )
     }

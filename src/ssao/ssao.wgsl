@@ -5,6 +5,16 @@
 
 @group(1) @binding(0) var linear_depth: texture_2d<f32>;
 
+// Smaller one-sided change of linear depth from `pixel` along `axis`; sky counts as
+// no change.
+fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) -> f32 {
+    let forward = textureLoad(linear_depth, clamp(pixel + axis, vec2(0), size - 1), 0).r;
+    let backward = textureLoad(linear_depth, clamp(pixel - axis, vec2(0), size - 1), 0).r;
+    let f = select(abs(forward - depth), 3.0e38, is_sky(forward));
+    let b = select(abs(backward - depth), 3.0e38, is_sky(backward));
+    return select(min(f, b), 0.0, min(f, b) >= 1.0e38);
+}
+
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
@@ -28,6 +38,11 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let bitangent = cross(normal, tangent);
 
     let radius = settings.radius;
+    // A sample is compared with the depth at the centre of the pixel it falls in, up
+    // to half a pixel away; on surfaces seen at a grazing angle depth changes fast
+    // across a pixel, so the tolerance includes the local depth change per pixel (the
+    // smaller one-sided difference, so a silhouette next door does not count).
+    let slope = max(depth_step(pixel, vec2(1, 0), depth, size), depth_step(pixel, vec2(0, 1), depth, size));
     // Relative to the radius, so it means the same at any scene scale; the depth term
     // covers float precision of far surfaces.
     let bias = settings.bias * radius + depth * 1e-5;
@@ -52,7 +67,9 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         // Occluded when the depth buffer is in front of the sample; the paper's range
         // check, made smooth, ignores occluders much farther than the radius.
         let in_range = smoothstep(0.0, 1.0, radius / max(abs(depth - scene_depth), 1e-30));
-        occlusion += select(0.0, in_range, scene_depth < -sample.z - bias);
+        // Depth change per pixel grows with distance squared on a plane.
+        let sample_slope = slope * (-sample.z / depth) * (-sample.z / depth);
+        occlusion += select(0.0, in_range, scene_depth < -sample.z - bias - sample_slope);
     }
     let visibility = clamp(1.0 - occlusion / f32(#{SAMPLE_COUNT}u), 0.0, 1.0);
     // pow(0, 0) is undefined in WGSL: keep the base positive.

@@ -13,6 +13,12 @@ use bevy_npr_ssao::{
 /// apps only thrash memory.
 static GPU: Mutex<()> = Mutex::new(());
 
+/// A headless renderer; the tests link Bevy with winit (for the examples), which must
+/// stay off here.
+pub fn renderer(size: UVec2) -> HeadlessRenderer {
+    HeadlessRenderer::with_plugins(size, |plugins| plugins.disable::<bevy::winit::WinitPlugin>())
+}
+
 /// Where tests write the PNGs they render, for people to look at.
 pub fn out_path(name: &str) -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render");
@@ -120,7 +126,7 @@ pub fn render_scene(
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> Frame {
     let _gpu = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut renderer = HeadlessRenderer::new(size);
+    let mut renderer = renderer(size);
     if npr {
         renderer.app_mut().add_plugins(NprPlugin);
     }

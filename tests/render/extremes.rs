@@ -134,17 +134,11 @@ fn hdr_camera() {
 }
 
 #[test]
-fn msaa_disables_ao_without_crashing() {
-    let scene = |world: &mut World| spawn_box_on_plane(world, 1.0, true);
-    let msaa = |c: &mut EntityWorldMut| {
+fn msaa_is_switched_off_and_ao_still_works() {
+    let (open, corner) = check("msaa", view(1.0), 1.0, Ssao::high(), |c| {
         c.insert(Msaa::Sample4);
-    };
-    let with_ssao = render_scene(SIZE, view(1.0), true, scene, |c| {
-        c.insert(Ssao::high());
-        msaa(c);
     });
-    let without = render_scene(SIZE, view(1.0), true, scene, msaa);
-    assert_eq!(with_ssao, without, "AO is disabled (with a warning) under MSAA");
+    assert!(open > 0.95 && corner < 0.7, "msaa: open {open}, corner {corner}");
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Cameras without `Ssao` render exactly as plain Bevy.
 
 use bevy::{camera::{RenderTarget, Viewport}, prelude::*};
-use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+use bevy_npr_ssao::prelude::*;
 
 use crate::common::*;
 
@@ -46,7 +46,7 @@ fn ssao_darkens_the_crease_in_the_lit_image() {
 /// Two cameras side by side on one target: only the one with `Ssao` is darkened.
 fn split_screen(left_ssao: bool) -> bevy_npr_ssao::headless::Frame {
     let size = UVec2::new(2 * SIZE.x, SIZE.y);
-    let mut renderer = HeadlessRenderer::new(size);
+    let mut renderer = renderer(size);
     renderer.app_mut().add_plugins(NprPlugin);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
