@@ -33,6 +33,7 @@ fn edge_column(frame: &Frame, rows: std::ops::Range<u32>, edge: u32) -> f32 {
         .map(|x| rows.clone().map(|y| frame.value(x, y)).sum::<f32>() / rows.len() as f32)
         .collect();
     let (left, right) = (profile[edge as usize - 4], profile[edge as usize + 4]);
+    assert!((left - right).abs() > 0.1, "the AO steps at the silhouette: {left} .. {right}");
     let half = 0.5 * (left + right);
     for x in edge - 4..edge + 4 {
         let (a, b) = (profile[x as usize], profile[x as usize + 1]);
@@ -45,18 +46,19 @@ fn edge_column(frame: &Frame, rows: std::ops::Range<u32>, edge: u32) -> f32 {
 
 #[test]
 fn bilateral_blur_keeps_the_silhouette_edge() {
-    // A box 0.3 in front of a wall, seen head on: the wall around the box's silhouette
+    // A box 0.07 in front of a wall, seen head on: the wall around the box's silhouette
     // is darkened, the box's front face is not.
     let view = View::new(Vec3::new(0.0, 0.5, 3.0), Vec3::new(0.0, 0.5, 0.0));
     let scene = |world: &mut World| {
         spawn_box_on_plane(world, 1.0, true);
         let wall = world.resource_mut::<Assets<Mesh>>().add(Cuboid::new(10.0, 4.0, 0.1));
         let material = world.resource_mut::<Assets<StandardMaterial>>().add(StandardMaterial::default());
-        world.spawn((Mesh3d(wall), MeshMaterial3d(material), Transform::from_xyz(0.0, 2.0, -0.85)));
+        world.spawn((Mesh3d(wall), MeshMaterial3d(material), Transform::from_xyz(0.0, 2.0, -0.62)));
     };
     let render = |blur, mode| {
         render_scene(SIZE, view, true, scene, |c| {
-            c.insert((Ssao { blur, ..Ssao::high() }, mode));
+            // A strong intensity makes the halo on the wall contrast with the box face.
+            c.insert((Ssao { blur, intensity: 4.0, ..Ssao::high() }, mode));
         })
     };
     let raw = render(AoBlur::None, NprDebugView::RawAo);
@@ -67,7 +69,9 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
     let edge = view.project(Vec3::new(0.5, 0.5, 0.5), SIZE);
     let rows = edge.y - 8..edge.y + 8;
     let raw_edge = edge_column(&raw, rows.clone(), edge.x);
-    let blurred_edge = edge_column(&blurred, rows, edge.x);
+    let blurred_edge = edge_column(&blurred, rows.clone(), edge.x);
+    let box_edge = edge_column(&render(AoBlur::Box, NprDebugView::BlurredAo), rows.clone(), edge.x);
+    println!("AO edge: raw {raw_edge:.2}, bilateral {blurred_edge:.2}, box {box_edge:.2}");
     assert!(
         (raw_edge - blurred_edge).abs() <= 1.0,
         "edge moved from {raw_edge} to {blurred_edge}"

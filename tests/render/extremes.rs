@@ -7,7 +7,7 @@ use bevy_npr_ssao::{headless::Frame, prelude::*};
 
 use crate::common::*;
 
-const SIZE: UVec2 = UVec2::new(96, 96);
+const SIZE: UVec2 = UVec2::new(128, 128);
 
 fn view(scale: f32) -> View {
     View {
@@ -16,12 +16,13 @@ fn view(scale: f32) -> View {
     }
 }
 
-/// Non-sky pixels of an AO frame: the depth view marks the sky black.
-fn surface_values(ao: &Frame, depth: &Frame) -> Vec<f32> {
+/// Non-sky pixels of an AO frame: the normals view marks the sky black, and no unit
+/// normal encodes to black.
+fn surface_values(ao: &Frame, normals: &Frame) -> Vec<f32> {
     ao.values()
         .into_iter()
-        .zip(depth.values())
-        .filter(|&(_, d)| d > 0.0)
+        .zip(normals.rgba.chunks_exact(4))
+        .filter(|(_, n)| n[..3] != [0, 0, 0])
         .map(|(v, _)| v)
         .collect()
 }
@@ -43,8 +44,8 @@ fn check(name: &str, view: View, scale: f32, ssao: Ssao, extra: impl Fn(&mut Ent
     };
     let ao = render(NprDebugView::BlurredAo);
     ao.save_png(out_path(&format!("extreme_{name}"))).unwrap();
-    let depth = render(NprDebugView::Depth);
-    let surface = surface_values(&ao, &depth);
+    let normals = render(NprDebugView::Normals);
+    let surface = surface_values(&ao, &normals);
     assert!(!surface.is_empty(), "{name}: no geometry visible");
     assert!(surface.iter().all(|v| (0.0..=1.0).contains(v)));
     let (mean, _) = mean_variance(&surface);
@@ -56,7 +57,7 @@ fn check(name: &str, view: View, scale: f32, ssao: Ssao, extra: impl Fn(&mut Ent
     let corner = view.project(Vec3::new(0.53, 0.0, 0.0) * scale, SIZE);
     (
         mean_variance(&window(&ao, open, 1)).0,
-        window(&ao, corner, 1).into_iter().fold(1.0, f32::min),
+        window(&ao, corner, 2).into_iter().fold(1.0, f32::min),
     )
 }
 

@@ -5,7 +5,7 @@ use bevy_npr_ssao::prelude::*;
 
 use crate::common::*;
 
-const SIZE: UVec2 = UVec2::new(128, 96);
+const SIZE: UVec2 = UVec2::new(192, 144);
 
 fn view() -> View {
     View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0))
@@ -28,19 +28,43 @@ fn camera_without_ssao_matches_plain_bevy() {
     assert!(difference <= 1, "max channel difference {difference}");
 }
 
+fn srgb_to_linear(byte: u8) -> f32 {
+    let c = byte as f32 / 255.0;
+    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+}
+
 #[test]
-fn ssao_darkens_the_crease_in_the_lit_image() {
+fn ssao_multiplies_the_lit_colour() {
     let scene = |world: &mut World| spawn_box_on_plane(world, 1.0, true);
-    let plain = render_scene(SIZE, view(), true, scene, |_| {});
-    let ao = render_scene(SIZE, view(), true, scene, |c| {
+    let msaa_off = |c: &mut EntityWorldMut| {
+        c.insert(bevy::render::view::Msaa::Off);
+    };
+    let plain = render_scene(SIZE, view(), true, scene, msaa_off);
+    let lit = render_scene(SIZE, view(), true, scene, |c| {
         c.insert(Ssao::high());
     });
-    ao.save_png(out_path("lit_with_ssao")).unwrap();
-    let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
-    let open = view().project(Vec3::new(1.8, 0.0, 2.0), SIZE);
-    let luma = |f: &bevy_npr_ssao::headless::Frame, p: UVec2| f.pixel(p.x, p.y)[1] as f32;
-    assert!(luma(&ao, corner) < 0.8 * luma(&plain, corner), "crease darkened");
-    assert!((luma(&ao, open) - luma(&plain, open)).abs() <= 3.0, "open floor untouched");
+    let ao = render_scene(SIZE, view(), true, scene, |c| {
+        c.insert((Ssao::high(), NprDebugView::BlurredAo));
+    });
+    lit.save_png(out_path("lit_with_ssao")).unwrap();
+    // Every pixel: colour with AO = colour without AO * AO, in linear light, up to the
+    // 8-bit quantisation of the three images.
+    let mut darkened = 0;
+    for y in 0..SIZE.y {
+        for x in 0..SIZE.x {
+            let a = ao.value(x, y);
+            for c in 0..3 {
+                let expected = srgb_to_linear(plain.pixel(x, y)[c]) * a;
+                let got = srgb_to_linear(lit.pixel(x, y)[c]);
+                assert!(
+                    (got - expected).abs() <= 0.012 + 0.02 * expected,
+                    "({x}, {y}) channel {c}: {got} vs {expected} (ao {a})"
+                );
+            }
+            darkened += (a < 0.7) as u32;
+        }
+    }
+    assert!(darkened > 20, "the crease is darkened ({darkened} pixels below 0.7)");
 }
 
 /// Two cameras side by side on one target: only the one with `Ssao` is darkened.
@@ -79,9 +103,9 @@ fn only_the_camera_with_ssao_is_darkened() {
     frame.save_png(out_path("two_cameras")).unwrap();
     let reference = split_screen(false);
     let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
-    let left = frame.pixel(corner.x, corner.y)[1] as f32;
-    let right = frame.pixel(corner.x + SIZE.x, corner.y)[1] as f32;
-    assert!(left < 0.8 * right, "left (Ssao) {left} vs right {right}");
+    let left = srgb_to_linear(frame.pixel(corner.x, corner.y)[1]);
+    let right = srgb_to_linear(frame.pixel(corner.x + SIZE.x, corner.y)[1]);
+    assert!(left < 0.75 * right, "left (Ssao) {left} vs right {right}, linear");
     // The right half is exactly what it is without any Ssao camera.
     for y in 0..SIZE.y {
         for x in SIZE.x..2 * SIZE.x {
