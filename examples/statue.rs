@@ -10,7 +10,11 @@
 #[path = "common/mod.rs"]
 mod common;
 
-use bevy::{asset::RenderAssetUsages, mesh::{Indices, PrimitiveTopology}, prelude::*};
+use bevy::{
+    asset::RenderAssetUsages,
+    mesh::{Indices, PrimitiveTopology},
+    prelude::*,
+};
 use bevy_npr_ssao::prelude::*;
 use common::{CameraTarget, Options};
 
@@ -98,7 +102,11 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
 
 /// Slowly orbits the camera in a window; static in screenshots (no time passes there
 /// before pipelines settle, and the capture waits for a stable image).
-fn orbit_camera(time: Res<Time>, windows: Query<(), With<Window>>, mut cameras: Query<&mut Transform, With<Orbit>>) {
+fn orbit_camera(
+    time: Res<Time>,
+    windows: Query<(), With<Window>>,
+    mut cameras: Query<&mut Transform, With<Orbit>>,
+) {
     if windows.is_empty() {
         return;
     }
@@ -111,7 +119,12 @@ fn orbit_camera(time: Res<Time>, windows: Query<(), With<Window>>, mut cameras: 
 fn torus_knot(p: u32, q: u32, scale: f32, tube: f32, segments: u32, sides: u32) -> Mesh {
     let curve = |t: f32| {
         let r = 2.0 + (q as f32 * t).cos();
-        Vec3::new(r * (p as f32 * t).cos(), -(q as f32 * t).sin(), r * (p as f32 * t).sin()) * scale * 0.5
+        Vec3::new(
+            r * (p as f32 * t).cos(),
+            -(q as f32 * t).sin(),
+            r * (p as f32 * t).sin(),
+        ) * scale
+            * 0.5
     };
     let mut positions = Vec::new();
     let mut normals = Vec::new();
@@ -136,10 +149,13 @@ fn torus_knot(p: u32, q: u32, scale: f32, tube: f32, segments: u32, sides: u32) 
             indices.extend([a, b, a + 1, a + 1, b, b + 1]);
         }
     }
-    Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::RENDER_WORLD)
-        .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
-        .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
-        .with_inserted_indices(Indices::U32(indices))
+    Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::RENDER_WORLD,
+    )
+    .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
+    .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
+    .with_inserted_indices(Indices::U32(indices))
 }
 
 /// An icosphere pushed in and out along its normals by a sum of sines: deep pits.

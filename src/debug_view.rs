@@ -17,7 +17,9 @@ use bevy::{
     },
 };
 
-use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline};
+use crate::view::{
+    ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline,
+};
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
 /// tonemapping, so the values are shown as they are). Needs [`Ssao`](crate::ssao::Ssao)
@@ -51,8 +53,14 @@ impl Plugin for DebugViewPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<DebugViewPipeline>>()
-            .add_systems(RenderStartup, init_debug_view_pipeline.after(crate::view::init_layouts))
-            .add_systems(Render, prepare_debug_view_pipelines.in_set(RenderSystems::Prepare))
+            .add_systems(
+                RenderStartup,
+                init_debug_view_pipeline.after(crate::view::init_layouts),
+            )
+            .add_systems(
+                Render,
+                prepare_debug_view_pipelines.in_set(RenderSystems::Prepare),
+            )
             .add_systems(
                 Core3d,
                 debug_view_node

@@ -99,12 +99,19 @@ impl Frame {
 
     /// Every pixel's [`value`](Self::value), row-major.
     pub fn values(&self) -> Vec<f32> {
-        self.rgba.chunks_exact(4).map(|p| p[0] as f32 / 255.0).collect()
+        self.rgba
+            .chunks_exact(4)
+            .map(|p| p[0] as f32 / 255.0)
+            .collect()
     }
 
     /// Writes the image as a PNG (alpha dropped).
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), image::ImageError> {
-        let rgb: Vec<u8> = self.rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect();
+        let rgb: Vec<u8> = self
+            .rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
         image::RgbImage::from_raw(self.size.x, self.size.y, rgb)
             .expect("buffer matches size")
             .save(path)
@@ -165,12 +172,8 @@ impl HeadlessRenderer {
         }
         app.add_plugins(ScheduleRunnerPlugin::default());
 
-        let mut image = Image::new_target_texture(
-            size.x,
-            size.y,
-            TextureFormat::Rgba8UnormSrgb,
-            None,
-        );
+        let mut image =
+            Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
         image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
         image.asset_usage = RenderAssetUsages::RENDER_WORLD;
         let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
@@ -237,7 +240,8 @@ impl HeadlessRenderer {
             // These two are retried by the cache once the shader assets arrive.
             if matches!(
                 error,
-                ShaderCacheError::ShaderNotLoaded(_) | ShaderCacheError::ShaderImportNotYetAvailable
+                ShaderCacheError::ShaderNotLoaded(_)
+                    | ShaderCacheError::ShaderImportNotYetAvailable
             ) {
                 continue;
             }
@@ -294,7 +298,11 @@ impl HeadlessRenderer {
             }
             self.app.update();
             frames += 1;
-            settled = if self.pending_pipelines()? == 0 { settled + 1 } else { 0 };
+            settled = if self.pending_pipelines()? == 0 {
+                settled + 1
+            } else {
+                0
+            };
         }
         let mut previous = self.capture()?;
         for _ in 0..8 {
@@ -309,6 +317,30 @@ impl HeadlessRenderer {
         })
     }
 
+    /// Mean GPU milliseconds of every render time span recorded so far (Bevy's
+    /// `DiagnosticsStore` paths `render/<span>/elapsed_gpu`), keyed by span name, e.g.
+    /// `npr/ssao`. Empty unless Bevy's `RenderDiagnosticsPlugin` was added and the
+    /// adapter supports timestamp queries (the software Vulkan driver does).
+    pub fn gpu_timings(&self) -> Vec<(String, f64)> {
+        let Some(store) = self
+            .app
+            .world()
+            .get_resource::<bevy::diagnostic::DiagnosticsStore>()
+        else {
+            return Vec::new();
+        };
+        let mut timings: Vec<(String, f64)> = store
+            .iter()
+            .filter_map(|diagnostic| {
+                let path = diagnostic.path().as_str();
+                let span = path.strip_prefix("render/")?.strip_suffix("/elapsed_gpu")?;
+                Some((span.to_string(), diagnostic.average()?))
+            })
+            .collect();
+        timings.sort_by(|a, b| a.0.cmp(&b.0));
+        timings
+    }
+
     /// Runs `frames` frames (animations advance), then captures without waiting for
     /// stability: for dynamic scenes. Pipelines are compiled first.
     pub fn render_after(&mut self, frames: u32) -> Result<Frame, HeadlessError> {
@@ -321,7 +353,11 @@ impl HeadlessRenderer {
             }
             self.app.update();
             waited += 1;
-            settled = if self.pending_pipelines()? == 0 { settled + 1 } else { 0 };
+            settled = if self.pending_pipelines()? == 0 {
+                settled + 1
+            } else {
+                0
+            };
         }
         for _ in 0..frames {
             self.app.update();

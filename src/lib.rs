@@ -21,6 +21,8 @@
 //!     .run();
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod blur;
 pub mod composite;
 pub mod debug_view;

@@ -84,20 +84,24 @@ struct WarnedCameras {
     debug_without_ssao: EntityHashSet,
 }
 
+/// Every camera that renders a schedule, with what our components ask of it.
+type NprCameraQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        RenderEntity,
+        &'static Camera,
+        Option<&'static Ssao>,
+        Option<&'static NprDebugView>,
+        Option<&'static Msaa>,
+    ),
+    With<CameraRenderGraph>,
+>;
+
 fn extract_npr_cameras(
     mut commands: Commands,
-    cameras: Extract<
-        Query<(
-            Entity,
-            RenderEntity,
-            &Camera,
-            Option<&Ssao>,
-            Option<&NprDebugView>,
-            Option<&Msaa>,
-        ),
-        With<CameraRenderGraph>,
-        >,
-    >,
+    cameras: Extract<NprCameraQuery>,
     mut warned: Local<WarnedCameras>,
 ) {
     for (main_entity, render_entity, camera, ssao, debug_view, msaa) in &cameras {
@@ -197,7 +201,8 @@ fn prepare_npr_textures(
         let raw_ao = texture("npr_raw_ao", AO_FORMAT);
         let blur_scratch = matches!(npr.ssao.blur, AoBlur::Bilateral { .. })
             .then(|| texture("npr_blur_scratch", AO_FORMAT));
-        let blurred_ao = (npr.ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
+        let blurred_ao =
+            (npr.ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
         commands.entity(entity).insert(NprTextures {
             ao_size,
             linear_depth,
@@ -242,7 +247,10 @@ fn prepare_npr_uniforms(
             Some((samples, kernel)) if samples == ssao.samples => kernel,
             _ => {
                 let mut padded = [Vec4::ZERO; Ssao::MAX_SAMPLES as usize];
-                for (slot, point) in padded.iter_mut().zip(kernel::hemisphere_kernel(ssao.samples)) {
+                for (slot, point) in padded
+                    .iter_mut()
+                    .zip(kernel::hemisphere_kernel(ssao.samples))
+                {
                     *slot = point.extend(0.0);
                 }
                 *kernel_cache = Some((ssao.samples, padded));
@@ -345,9 +353,11 @@ fn prepare_npr_bind_groups(
     };
     let view_layout = pipeline_cache.get_bind_group_layout(&layouts.view);
     for (entity, textures, uniform, prepass) in &views {
-        let (Some(depth), Some(normals), Some(settings)) =
-            (prepass.depth_view(), prepass.normal_view(), uniform.0.binding())
-        else {
+        let (Some(depth), Some(normals), Some(settings)) = (
+            prepass.depth_view(),
+            prepass.normal_view(),
+            uniform.0.binding(),
+        ) else {
             continue;
         };
         let view = render_device.create_bind_group(
@@ -364,7 +374,11 @@ fn prepare_npr_bind_groups(
         };
         commands.entity(entity).insert(NprBindGroups {
             view,
-            linear_depth: single("npr_linear_depth_bind_group", &layouts.linear_depth, &textures.linear_depth),
+            linear_depth: single(
+                "npr_linear_depth_bind_group",
+                &layouts.linear_depth,
+                &textures.linear_depth,
+            ),
             raw_ao: single("npr_raw_ao_bind_group", &layouts.ao, &textures.raw_ao),
             blur_scratch: textures
                 .blur_scratch
@@ -401,6 +415,7 @@ pub(crate) fn fullscreen_pipeline(
 
 /// Draws one fullscreen triangle over the camera's viewport of the main colour target,
 /// reading groups 0-2 (view, linear depth, the given AO texture).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_over_view(
     ctx: &mut RenderContext,
     label: &'static str,

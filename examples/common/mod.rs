@@ -17,6 +17,10 @@ pub struct Options {
     /// Show an NPR buffer instead of the scene.
     #[arg(long, value_enum)]
     pub debug_view: Option<DebugViewArg>,
+    /// Render headless for this many frames after warm-up and print the mean frame time
+    /// and per-pass GPU times (milliseconds) as one line of JSON.
+    #[arg(long, num_args = 0..=1, default_missing_value = "100")]
+    pub bench: Option<u32>,
 }
 
 /// `--debug-view` values.
@@ -59,9 +63,21 @@ impl CameraTarget {
     pub fn bundle(&self, options: &Options) -> impl Bundle {
         (
             self.0.clone().unwrap_or_default(),
-            options.debug_view.map(NprDebugView::from).unwrap_or_default(),
+            options
+                .debug_view
+                .map(NprDebugView::from)
+                .unwrap_or_default(),
         )
     }
+}
+
+/// A headless renderer with the plugin, for `--screenshot` and `--bench`.
+fn headless(options: &Options) -> HeadlessRenderer {
+    let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
+        plugins.disable::<bevy::winit::WinitPlugin>()
+    });
+    renderer.app_mut().add_plugins(NprPlugin);
+    renderer
 }
 
 /// Parses the options and runs the example: in a window, or headless to a PNG.
@@ -71,12 +87,51 @@ pub fn run<M>(
     update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) {
     let options = Options::parse();
+    if let Some(frames) = options.bench {
+        let mut renderer = headless(&options);
+        renderer.app_mut().add_plugins((
+            bevy::render::diagnostic::RenderDiagnosticsPlugin,
+            bevy::diagnostic::FrameTimeDiagnosticsPlugin::default(),
+        ));
+        renderer.app_mut().add_systems(Update, update);
+        let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
+        scene(renderer.app_mut().world_mut(), &options, target);
+        renderer.render().unwrap_or_else(|e| panic!("{title}: {e}"));
+        // Drop warm-up measurements: only the benchmarked frames count.
+        renderer
+            .app_mut()
+            .world_mut()
+            .resource_mut::<bevy::diagnostic::DiagnosticsStore>()
+            .iter_mut()
+            .for_each(|d| d.clear_history());
+        for _ in 0..frames {
+            renderer.update().unwrap_or_else(|e| panic!("{title}: {e}"));
+        }
+        let store = renderer
+            .app_mut()
+            .world()
+            .resource::<bevy::diagnostic::DiagnosticsStore>();
+        let frame_ms = store
+            .get(&bevy::diagnostic::FrameTimeDiagnosticsPlugin::FRAME_TIME)
+            .and_then(|d| d.average())
+            .unwrap_or(f64::NAN);
+        let passes: Vec<String> = renderer
+            .gpu_timings()
+            .into_iter()
+            .map(|(span, ms)| format!("\"{span}\":{ms:.4}"))
+            .collect();
+        println!(
+            "{{\"example\":\"{title}\",\"size\":[{},{}],\"frames\":{frames},\"frame_ms\":{frame_ms:.3},\"gpu_ms\":{{{}}}}}",
+            options.size.x,
+            options.size.y,
+            passes.join(",")
+        );
+        return;
+    }
     match options.screenshot.clone() {
         Some(path) => {
-            let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
-                plugins.disable::<bevy::winit::WinitPlugin>()
-            });
-            renderer.app_mut().add_plugins(NprPlugin).add_systems(Update, update);
+            let mut renderer = headless(&options);
+            renderer.app_mut().add_systems(Update, update);
             let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
             scene(renderer.app_mut().world_mut(), &options, target);
             let frame = renderer.render().unwrap_or_else(|e| {

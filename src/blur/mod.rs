@@ -108,7 +108,10 @@ impl Plugin for BlurPlugin {
             return;
         };
         render_app
-            .add_systems(RenderStartup, init_blur_pipelines.after(crate::view::init_layouts))
+            .add_systems(
+                RenderStartup,
+                init_blur_pipelines.after(crate::view::init_layouts),
+            )
             .add_systems(
                 Core3d,
                 blur_node
@@ -170,7 +173,11 @@ fn blur_node(
         return;
     };
     // (pipeline, input, output) per pass.
-    let passes = match (npr.ssao.blur, &textures.blur_scratch, &bind_groups.blur_scratch) {
+    let passes = match (
+        npr.ssao.blur,
+        &textures.blur_scratch,
+        &bind_groups.blur_scratch,
+    ) {
         (AoBlur::Box, _, _) => vec![(pipelines.box_blur, &bind_groups.raw_ao, blurred)],
         (AoBlur::Bilateral { .. }, Some(scratch), Some(scratch_group)) => vec![
             (pipelines.horizontal, &bind_groups.raw_ao, scratch),

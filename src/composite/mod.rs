@@ -23,7 +23,9 @@ use bevy::{
 };
 
 use crate::ssao::AoResolution;
-use crate::view::{ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline};
+use crate::view::{
+    ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline,
+};
 
 pub(crate) struct CompositePlugin;
 
@@ -35,8 +37,14 @@ impl Plugin for CompositePlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<CompositePipeline>>()
-            .add_systems(RenderStartup, init_composite_pipeline.after(crate::view::init_layouts))
-            .add_systems(Render, prepare_composite_pipelines.in_set(RenderSystems::Prepare))
+            .add_systems(
+                RenderStartup,
+                init_composite_pipeline.after(crate::view::init_layouts),
+            )
+            .add_systems(
+                Render,
+                prepare_composite_pipelines.in_set(RenderSystems::Prepare),
+            )
             .add_systems(
                 Core3d,
                 composite_node

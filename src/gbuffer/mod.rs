@@ -64,7 +64,10 @@ impl Plugin for GBufferPlugin {
             return;
         };
         render_app
-            .add_systems(RenderStartup, init_gbuffer_pipeline.after(crate::view::init_layouts))
+            .add_systems(
+                RenderStartup,
+                init_gbuffer_pipeline.after(crate::view::init_layouts),
+            )
             .add_systems(
                 Core3d,
                 gbuffer_node

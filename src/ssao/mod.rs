@@ -183,8 +183,14 @@ impl Plugin for SsaoPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<SsaoPipeline>>()
-            .add_systems(RenderStartup, init_ssao_pipeline.after(crate::view::init_layouts))
-            .add_systems(Render, prepare_ssao_pipelines.in_set(RenderSystems::Prepare))
+            .add_systems(
+                RenderStartup,
+                init_ssao_pipeline.after(crate::view::init_layouts),
+            )
+            .add_systems(
+                Render,
+                prepare_ssao_pipelines.in_set(RenderSystems::Prepare),
+            )
             .add_systems(
                 Core3d,
                 ssao_node
@@ -224,7 +230,10 @@ impl SpecializedRenderPipeline for SsaoPipeline {
             vec![self.layouts.view.clone(), self.layouts.linear_depth.clone()],
             &self.fullscreen,
             self.shader.clone(),
-            vec![bevy::shader::ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples)],
+            vec![bevy::shader::ShaderDefVal::UInt(
+                "SAMPLE_COUNT".into(),
+                samples,
+            )],
             ColorTargetState::from(crate::view::AO_FORMAT),
         )
     }

@@ -11,7 +11,10 @@ const SIZE: UVec2 = UVec2::new(160, 128);
 fn blur_lowers_variance_on_the_floor() {
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
     // Few samples: the raw AO near the box is visibly noisy.
-    let ssao = Ssao { samples: 8, ..Ssao::high() };
+    let ssao = Ssao {
+        samples: 8,
+        ..Ssao::high()
+    };
     let raw = render_ao(SIZE, view, 1.0, true, ssao, NprDebugView::RawAo);
     raw.save_png(out_path("blur_raw")).unwrap();
     // The floor in front of the box, inside the AO radius of it.
@@ -19,10 +22,24 @@ fn blur_lowers_variance_on_the_floor() {
     let (_, raw_variance) = mean_variance(&window(&raw, region, 3));
     assert!(raw_variance > 0.0, "raw AO shows the noise pattern");
     for blur in [AoBlur::Box, AoBlur::default()] {
-        let blurred = render_ao(SIZE, view, 1.0, true, Ssao { blur, ..ssao }, NprDebugView::BlurredAo);
-        blurred.save_png(out_path(&format!("blur_{blur:?}").replace([' ', '{', '}', ':', ','], ""))).unwrap();
+        let blurred = render_ao(
+            SIZE,
+            view,
+            1.0,
+            true,
+            Ssao { blur, ..ssao },
+            NprDebugView::BlurredAo,
+        );
+        blurred
+            .save_png(out_path(
+                &format!("blur_{blur:?}").replace([' ', '{', '}', ':', ','], ""),
+            ))
+            .unwrap();
         let (_, variance) = mean_variance(&window(&blurred, region, 3));
-        assert!(variance < 0.5 * raw_variance, "{blur:?}: variance {variance} vs raw {raw_variance}");
+        assert!(
+            variance < 0.5 * raw_variance,
+            "{blur:?}: variance {variance} vs raw {raw_variance}"
+        );
     }
 }
 
@@ -33,7 +50,10 @@ fn edge_column(frame: &Frame, rows: std::ops::Range<u32>, edge: u32) -> f32 {
         .map(|x| rows.clone().map(|y| frame.value(x, y)).sum::<f32>() / rows.len() as f32)
         .collect();
     let (left, right) = (profile[edge as usize - 4], profile[edge as usize + 4]);
-    assert!((left - right).abs() > 0.1, "the AO steps at the silhouette: {left} .. {right}");
+    assert!(
+        (left - right).abs() > 0.1,
+        "the AO steps at the silhouette: {left} .. {right}"
+    );
     let half = 0.5 * (left + right);
     for x in edge - 4..edge + 4 {
         let (a, b) = (profile[x as usize], profile[x as usize + 1]);
@@ -51,14 +71,29 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
     let view = View::new(Vec3::new(0.0, 0.5, 3.0), Vec3::new(0.0, 0.5, 0.0));
     let scene = |world: &mut World| {
         spawn_box_on_plane(world, 1.0, true);
-        let wall = world.resource_mut::<Assets<Mesh>>().add(Cuboid::new(10.0, 4.0, 0.1));
-        let material = world.resource_mut::<Assets<StandardMaterial>>().add(StandardMaterial::default());
-        world.spawn((Mesh3d(wall), MeshMaterial3d(material), Transform::from_xyz(0.0, 2.0, -0.62)));
+        let wall = world
+            .resource_mut::<Assets<Mesh>>()
+            .add(Cuboid::new(10.0, 4.0, 0.1));
+        let material = world
+            .resource_mut::<Assets<StandardMaterial>>()
+            .add(StandardMaterial::default());
+        world.spawn((
+            Mesh3d(wall),
+            MeshMaterial3d(material),
+            Transform::from_xyz(0.0, 2.0, -0.62),
+        ));
     };
     let render = |blur, mode| {
         render_scene(SIZE, view, true, scene, |c| {
             // A strong intensity makes the halo on the wall contrast with the box face.
-            c.insert((Ssao { blur, intensity: 4.0, ..Ssao::high() }, mode));
+            c.insert((
+                Ssao {
+                    blur,
+                    intensity: 4.0,
+                    ..Ssao::high()
+                },
+                mode,
+            ));
         })
     };
     let raw = render(AoBlur::None, NprDebugView::RawAo);
@@ -70,7 +105,11 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
     let rows = edge.y - 8..edge.y + 8;
     let raw_edge = edge_column(&raw, rows.clone(), edge.x);
     let blurred_edge = edge_column(&blurred, rows.clone(), edge.x);
-    let box_edge = edge_column(&render(AoBlur::Box, NprDebugView::BlurredAo), rows.clone(), edge.x);
+    let box_edge = edge_column(
+        &render(AoBlur::Box, NprDebugView::BlurredAo),
+        rows.clone(),
+        edge.x,
+    );
     println!("AO edge: raw {raw_edge:.2}, bilateral {blurred_edge:.2}, box {box_edge:.2}");
     assert!(
         (raw_edge - blurred_edge).abs() <= 1.0,

@@ -16,7 +16,9 @@ static GPU: Mutex<()> = Mutex::new(());
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must
 /// stay off here.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
-    HeadlessRenderer::with_plugins(size, |plugins| plugins.disable::<bevy::winit::WinitPlugin>())
+    HeadlessRenderer::with_plugins(size, |plugins| {
+        plugins.disable::<bevy::winit::WinitPlugin>()
+    })
 }
 
 /// Where tests write the PNGs they render, for people to look at.
@@ -71,11 +73,8 @@ impl View {
         let Projection::Perspective(p) = self.projection() else {
             panic!("project() is for perspective views");
         };
-        let clip_from_view = Mat4::perspective_infinite_reverse_rh(
-            p.fov,
-            size.x as f32 / size.y as f32,
-            p.near,
-        );
+        let clip_from_view =
+            Mat4::perspective_infinite_reverse_rh(p.fov, size.x as f32 / size.y as f32, p.near);
         let view_from_world = self.transform().to_matrix().inverse();
         let clip = clip_from_view * view_from_world * world.extend(1.0);
         let ndc = clip.truncate() / clip.w;
@@ -140,11 +139,20 @@ pub fn render_scene(
         view.projection(),
     ));
     camera_extra(&mut camera);
-    renderer.render().unwrap_or_else(|e| panic!("headless render failed: {e}"))
+    renderer
+        .render()
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"))
 }
 
 /// The AO buffer of a box-on-plane scene, drawn by the debug view.
-pub fn render_ao(size: UVec2, view: View, scale: f32, with_box: bool, ssao: Ssao, mode: NprDebugView) -> Frame {
+pub fn render_ao(
+    size: UVec2,
+    view: View,
+    scale: f32,
+    with_box: bool,
+    ssao: Ssao,
+    mode: NprDebugView,
+) -> Frame {
     render_scene(
         size,
         view,

@@ -12,7 +12,10 @@ const SIZE: UVec2 = UVec2::new(128, 128);
 fn view(scale: f32) -> View {
     View {
         near: 0.1 * scale,
-        ..View::new(Vec3::new(2.2, 1.8, 2.2) * scale, Vec3::new(0.0, 0.3, 0.0) * scale)
+        ..View::new(
+            Vec3::new(2.2, 1.8, 2.2) * scale,
+            Vec3::new(0.0, 0.3, 0.0) * scale,
+        )
     }
 }
 
@@ -29,7 +32,13 @@ fn surface_values(ao: &Frame, normals: &Frame) -> Vec<f32> {
 
 /// Renders AO and depth for `ssao` at `scale`, checks the basic invariants and
 /// returns (open floor AO, corner AO).
-fn check(name: &str, view: View, scale: f32, ssao: Ssao, extra: impl Fn(&mut EntityWorldMut) + Copy) -> (f32, f32) {
+fn check(
+    name: &str,
+    view: View,
+    scale: f32,
+    ssao: Ssao,
+    extra: impl Fn(&mut EntityWorldMut) + Copy,
+) -> (f32, f32) {
     let render = |mode: NprDebugView| {
         render_scene(
             SIZE,
@@ -49,7 +58,10 @@ fn check(name: &str, view: View, scale: f32, ssao: Ssao, extra: impl Fn(&mut Ent
     assert!(!surface.is_empty(), "{name}: no geometry visible");
     assert!(surface.iter().all(|v| (0.0..=1.0).contains(v)));
     let (mean, _) = mean_variance(&surface);
-    assert!(mean > 0.5, "{name}: mean AO {mean}, looks like NaN or self-occlusion");
+    assert!(
+        mean > 0.5,
+        "{name}: mean AO {mean}, looks like NaN or self-occlusion"
+    );
     if view.orthographic.is_some() {
         return (mean, mean);
     }
@@ -68,25 +80,64 @@ fn near_plane_extremes() {
     for near in [1e-4, 10.0] {
         // A near plane of 10 needs the camera 10+ units away from what it shows.
         let scale = if near > 1.0 { 8.0 } else { 1.0 };
-        let view = View { near, ..view(scale) };
-        let ssao = Ssao { radius: 0.5 * scale, ..Ssao::high() };
+        let view = View {
+            near,
+            ..view(scale)
+        };
+        let ssao = Ssao {
+            radius: 0.5 * scale,
+            ..Ssao::high()
+        };
         let (open, corner) = check(&format!("near_{near}"), view, scale, ssao, nothing);
-        assert!(open > 0.9 && corner < open, "near {near}: open {open}, corner {corner}");
+        assert!(
+            open > 0.9 && corner < open,
+            "near {near}: open {open}, corner {corner}"
+        );
     }
 }
 
 #[test]
 fn radius_extremes() {
     // A radius far below a pixel finds no occluder; a huge one still stays finite.
-    let (open, corner) = check("radius_tiny", view(1.0), 1.0, Ssao { radius: 1e-5, ..Ssao::high() }, nothing);
-    assert!(open > 0.95 && corner > 0.95, "tiny radius: open {open}, corner {corner}");
-    check("radius_huge", view(1.0), 1.0, Ssao { radius: 1e4, ..Ssao::high() }, nothing);
+    let (open, corner) = check(
+        "radius_tiny",
+        view(1.0),
+        1.0,
+        Ssao {
+            radius: 1e-5,
+            ..Ssao::high()
+        },
+        nothing,
+    );
+    assert!(
+        open > 0.95 && corner > 0.95,
+        "tiny radius: open {open}, corner {corner}"
+    );
+    check(
+        "radius_huge",
+        view(1.0),
+        1.0,
+        Ssao {
+            radius: 1e4,
+            ..Ssao::high()
+        },
+        nothing,
+    );
 }
 
 #[test]
 fn sample_count_extremes() {
     for samples in [1, 256] {
-        let (open, corner) = check(&format!("samples_{samples}"), view(1.0), 1.0, Ssao { samples, ..Ssao::high() }, nothing);
+        let (open, corner) = check(
+            &format!("samples_{samples}"),
+            view(1.0),
+            1.0,
+            Ssao {
+                samples,
+                ..Ssao::high()
+            },
+            nothing,
+        );
         assert!(open > 0.9, "{samples} samples: open floor {open}");
         if samples == 256 {
             assert!(corner < 0.7, "256 samples: corner {corner}");
@@ -97,15 +148,24 @@ fn sample_count_extremes() {
 #[test]
 fn scene_scale_extremes() {
     for scale in [0.01, 1000.0] {
-        let ssao = Ssao { radius: 0.5 * scale, ..Ssao::high() };
+        let ssao = Ssao {
+            radius: 0.5 * scale,
+            ..Ssao::high()
+        };
         let (open, corner) = check(&format!("scale_{scale}"), view(scale), scale, ssao, nothing);
-        assert!(open > 0.95 && corner < 0.7, "scale {scale}: open {open}, corner {corner}");
+        assert!(
+            open > 0.95 && corner < 0.7,
+            "scale {scale}: open {open}, corner {corner}"
+        );
     }
 }
 
 #[test]
 fn orthographic_projection() {
-    let view = View { orthographic: Some(4.0), ..view(1.0) };
+    let view = View {
+        orthographic: Some(4.0),
+        ..view(1.0)
+    };
     check("orthographic", view, 1.0, Ssao::high(), nothing);
 }
 
@@ -131,7 +191,10 @@ fn hdr_camera() {
     let (open, corner) = check("hdr", view(1.0), 1.0, Ssao::high(), |c| {
         c.insert(Hdr);
     });
-    assert!(open > 0.95 && corner < 0.7, "hdr: open {open}, corner {corner}");
+    assert!(
+        open > 0.95 && corner < 0.7,
+        "hdr: open {open}, corner {corner}"
+    );
 }
 
 #[test]
@@ -139,7 +202,10 @@ fn msaa_is_switched_off_and_ao_still_works() {
     let (open, corner) = check("msaa", view(1.0), 1.0, Ssao::high(), |c| {
         c.insert(Msaa::Sample4);
     });
-    assert!(open > 0.95 && corner < 0.7, "msaa: open {open}, corner {corner}");
+    assert!(
+        open > 0.95 && corner < 0.7,
+        "msaa: open {open}, corner {corner}"
+    );
 }
 
 #[test]
@@ -149,7 +215,11 @@ fn out_of_range_settings_are_clamped() {
         intensity: -3.0,
         bias: f32::INFINITY,
         samples: 0,
-        blur: AoBlur::Bilateral { radius: 1000, depth_sigma: 0.0, normal_sigma: f32::NAN },
+        blur: AoBlur::Bilateral {
+            radius: 1000,
+            depth_sigma: 0.0,
+            normal_sigma: f32::NAN,
+        },
         ..Ssao::high()
     };
     check("clamped", view(1.0), 1.0, wild, nothing);

@@ -1,6 +1,9 @@
 //! Cameras without `Ssao` render exactly as plain Bevy.
 
-use bevy::{camera::{RenderTarget, Viewport}, prelude::*};
+use bevy::{
+    camera::{RenderTarget, Viewport},
+    prelude::*,
+};
 use bevy_npr_ssao::prelude::*;
 
 use crate::common::*;
@@ -13,7 +16,11 @@ fn view() -> View {
 
 fn max_channel_difference(a: &[u8], b: &[u8]) -> u8 {
     assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap_or(0)
 }
 
 #[test]
@@ -30,7 +37,11 @@ fn camera_without_ssao_matches_plain_bevy() {
 
 fn srgb_to_linear(byte: u8) -> f32 {
     let c = byte as f32 / 255.0;
-    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 #[test]
@@ -64,7 +75,10 @@ fn ssao_multiplies_the_lit_colour() {
             darkened += (a < 0.7) as u32;
         }
     }
-    assert!(darkened > 20, "the crease is darkened ({darkened} pixels below 0.7)");
+    assert!(
+        darkened > 20,
+        "the crease is darkened ({darkened} pixels below 0.7)"
+    );
 }
 
 /// Two cameras side by side on one target: only the one with `Ssao` is darkened.
@@ -105,7 +119,10 @@ fn only_the_camera_with_ssao_is_darkened() {
     let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let left = srgb_to_linear(frame.pixel(corner.x, corner.y)[1]);
     let right = srgb_to_linear(frame.pixel(corner.x + SIZE.x, corner.y)[1]);
-    assert!(left < 0.75 * right, "left (Ssao) {left} vs right {right}, linear");
+    assert!(
+        left < 0.75 * right,
+        "left (Ssao) {left} vs right {right}, linear"
+    );
     // The right half is exactly what it is without any Ssao camera.
     for y in 0..SIZE.y {
         for x in SIZE.x..2 * SIZE.x {

@@ -23,7 +23,11 @@ fn crease_is_dark_and_open_floor_is_not() {
     assert!(corner_ao < 0.7, "AO in the inner corner is {corner_ao}");
 
     // The floor more than 3 radii from the box.
-    for point in [Vec3::new(1.8, 0.0, 2.0), Vec3::new(-1.0, 0.0, 2.2), Vec3::new(2.3, 0.0, -0.6)] {
+    for point in [
+        Vec3::new(1.8, 0.0, 2.0),
+        Vec3::new(-1.0, 0.0, 2.2),
+        Vec3::new(2.3, 0.0, -0.6),
+    ] {
         let pixel = view.project(point, SIZE);
         let (mean, _) = mean_variance(&window(&frame, pixel, 2));
         assert!(mean > 0.95, "open floor at {point} ({pixel}) has AO {mean}");
@@ -44,21 +48,37 @@ fn flat_floor_at_grazing_angle_is_unoccluded() {
         .filter(|&(_, d)| d > 0.0) // the sky is black in the depth view
         .map(|(ao, _)| ao)
         .collect();
-    assert!(floor.len() > (SIZE.x * SIZE.y / 3) as usize, "floor covers the lower half");
+    assert!(
+        floor.len() > (SIZE.x * SIZE.y / 3) as usize,
+        "floor covers the lower half"
+    );
     let worst = floor.iter().copied().fold(1.0, f32::min);
     let (mean, _) = mean_variance(&floor);
-    assert!(worst > 0.95, "darkest floor pixel {worst}: self-occlusion banding");
+    assert!(
+        worst > 0.95,
+        "darkest floor pixel {worst}: self-occlusion banding"
+    );
     assert!(mean > 0.98, "mean floor AO {mean}");
 }
 
 #[test]
 fn half_resolution_still_finds_the_crease() {
     let view = corner_view();
-    let frame = render_ao(SIZE, view, 1.0, true, Ssao::medium(), NprDebugView::BlurredAo);
+    let frame = render_ao(
+        SIZE,
+        view,
+        1.0,
+        true,
+        Ssao::medium(),
+        NprDebugView::BlurredAo,
+    );
     frame.save_png(out_path("ssao_half_resolution")).unwrap();
     let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let corner_ao = window(&frame, corner, 1).into_iter().fold(1.0, f32::min);
     let open = view.project(Vec3::new(1.8, 0.0, 2.0), SIZE);
     let (open_ao, _) = mean_variance(&window(&frame, open, 2));
-    assert!(corner_ao < 0.7 && open_ao > 0.95, "corner {corner_ao}, open {open_ao}");
+    assert!(
+        corner_ao < 0.7 && open_ao > 0.95,
+        "corner {corner_ao}, open {open_ao}"
+    );
 }
