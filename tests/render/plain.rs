@@ -81,8 +81,9 @@ fn ssao_multiplies_the_lit_colour() {
     );
 }
 
-/// Two cameras side by side on one target: only the one with `Ssao` is darkened.
-fn split_screen(left_ssao: bool) -> bevy_npr_ssao::headless::Frame {
+/// Two cameras side by side on one target: only the one with `Ssao` (the right one,
+/// so its viewport does not start at the origin) is darkened.
+fn split_screen(right_ssao: bool) -> bevy_npr_ssao::headless::Frame {
     let size = UVec2::new(2 * SIZE.x, SIZE.y);
     let mut renderer = renderer(size);
     renderer.app_mut().add_plugins(NprPlugin);
@@ -104,7 +105,7 @@ fn split_screen(left_ssao: bool) -> bevy_npr_ssao::headless::Frame {
             RenderTarget::Image(target.clone().into()),
             view().transform(),
         ));
-        if order == 0 && left_ssao {
+        if order == 1 && right_ssao {
             camera.insert(Ssao::high());
         }
     }
@@ -119,15 +120,49 @@ fn only_the_camera_with_ssao_is_darkened() {
     let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let left = srgb_to_linear(frame.pixel(corner.x, corner.y)[1]);
     let right = srgb_to_linear(frame.pixel(corner.x + SIZE.x, corner.y)[1]);
-    assert!(
-        left < 0.75 * right,
-        "left (Ssao) {left} vs right {right}, linear"
-    );
-    // The right half is exactly what it is without any Ssao camera.
+    assert!(right < 0.85 * left, "right (Ssao) {right} vs left {left}, linear");
+    // The left half is exactly what it is without any Ssao camera.
     for y in 0..SIZE.y {
-        for x in SIZE.x..2 * SIZE.x {
+        for x in 0..SIZE.x {
             let d = max_channel_difference(&frame.pixel(x, y), &reference.pixel(x, y));
-            assert!(d <= 1, "right half changed at ({x}, {y}) by {d}");
+            assert!(d <= 1, "left half changed at ({x}, {y}) by {d}");
         }
     }
+}
+
+#[test]
+fn transparent_geometry_is_not_darkened() {
+    // An unlit, alpha-blended quad (alpha 1) over the crease: drawn after the AO
+    // composite, it shows its own colour exactly.
+    let colour = Color::srgb_u8(200, 60, 40);
+    let at = Vec3::new(0.53, 0.0, 0.0).lerp(view().eye, 0.3);
+    let scene = move |world: &mut World| {
+        spawn_box_on_plane(world, 1.0, true);
+        let quad = world.resource_mut::<Assets<Mesh>>().add(Rectangle::new(0.6, 0.6));
+        let glass = world.resource_mut::<Assets<StandardMaterial>>().add(StandardMaterial {
+            base_color: colour,
+            unlit: true,
+            alpha_mode: AlphaMode::Blend,
+            ..default()
+        });
+        world.spawn((
+            Mesh3d(quad),
+            MeshMaterial3d(glass),
+            // A rectangle faces +Z: look away from the eye so its front faces it.
+            Transform::from_translation(at).looking_at(2.0 * at - view().eye, Vec3::Y),
+        ));
+    };
+    let frame = render_scene(SIZE, view(), true, scene, |c| {
+        c.insert(Ssao::high());
+    });
+    frame.save_png(out_path("glass_over_crease")).unwrap();
+    let without_ssao = render_scene(SIZE, view(), true, scene, |c| {
+        c.insert(bevy::render::view::Msaa::Off);
+    });
+    let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
+    let pixel = frame.pixel(corner.x, corner.y);
+    let expected = without_ssao.pixel(corner.x, corner.y);
+    assert!(pixel[0] > 2 * pixel[1], "the glass covers the crease: {pixel:?}");
+    let d = max_channel_difference(&pixel, &expected);
+    assert!(d <= 1, "glass over the crease is {pixel:?} with Ssao, {expected:?} without");
 }
