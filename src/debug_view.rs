@@ -103,7 +103,7 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
             "npr_debug_view_pipeline",
             vec![
                 self.layouts.view.clone(),
-                self.layouts.linear_depth.clone(),
+                self.layouts.gbuffer.clone(),
                 self.layouts.ao.clone(),
             ],
             &self.fullscreen,

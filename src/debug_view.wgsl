@@ -1,9 +1,10 @@
 // Draws one NPR buffer instead of the scene. Values are written as linear colour so
 // that an sRGB target stores exactly the buffer's value (AO 0.5 -> byte 128), which is
 // what tests read back.
-#import bevy_npr_ssao::common::{view, settings, is_sky, prepass_texel, world_normal}
+#import bevy_npr_ssao::common::{view, settings, is_sky}
 
-@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+// World normal in xyz, linear depth in w.
+@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao: texture_2d<f32>;
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
@@ -14,12 +15,13 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = position.xy - view.viewport.xy;
     let pixel = clamp(vec2<i32>(floor(local / settings.ao_divisor)), vec2(0), vec2<i32>(settings.ao_size) - 1);
-    let depth = textureLoad(linear_depth, pixel, 0).r;
+    let texel = textureLoad(gbuffer, pixel, 0);
+    let depth = texel.w;
 #ifdef DEPTH
     // Distance mapped to (0, 1]: 1 at the camera, 0.5 at 16 AO radii; the sky is black.
     let value = vec3(select(1.0 / (1.0 + depth / (16.0 * settings.radius)), 0.0, is_sky(depth)));
 #else ifdef NORMALS
-    let value = select(world_normal(prepass_texel(pixel)) * 0.5 + 0.5, vec3(0.0), is_sky(depth));
+    let value = select(texel.xyz * 0.5 + 0.5, vec3(0.0), is_sky(depth));
 #else
     let value = vec3(textureLoad(ao, pixel, 0).r);
 #endif

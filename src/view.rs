@@ -27,9 +27,10 @@ use crate::blur::AoBlur;
 use crate::debug_view::NprDebugView;
 use crate::ssao::{Ssao, kernel};
 
-/// Linear view depth: the distance in front of the camera, in world units. `R32Float`
-/// so kilometre scenes keep centimetre precision.
-pub(crate) const LINEAR_DEPTH_FORMAT: TextureFormat = TextureFormat::R32Float;
+/// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
+/// (distance in front of the camera, world units) in `w`. One texture so every blur
+/// tap is one read; 32-bit floats so kilometre scenes keep centimetre depth precision.
+pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Float;
 /// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
 pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 
@@ -151,7 +152,8 @@ fn extract_npr_cameras(
 pub(crate) struct NprTextures {
     /// Size of the AO-resolution textures.
     pub ao_size: UVec2,
-    pub linear_depth: CachedTexture,
+    /// Normals and linear depth, see [`GBUFFER_FORMAT`].
+    pub gbuffer: CachedTexture,
     pub raw_ao: CachedTexture,
     /// Intermediate of the separable bilateral blur.
     pub blur_scratch: Option<CachedTexture>,
@@ -197,7 +199,7 @@ fn prepare_npr_textures(
                 },
             )
         };
-        let linear_depth = texture("npr_linear_depth", LINEAR_DEPTH_FORMAT);
+        let gbuffer = texture("npr_gbuffer", GBUFFER_FORMAT);
         let raw_ao = texture("npr_raw_ao", AO_FORMAT);
         let blur_scratch = matches!(npr.ssao.blur, AoBlur::Bilateral { .. })
             .then(|| texture("npr_blur_scratch", AO_FORMAT));
@@ -205,7 +207,7 @@ fn prepare_npr_textures(
             (npr.ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
         commands.entity(entity).insert(NprTextures {
             ao_size,
-            linear_depth,
+            gbuffer,
             raw_ao,
             blur_scratch,
             blurred_ao,
@@ -294,12 +296,12 @@ fn prepare_npr_uniforms(
 
 /// Bind group layouts shared by the stages:
 /// - `view` (group 0): Bevy's view uniform, our settings, prepass depth and normals;
-/// - `linear_depth` (group 1): the linear depth at AO resolution;
+/// - `gbuffer` (group 1): normals and linear depth at AO resolution;
 /// - `ao` (group 2): one AO texture, the input of blur, composite and debug view.
 #[derive(Resource, Clone)]
 pub(crate) struct NprViewLayouts {
     pub view: BindGroupLayoutDescriptor,
-    pub linear_depth: BindGroupLayoutDescriptor,
+    pub gbuffer: BindGroupLayoutDescriptor,
     pub ao: BindGroupLayoutDescriptor,
 }
 
@@ -319,8 +321,8 @@ pub(crate) fn init_layouts(mut commands: Commands) {
                 ),
             ),
         ),
-        linear_depth: BindGroupLayoutDescriptor::new(
-            "npr_linear_depth_layout",
+        gbuffer: BindGroupLayoutDescriptor::new(
+            "npr_gbuffer_layout",
             &BindGroupLayoutEntries::single(stages, texture_2d(unfilterable)),
         ),
         ao: BindGroupLayoutDescriptor::new(
@@ -334,7 +336,7 @@ pub(crate) fn init_layouts(mut commands: Commands) {
 #[derive(Component)]
 pub(crate) struct NprBindGroups {
     pub view: BindGroup,
-    pub linear_depth: BindGroup,
+    pub gbuffer: BindGroup,
     pub raw_ao: BindGroup,
     pub blur_scratch: Option<BindGroup>,
     pub final_ao: BindGroup,
@@ -374,10 +376,10 @@ fn prepare_npr_bind_groups(
         };
         commands.entity(entity).insert(NprBindGroups {
             view,
-            linear_depth: single(
-                "npr_linear_depth_bind_group",
-                &layouts.linear_depth,
-                &textures.linear_depth,
+            gbuffer: single(
+                "npr_gbuffer_bind_group",
+                &layouts.gbuffer,
+                &textures.gbuffer,
             ),
             raw_ao: single("npr_raw_ao_bind_group", &layouts.ao, &textures.raw_ao),
             blur_scratch: textures
@@ -414,7 +416,7 @@ pub(crate) fn fullscreen_pipeline(
 }
 
 /// Draws one fullscreen triangle over the camera's viewport of the main colour target,
-/// reading groups 0-2 (view, linear depth, the given AO texture).
+/// reading groups 0-2 (view, G-buffer, the given AO texture).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_over_view(
     ctx: &mut RenderContext,
@@ -436,7 +438,7 @@ pub(crate) fn draw_over_view(
     }
     pass.set_render_pipeline(pipeline);
     pass.set_bind_group(0, &bind_groups.view, &[view_offset]);
-    pass.set_bind_group(1, &bind_groups.linear_depth, &[]);
+    pass.set_bind_group(1, &bind_groups.gbuffer, &[]);
     pass.set_bind_group(2, ao, &[]);
     pass.draw(0..3, 0..1);
 }

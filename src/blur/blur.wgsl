@@ -1,15 +1,17 @@
 // Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
-#import bevy_npr_ssao::common::{settings, is_sky, prepass_texel, world_normal}
+#import bevy_npr_ssao::common::{settings, is_sky}
 
-@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+// World normal in xyz, linear depth in w.
+@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
     let last = vec2<i32>(settings.ao_size) - 1;
-    let depth = textureLoad(linear_depth, pixel, 0).r;
+    let centre = textureLoad(gbuffer, pixel, 0);
+    let depth = centre.w;
     if is_sky(depth) {
         return vec4(1.0);
     }
@@ -20,7 +22,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     for (var y = -2; y < 2; y++) {
         for (var x = -2; x < 2; x++) {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
-            if !is_sky(textureLoad(linear_depth, p, 0).r) {
+            if !is_sky(textureLoad(gbuffer, p, 0).w) {
                 sum += textureLoad(ao_input, p, 0).r;
                 count += 1.0;
             }
@@ -35,17 +37,17 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
 #endif
     let radius = i32(settings.blur_radius);
     let spatial_sigma = max(f32(radius) * 0.5, 0.5);
-    let normal = world_normal(prepass_texel(pixel));
     var sum = 0.0;
     var weight_sum = 0.0;
     for (var i = -radius; i <= radius; i++) {
         let p = clamp(pixel + step * i, vec2(0), last);
-        let d = textureLoad(linear_depth, p, 0).r;
+        let neighbour = textureLoad(gbuffer, p, 0);
+        let d = neighbour.w;
         if is_sky(d) {
             continue;
         }
         let depth_difference = (d - depth) / max(abs(depth) * settings.depth_sigma, 1e-20);
-        let normal_difference = length(world_normal(prepass_texel(p)) - normal) / settings.normal_sigma;
+        let normal_difference = length(neighbour.xyz - centre.xyz) / settings.normal_sigma;
         let spatial = f32(i) / spatial_sigma;
         let weight = exp(-0.5 * (spatial * spatial + depth_difference * depth_difference
             + normal_difference * normal_difference));

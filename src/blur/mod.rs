@@ -141,7 +141,7 @@ fn init_blur_pipelines(
             label,
             vec![
                 layouts.view.clone(),
-                layouts.linear_depth.clone(),
+                layouts.gbuffer.clone(),
                 layouts.ao.clone(),
             ],
             &fullscreen,
@@ -203,7 +203,7 @@ fn blur_node(
             pipeline,
             &[
                 (&bind_groups.view, &[view_offset.offset][..]),
-                (&bind_groups.linear_depth, &[]),
+                (&bind_groups.gbuffer, &[]),
                 (input, &[]),
             ],
         );

@@ -3,7 +3,8 @@
 // no copy of it. Half-resolution AO is upsampled depth-aware.
 #import bevy_npr_ssao::common::{view, settings, is_sky, linear_depth_from_device, prepass_depth}
 
-@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+// World normal in xyz, linear depth in w.
+@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao: texture_2d<f32>;
 
 @fragment
@@ -29,7 +30,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     for (var i = 0; i < 4; i++) {
         let offset = vec2(i & 1, i >> 1u);
         let p = clamp(base + offset, vec2(0), last);
-        let d = textureLoad(linear_depth, p, 0).r;
+        let d = textureLoad(gbuffer, p, 0).w;
         let value = textureLoad(ao, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
         let difference = select(abs(d - depth) / max(depth, 1e-20), 3.0e38, is_sky(d));

@@ -106,7 +106,7 @@ impl SpecializedRenderPipeline for CompositePipeline {
             "npr_composite_pipeline",
             vec![
                 self.layouts.view.clone(),
-                self.layouts.linear_depth.clone(),
+                self.layouts.gbuffer.clone(),
                 self.layouts.ao.clone(),
             ],
             &self.fullscreen,

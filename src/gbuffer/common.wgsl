@@ -73,8 +73,8 @@ fn world_normal(texel: vec2<i32>) -> vec3<f32> {
     return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
 }
 
-fn view_normal(texel: vec2<i32>) -> vec3<f32> {
-    let n = (view.view_from_world * vec4(world_normal(texel), 0.0)).xyz;
+fn view_normal(world: vec3<f32>) -> vec3<f32> {
+    let n = (view.view_from_world * vec4(world, 0.0)).xyz;
     let len = length(n);
     return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
 }

@@ -1,10 +1,11 @@
-// Stage 1: Bevy's prepass depth turned into linear view depth at the AO resolution.
-#import bevy_npr_ssao::common::{linear_depth_from_device, prepass_texel, prepass_depth}
+// Stage 1: Bevy's prepass normals and depth, gathered at the AO resolution into one
+// texture: world normal in xyz, linear view depth in w.
+#import bevy_npr_ssao::common::{linear_depth_from_device, prepass_texel, prepass_depth, world_normal}
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     // Point-sampled, not averaged: a mean across a silhouette is a depth no surface has.
     let texel = prepass_texel(vec2<i32>(floor(position.xy)));
     let device_depth = textureLoad(prepass_depth, texel, 0);
-    return vec4(linear_depth_from_device(device_depth), 0.0, 0.0, 1.0);
+    return vec4(world_normal(texel), linear_depth_from_device(device_depth));
 }

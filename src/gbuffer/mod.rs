@@ -1,6 +1,7 @@
 //! The paper's stage 1: normals and depth as textures. Bevy's `DepthPrepass` and
-//! `NormalPrepass` render them; this node turns device depth into linear view depth
-//! (at the AO resolution) for the later stages.
+//! `NormalPrepass` render them; this node gathers them at the AO resolution into one
+//! `Rgba32Float` texture (world normal, linear view depth) that the later stages read
+//! with one fetch per tap.
 //!
 //! The math has CPU twins here, tested at the extremes: [`linear_depth`] and
 //! [`view_position`] are what `common.wgsl` computes on the GPU.
@@ -22,7 +23,7 @@ use bevy::{
 };
 
 use crate::view::{
-    LINEAR_DEPTH_FORMAT, NprBindGroups, NprTextures, NprViewLayouts, draw_fullscreen,
+    GBUFFER_FORMAT, NprBindGroups, NprTextures, NprViewLayouts, draw_fullscreen,
     fullscreen_pipeline,
 };
 
@@ -93,7 +94,7 @@ fn init_gbuffer_pipeline(
         &fullscreen,
         load_embedded_asset!(asset_server.as_ref(), "gbuffer.wgsl"),
         vec![],
-        ColorTargetState::from(LINEAR_DEPTH_FORMAT),
+        ColorTargetState::from(GBUFFER_FORMAT),
     );
     commands.insert_resource(GBufferPipeline(
         pipeline_cache.queue_render_pipeline(descriptor),
@@ -116,7 +117,7 @@ pub(crate) fn gbuffer_node(
     draw_fullscreen(
         ctx.command_encoder(),
         "npr_gbuffer",
-        &textures.linear_depth.default_view,
+        &textures.gbuffer.default_view,
         pipeline,
         &[(&bind_groups.view, &[view_offset.offset][..])],
     );

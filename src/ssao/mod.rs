@@ -38,11 +38,11 @@ use crate::view::{
 /// Spawn the camera with `Msaa::Off` to silence it.
 ///
 /// # Cost
-/// Per frame: one linear-depth pass, one SSAO pass of `samples` depth reads per pixel,
+/// Per frame: one G-buffer pass, one SSAO pass of `samples` depth reads per pixel,
 /// one or two blur passes, and one blended fullscreen pass over the colour target.
 /// At [`AoResolution::Half`] the first three run on a quarter of the pixels.
-/// Textures: one `R32Float` depth and two or three `R8Unorm` AO textures at the AO
-/// resolution. Cameras without this component pay nothing.
+/// Textures at the AO resolution: one `Rgba32Float` G-buffer (normal + linear depth)
+/// and two or three `R8Unorm` AO textures. Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(DepthPrepass, NormalPrepass)]
@@ -227,7 +227,7 @@ impl SpecializedRenderPipeline for SsaoPipeline {
     fn specialize(&self, samples: u32) -> RenderPipelineDescriptor {
         fullscreen_pipeline(
             "npr_ssao_pipeline",
-            vec![self.layouts.view.clone(), self.layouts.linear_depth.clone()],
+            vec![self.layouts.view.clone(), self.layouts.gbuffer.clone()],
             &self.fullscreen,
             self.shader.clone(),
             vec![bevy::shader::ShaderDefVal::UInt(
@@ -280,7 +280,7 @@ pub(crate) fn ssao_node(
         pipeline,
         &[
             (&bind_groups.view, &[view_offset.offset][..]),
-            (&bind_groups.linear_depth, &[]),
+            (&bind_groups.gbuffer, &[]),
         ],
     );
     span.end(ctx.command_encoder());

@@ -1,15 +1,16 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
 #import bevy_npr_ssao::common::{
-    view, settings, is_sky, view_position, ndc_of_pixel, prepass_texel, view_normal,
+    view, settings, is_sky, view_position, ndc_of_pixel, view_normal,
 }
 
-@group(1) @binding(0) var linear_depth: texture_2d<f32>;
+// World normal in xyz, linear depth in w.
+@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 
 // Smaller one-sided change of linear depth from `pixel` along `axis`; sky counts as
 // no change.
 fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) -> f32 {
-    let forward = textureLoad(linear_depth, clamp(pixel + axis, vec2(0), size - 1), 0).r;
-    let backward = textureLoad(linear_depth, clamp(pixel - axis, vec2(0), size - 1), 0).r;
+    let forward = textureLoad(gbuffer, clamp(pixel + axis, vec2(0), size - 1), 0).w;
+    let backward = textureLoad(gbuffer, clamp(pixel - axis, vec2(0), size - 1), 0).w;
     let f = select(abs(forward - depth), 3.0e38, is_sky(forward));
     let b = select(abs(backward - depth), 3.0e38, is_sky(backward));
     return select(min(f, b), 0.0, min(f, b) >= 1.0e38);
@@ -19,12 +20,13 @@ fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) ->
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
     let size = vec2<i32>(settings.ao_size);
-    let depth = textureLoad(linear_depth, pixel, 0).r;
+    let centre = textureLoad(gbuffer, pixel, 0);
+    let depth = centre.w;
     if is_sky(depth) {
         return vec4(1.0);
     }
     let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), settings.ao_size), depth);
-    let normal = view_normal(prepass_texel(pixel));
+    let normal = view_normal(centre.xyz);
 
     // Tangent frame rotated by the 4x4 noise tile (Gram-Schmidt); fall back to any
     // tangent when the noise vector is parallel to the normal.
@@ -60,7 +62,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
             continue;
         }
         let sample_pixel = clamp(vec2<i32>(uv * settings.ao_size), vec2(0), size - 1);
-        let scene_depth = textureLoad(linear_depth, sample_pixel, 0).r;
+        let scene_depth = textureLoad(gbuffer, sample_pixel, 0).w;
         if is_sky(scene_depth) {
             continue;
         }
