@@ -13,6 +13,11 @@ use bevy_npr_ssao::{
 /// apps only thrash memory.
 static GPU: Mutex<()> = Mutex::new(());
 
+/// Holds the GPU for one render.
+pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
+    GPU.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must
 /// stay off here.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
@@ -124,7 +129,7 @@ pub fn render_scene(
     scene: impl FnOnce(&mut World),
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> Frame {
-    let _gpu = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let _gpu = gpu_lock();
     let mut renderer = renderer(size);
     if npr {
         renderer.app_mut().add_plugins(NprPlugin);

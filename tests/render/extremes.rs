@@ -224,3 +224,14 @@ fn out_of_range_settings_are_clamped() {
     };
     check("clamped", view(1.0), 1.0, wild, nothing);
 }
+
+#[test]
+fn debug_view_without_ssao_draws_the_scene() {
+    // Nothing to show: one warning, and the camera renders as if it had no debug view.
+    let scene = |world: &mut World| spawn_box_on_plane(world, 1.0, true);
+    let plain = render_scene(SIZE, view(1.0), true, scene, |_| {});
+    let debug = render_scene(SIZE, view(1.0), true, scene, |c| {
+        c.insert(NprDebugView::RawAo);
+    });
+    assert_eq!(plain, debug);
+}

@@ -4,6 +4,7 @@
 
 mod blur;
 mod common;
+mod cost;
 mod extremes;
 mod plain;
 mod ssao;

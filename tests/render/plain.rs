@@ -84,6 +84,7 @@ fn ssao_multiplies_the_lit_colour() {
 /// Two cameras side by side on one target: only the one with `Ssao` (the right one,
 /// so its viewport does not start at the origin) is darkened.
 fn split_screen(right_ssao: bool) -> bevy_npr_ssao::headless::Frame {
+    let _gpu = gpu_lock();
     let size = UVec2::new(2 * SIZE.x, SIZE.y);
     let mut renderer = renderer(size);
     renderer.app_mut().add_plugins(NprPlugin);
