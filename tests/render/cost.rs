@@ -11,7 +11,9 @@ use crate::common::*;
 fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
     let _gpu = gpu_lock();
     let mut renderer = renderer(UVec2::new(64, 64));
-    renderer.app_mut().add_plugins((NprPlugin, RenderDiagnosticsPlugin));
+    renderer
+        .app_mut()
+        .add_plugins((NprPlugin, RenderDiagnosticsPlugin));
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     spawn_box_on_plane(world, 1.0, true);
@@ -24,7 +26,9 @@ fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
     renderer.render().unwrap_or_else(|e| panic!("{e}"));
     let timings = renderer.gpu_timings();
     assert!(
-        timings.iter().any(|(span, _)| span == "main_opaque_pass_3d"),
+        timings
+            .iter()
+            .any(|(span, _)| span == "main_opaque_pass_3d"),
         "the adapter records GPU time spans: {timings:?}"
     );
     timings
@@ -36,7 +40,11 @@ fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
 
 #[test]
 fn passes_run_only_when_asked_for() {
-    assert_eq!(npr_spans(|_| {}), Vec::<String>::new(), "no Ssao: no NPR pass");
+    assert_eq!(
+        npr_spans(|_| {}),
+        Vec::<String>::new(),
+        "no Ssao: no NPR pass"
+    );
     assert_eq!(
         npr_spans(|c| {
             c.insert(Ssao::high());
@@ -45,7 +53,10 @@ fn passes_run_only_when_asked_for() {
     );
     assert_eq!(
         npr_spans(|c| {
-            c.insert(Ssao { blur: AoBlur::None, ..Ssao::high() });
+            c.insert(Ssao {
+                blur: AoBlur::None,
+                ..Ssao::high()
+            });
         }),
         ["npr/composite", "npr/gbuffer", "npr/ssao"],
         "AoBlur::None runs no blur pass"

@@ -121,7 +121,10 @@ fn only_the_camera_with_ssao_is_darkened() {
     let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let left = srgb_to_linear(frame.pixel(corner.x, corner.y)[1]);
     let right = srgb_to_linear(frame.pixel(corner.x + SIZE.x, corner.y)[1]);
-    assert!(right < 0.85 * left, "right (Ssao) {right} vs left {left}, linear");
+    assert!(
+        right < 0.85 * left,
+        "right (Ssao) {right} vs left {left}, linear"
+    );
     // The left half is exactly what it is without any Ssao camera.
     for y in 0..SIZE.y {
         for x in 0..SIZE.x {
@@ -139,13 +142,17 @@ fn transparent_geometry_is_not_darkened() {
     let at = Vec3::new(0.53, 0.0, 0.0).lerp(view().eye, 0.3);
     let scene = move |world: &mut World| {
         spawn_box_on_plane(world, 1.0, true);
-        let quad = world.resource_mut::<Assets<Mesh>>().add(Rectangle::new(0.6, 0.6));
-        let glass = world.resource_mut::<Assets<StandardMaterial>>().add(StandardMaterial {
-            base_color: colour,
-            unlit: true,
-            alpha_mode: AlphaMode::Blend,
-            ..default()
-        });
+        let quad = world
+            .resource_mut::<Assets<Mesh>>()
+            .add(Rectangle::new(0.6, 0.6));
+        let glass = world
+            .resource_mut::<Assets<StandardMaterial>>()
+            .add(StandardMaterial {
+                base_color: colour,
+                unlit: true,
+                alpha_mode: AlphaMode::Blend,
+                ..default()
+            });
         world.spawn((
             Mesh3d(quad),
             MeshMaterial3d(glass),
@@ -163,7 +170,13 @@ fn transparent_geometry_is_not_darkened() {
     let corner = view().project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let pixel = frame.pixel(corner.x, corner.y);
     let expected = without_ssao.pixel(corner.x, corner.y);
-    assert!(pixel[0] > 2 * pixel[1], "the glass covers the crease: {pixel:?}");
+    assert!(
+        pixel[0] > 2 * pixel[1],
+        "the glass covers the crease: {pixel:?}"
+    );
     let d = max_channel_difference(&pixel, &expected);
-    assert!(d <= 1, "glass over the crease is {pixel:?} with Ssao, {expected:?} without");
+    assert!(
+        d <= 1,
+        "glass over the crease is {pixel:?} with Ssao, {expected:?} without"
+    );
 }
