@@ -17,13 +17,17 @@ use bevy::{
     },
 };
 
+use crate::outline::OutlineBindGroups;
 use crate::view::{
-    ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline,
+    AoBindGroups, ExtractedNpr, NprViewBindGroup, NprViewLayouts, draw_over_view,
+    fullscreen_pipeline,
 };
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
-/// tonemapping, so the values are shown as they are). Needs [`Ssao`](crate::ssao::Ssao)
-/// on the same camera. `Off` (the default) costs nothing.
+/// tonemapping, so the values are shown as they are). `Depth`, `Normals`, `RawAo` and
+/// `BlurredAo` need [`Ssao`](crate::ssao::Ssao) on the same camera, `Edges` needs
+/// [`Outlines`](crate::outline::Outlines); without it the scene is drawn, with one
+/// warning. `Off` (the default) costs nothing.
 ///
 /// The buffer's value `v` is stored as the byte `round(255 * v)` in an 8-bit sRGB
 /// target, so screenshots of `RawAo` and `BlurredAo` are the AO values themselves.
@@ -41,6 +45,8 @@ pub enum NprDebugView {
     RawAo,
     /// SSAO after the blur: what is multiplied into the colour.
     BlurredAo,
+    /// Detected edges: silhouettes red, ridges green, valleys blue, before widening.
+    Edges,
 }
 
 pub(crate) struct DebugViewPlugin;
@@ -97,15 +103,16 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
         let defs = match mode {
             NprDebugView::Depth => vec!["DEPTH".into()],
             NprDebugView::Normals => vec!["NORMALS".into()],
+            NprDebugView::Edges => vec!["EDGES".into()],
             _ => vec![],
         };
+        // Edges: (view, edges); the others: (view, G-buffer, AO).
+        let texture_groups = if mode == NprDebugView::Edges { 1 } else { 2 };
+        let mut layout = vec![self.layouts.view.clone()];
+        layout.extend(std::iter::repeat_n(self.layouts.texture.clone(), texture_groups));
         fullscreen_pipeline(
             "npr_debug_view_pipeline",
-            vec![
-                self.layouts.view.clone(),
-                self.layouts.gbuffer.clone(),
-                self.layouts.ao.clone(),
-            ],
+            layout,
             &self.fullscreen,
             self.shader.clone(),
             defs,
@@ -141,19 +148,27 @@ fn debug_view_node(
         &ExtractedNpr,
         &ViewTarget,
         &DebugViewPipelineId,
-        &NprBindGroups,
+        &NprViewBindGroup,
+        Option<&AoBindGroups>,
+        Option<&OutlineBindGroups>,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, npr, target, pipeline_id, bind_groups, view_offset) = view.into_inner();
+    let (camera, npr, target, pipeline_id, view_group, ao, outlines, view_offset) =
+        view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
-    let ao = match npr.debug_view {
-        NprDebugView::RawAo => &bind_groups.raw_ao,
-        _ => &bind_groups.final_ao,
+    let view_group = (&view_group.0, &[view_offset.offset][..]);
+    let groups = match (npr.debug_view, ao, outlines) {
+        (NprDebugView::Edges, _, Some(outlines)) => vec![view_group, (&outlines.edges, &[])],
+        (NprDebugView::RawAo, Some(ao), _) => {
+            vec![view_group, (&ao.gbuffer, &[]), (&ao.raw_ao, &[])]
+        }
+        (NprDebugView::Edges, ..) | (_, None, _) => return,
+        (_, Some(ao), _) => vec![view_group, (&ao.gbuffer, &[]), (&ao.final_ao, &[])],
     };
     draw_over_view(
         &mut ctx,
@@ -161,8 +176,6 @@ fn debug_view_node(
         target.get_unsampled_color_attachment(),
         camera.viewport.as_ref(),
         pipeline,
-        bind_groups,
-        view_offset.offset,
-        ao,
+        &groups,
     );
 }

@@ -3,9 +3,14 @@
 // what tests read back.
 #import bevy_npr_ssao::common::{view, settings, is_sky}
 
+#ifdef EDGES
+// Edge flags: silhouette, ridge, valley.
+@group(1) @binding(0) var edges: texture_2d<f32>;
+#else
 // World normal in xyz, linear depth in w.
 @group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao: texture_2d<f32>;
+#endif
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     return select(pow((c + 0.055) / 1.055, vec3(2.4)), c / 12.92, c <= vec3(0.04045));
@@ -14,6 +19,12 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = position.xy - view.viewport.xy;
+#ifdef EDGES
+    let flags = textureLoad(edges, vec2<i32>(floor(local)), 0).rgb;
+    // Silhouette red, ridge green, valley blue; a silhouette hides a crease under it.
+    let value = select(flags * vec3(0.0, 1.0, 1.0), vec3(1.0, 0.0, 0.0), flags.r > 0.5);
+    return vec4(srgb_to_linear(value), 1.0);
+#else
     let pixel = clamp(vec2<i32>(floor(local / settings.ao_divisor)), vec2(0), vec2<i32>(settings.ao_size) - 1);
     let texel = textureLoad(gbuffer, pixel, 0);
     let depth = texel.w;
@@ -26,4 +37,5 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let value = vec3(textureLoad(ao, pixel, 0).r);
 #endif
     return vec4(srgb_to_linear(clamp(value, vec3(0.0), vec3(1.0))), 1.0);
+#endif
 }

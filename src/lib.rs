@@ -4,6 +4,7 @@
 //! Add [`NprPlugin`], then put components on cameras:
 //! - [`Ssao`](ssao::Ssao): screen-space ambient occlusion, blurred and multiplied into
 //!   the lit colour of opaque geometry (any material, `StandardMaterial` included).
+//! - [`Outlines`](outline::Outlines): lines on silhouettes, ridges and valleys.
 //! - [`NprDebugView`](debug_view::NprDebugView): draw one of the intermediate buffers
 //!   instead of the scene.
 //!
@@ -28,6 +29,7 @@ pub mod composite;
 pub mod debug_view;
 pub mod gbuffer;
 pub mod headless;
+pub mod outline;
 pub mod ssao;
 mod view;
 
@@ -38,6 +40,7 @@ pub mod prelude {
     pub use crate::NprPlugin;
     pub use crate::blur::AoBlur;
     pub use crate::debug_view::NprDebugView;
+    pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
     pub use crate::ssao::{AoResolution, Ssao};
 }
 
@@ -53,6 +56,7 @@ impl Plugin for NprPlugin {
             ssao::SsaoPlugin,
             blur::BlurPlugin,
             composite::CompositePlugin,
+            outline::OutlinePlugin,
             debug_view::DebugViewPlugin,
         ));
     }

@@ -25,6 +25,7 @@ use bevy::{
 
 use crate::blur::AoBlur;
 use crate::debug_view::NprDebugView;
+use crate::outline::Outlines;
 use crate::ssao::{Ssao, kernel};
 
 /// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
@@ -38,7 +39,7 @@ pub(crate) struct NprViewPlugin;
 
 impl Plugin for NprViewPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(PostUpdate, disable_msaa_for_ssao);
+        app.add_systems(PostUpdate, disable_msaa);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -56,14 +57,14 @@ impl Plugin for NprViewPlugin {
     }
 }
 
-/// Ssao reads the single-sampled prepass, so, as Bevy does for deferred rendering,
-/// MSAA is switched off (with one warning) on cameras that have it.
-fn disable_msaa_for_ssao(mut cameras: Query<(Entity, &mut Msaa), With<Ssao>>) {
+/// Ssao and Outlines read the single-sampled prepass, so, as Bevy does for deferred
+/// rendering, MSAA is switched off (with one warning) on cameras that have them.
+fn disable_msaa(mut cameras: Query<(Entity, &mut Msaa), Or<(With<Ssao>, With<Outlines>)>>) {
     for (entity, mut msaa) in &mut cameras {
         if *msaa != Msaa::Off {
             warn!(
-                "camera {entity}: Ssao is incompatible with MSAA ({:?}); MSAA has been \
-                 disabled on this camera",
+                "camera {entity}: Ssao and Outlines are incompatible with MSAA ({:?}); \
+                 MSAA has been disabled on this camera",
                 *msaa
             );
             *msaa = Msaa::Off;
@@ -71,18 +72,22 @@ fn disable_msaa_for_ssao(mut cameras: Query<(Entity, &mut Msaa), With<Ssao>>) {
     }
 }
 
-/// What one camera asked for, validated, in the render world.
+/// What one camera asked for, validated, in the render world. Present only on cameras
+/// with at least one NPR stage.
 #[derive(Component, Clone, Copy, Debug)]
 pub(crate) struct ExtractedNpr {
-    pub ssao: Ssao,
+    pub ssao: Option<Ssao>,
+    pub outlines: Option<Outlines>,
     pub debug_view: NprDebugView,
+    /// Physical pixels per logical pixel of the camera's target (line widths scale).
+    pub scale_factor: f32,
 }
 
 /// Warnings are logged once per camera and problem, not every frame.
 #[derive(Default)]
 struct WarnedCameras {
     settings: HashSet<(Entity, &'static str)>,
-    debug_without_ssao: EntityHashSet,
+    debug_without_source: EntityHashSet,
 }
 
 /// Every camera that renders a schedule, with what our components ask of it.
@@ -94,6 +99,7 @@ type NprCameraQuery<'w, 's> = Query<
         RenderEntity,
         &'static Camera,
         Option<&'static Ssao>,
+        Option<&'static Outlines>,
         Option<&'static NprDebugView>,
         Option<&'static Msaa>,
     ),
@@ -105,51 +111,74 @@ fn extract_npr_cameras(
     cameras: Extract<NprCameraQuery>,
     mut warned: Local<WarnedCameras>,
 ) {
-    for (main_entity, render_entity, camera, ssao, debug_view, msaa) in &cameras {
+    for (main_entity, render_entity, camera, ssao, outlines, debug_view, msaa) in &cameras {
         let Ok(mut target) = commands.get_entity(render_entity) else {
             continue;
         };
         let debug_view = debug_view.copied().unwrap_or_default();
-        // `disable_msaa_for_ssao` runs every frame before extraction; this only
-        // catches a camera whose Msaa changed after it.
+        // `disable_msaa` runs every frame before extraction; this only catches a
+        // camera whose Msaa changed after it.
         let msaa_on = msaa.is_some_and(|m| *m != Msaa::Off);
-        let extracted = match ssao {
-            Some(ssao) if camera.is_active && !msaa_on => {
-                let (ssao, fixed) = ssao.sanitized();
-                for field in fixed {
-                    if warned.settings.insert((main_entity, field)) {
-                        warn!("camera {main_entity}: Ssao::{field} is out of range; clamped");
-                    }
+        let usable = camera.is_active && !msaa_on;
+        let mut warn_fixed = |component: &str, fixed: Vec<&'static str>| {
+            for field in fixed {
+                if warned.settings.insert((main_entity, field)) {
+                    warn!("camera {main_entity}: {component}::{field} is out of range; clamped");
                 }
-                Some(ExtractedNpr { ssao, debug_view })
-            }
-            _ => {
-                if debug_view != NprDebugView::Off
-                    && ssao.is_none()
-                    && warned.debug_without_ssao.insert(main_entity)
-                {
-                    warn!(
-                        "camera {main_entity}: NprDebugView::{debug_view:?} shows the \
-                         buffers of Ssao, which this camera lacks; nothing is drawn"
-                    );
-                }
-                None
             }
         };
-        match extracted {
-            Some(extracted) => {
-                target.insert(extracted);
-            }
-            None => {
-                target.remove::<(ExtractedNpr, NprTextures, NprBindGroups, NprUniform)>();
-            }
+        let ssao = ssao.filter(|_| usable).map(|ssao| {
+            let (ssao, fixed) = ssao.sanitized();
+            warn_fixed("Ssao", fixed);
+            ssao
+        });
+        let outlines = outlines.filter(|_| usable).map(|outlines| {
+            let (outlines, fixed) = outlines.sanitized();
+            warn_fixed("Outlines", fixed);
+            outlines
+        });
+        let has_source = match debug_view {
+            NprDebugView::Off => true,
+            NprDebugView::Edges => outlines.is_some(),
+            _ => ssao.is_some(),
+        };
+        if !has_source && usable && warned.debug_without_source.insert(main_entity) {
+            warn!(
+                "camera {main_entity}: NprDebugView::{debug_view:?} shows a buffer of a \
+                 stage this camera does not run (Ssao for AO, depth and normals; \
+                 Outlines for edges); the scene is drawn instead"
+            );
         }
+        if ssao.is_none() && outlines.is_none() {
+            target.remove::<(
+                ExtractedNpr,
+                AoTextures,
+                AoBindGroups,
+                NprUniform,
+                NprViewBindGroup,
+                crate::outline::OutlineTextures,
+                crate::outline::OutlineBindGroups,
+            )>();
+            continue;
+        }
+        if ssao.is_none() {
+            target.remove::<(AoTextures, AoBindGroups)>();
+        }
+        if outlines.is_none() {
+            target.remove::<(crate::outline::OutlineTextures, crate::outline::OutlineBindGroups)>();
+        }
+        target.insert(ExtractedNpr {
+            ssao,
+            outlines,
+            debug_view: if has_source { debug_view } else { NprDebugView::Off },
+            scale_factor: camera.target_scaling_factor().unwrap_or(1.0),
+        });
     }
 }
 
-/// The textures of one view, allocated only for what its components ask for.
+/// The AO textures of one view with `Ssao`, allocated only for what its settings ask for.
 #[derive(Component)]
-pub(crate) struct NprTextures {
+pub(crate) struct AoTextures {
     /// Size of the AO-resolution textures.
     pub ao_size: UVec2,
     /// Normals and linear depth, see [`GBUFFER_FORMAT`].
@@ -161,7 +190,7 @@ pub(crate) struct NprTextures {
     pub blurred_ao: Option<CachedTexture>,
 }
 
-impl NprTextures {
+impl AoTextures {
     /// The AO the composite applies.
     pub fn final_ao(&self) -> &CachedTexture {
         self.blurred_ao.as_ref().unwrap_or(&self.raw_ao)
@@ -180,10 +209,10 @@ fn prepare_npr_textures(
     views: Query<(Entity, &ExtractedCamera, &ExtractedNpr)>,
 ) {
     for (entity, camera, npr) in &views {
-        let Some(viewport) = camera.physical_viewport_size else {
+        let (Some(viewport), Some(ssao)) = (camera.physical_viewport_size, npr.ssao) else {
             continue;
         };
-        let ao_size = ao_texture_size(viewport, npr.ssao.resolution.divisor());
+        let ao_size = ao_texture_size(viewport, ssao.resolution.divisor());
         let mut texture = |label: &'static str, format: TextureFormat| {
             texture_cache.get(
                 &render_device,
@@ -201,11 +230,10 @@ fn prepare_npr_textures(
         };
         let gbuffer = texture("npr_gbuffer", GBUFFER_FORMAT);
         let raw_ao = texture("npr_raw_ao", AO_FORMAT);
-        let blur_scratch = matches!(npr.ssao.blur, AoBlur::Bilateral { .. })
+        let blur_scratch = matches!(ssao.blur, AoBlur::Bilateral { .. })
             .then(|| texture("npr_blur_scratch", AO_FORMAT));
-        let blurred_ao =
-            (npr.ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
-        commands.entity(entity).insert(NprTextures {
+        let blurred_ao = (ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT));
+        commands.entity(entity).insert(AoTextures {
             ao_size,
             gbuffer,
             raw_ao,
@@ -228,6 +256,15 @@ pub(crate) struct NprSettingsUniform {
     blur_radius: u32,
     depth_sigma: f32,
     normal_sigma: f32,
+    /// Linear RGB, alpha = opacity, of silhouette, ridge and valley lines.
+    silhouette_color: Vec4,
+    ridge_color: Vec4,
+    valley_color: Vec4,
+    /// Line widths in physical pixels (silhouette, ridge, valley; 0 = off) and, in
+    /// `w`, the search radius of the distance passes.
+    line_widths: Vec4,
+    /// Silhouette relative depth jump, ridge and valley cosines of the crease angle.
+    edge_thresholds: Vec4,
     noise: [Vec4; 16],
     kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
 }
@@ -240,11 +277,17 @@ fn prepare_npr_uniforms(
     mut commands: Commands,
     render_device: Res<RenderDevice>,
     render_queue: Res<RenderQueue>,
-    mut views: Query<(Entity, &ExtractedNpr, &NprTextures, Option<&mut NprUniform>)>,
+    mut views: Query<(
+        Entity,
+        &ExtractedNpr,
+        Option<&AoTextures>,
+        Option<&mut NprUniform>,
+    )>,
     mut kernel_cache: Local<Option<(u32, [Vec4; Ssao::MAX_SAMPLES as usize])>>,
 ) {
     for (entity, npr, textures, uniform) in &mut views {
-        let ssao = &npr.ssao;
+        // Cameras with outlines only still bind the uniform; AO fields are unused.
+        let ssao = &npr.ssao.unwrap_or_default();
         let kernel = match *kernel_cache {
             Some((samples, kernel)) if samples == ssao.samples => kernel,
             _ => {
@@ -267,8 +310,9 @@ fn prepare_npr_uniforms(
             } => (radius, depth_sigma, normal_sigma),
             _ => (0, 1.0, 1.0),
         };
+        let lines = crate::outline::OutlineUniform::new(npr.outlines.as_ref(), npr.scale_factor);
         let value = NprSettingsUniform {
-            ao_size: textures.ao_size.as_vec2(),
+            ao_size: textures.map_or(Vec2::ONE, |t| t.ao_size.as_vec2()),
             ao_divisor: ssao.resolution.divisor() as f32,
             radius: ssao.radius,
             intensity: ssao.intensity,
@@ -276,6 +320,11 @@ fn prepare_npr_uniforms(
             blur_radius,
             depth_sigma,
             normal_sigma,
+            silhouette_color: lines.colors[0],
+            ridge_color: lines.colors[1],
+            valley_color: lines.colors[2],
+            line_widths: lines.widths,
+            edge_thresholds: lines.thresholds,
             noise: kernel::rotation_noise(),
             kernel,
         };
@@ -295,14 +344,14 @@ fn prepare_npr_uniforms(
 }
 
 /// Bind group layouts shared by the stages:
-/// - `view` (group 0): Bevy's view uniform, our settings, prepass depth and normals;
-/// - `gbuffer` (group 1): normals and linear depth at AO resolution;
-/// - `ao` (group 2): one AO texture, the input of blur, composite and debug view.
+/// - `view` (group 0 of every pass): Bevy's view uniform, our settings, prepass depth
+///   and normals;
+/// - `texture` (the later groups): one unfilterable texture, the output of an earlier
+///   pass (G-buffer, an AO texture, edges, distances).
 #[derive(Resource, Clone)]
 pub(crate) struct NprViewLayouts {
     pub view: BindGroupLayoutDescriptor,
-    pub gbuffer: BindGroupLayoutDescriptor,
-    pub ao: BindGroupLayoutDescriptor,
+    pub texture: BindGroupLayoutDescriptor,
 }
 
 pub(crate) fn init_layouts(mut commands: Commands) {
@@ -321,25 +370,39 @@ pub(crate) fn init_layouts(mut commands: Commands) {
                 ),
             ),
         ),
-        gbuffer: BindGroupLayoutDescriptor::new(
-            "npr_gbuffer_layout",
-            &BindGroupLayoutEntries::single(stages, texture_2d(unfilterable)),
-        ),
-        ao: BindGroupLayoutDescriptor::new(
-            "npr_ao_layout",
+        texture: BindGroupLayoutDescriptor::new(
+            "npr_texture_layout",
             &BindGroupLayoutEntries::single(stages, texture_2d(unfilterable)),
         ),
     });
 }
 
-/// Bind groups of one view; `ao_*` bind each AO texture as the input of a later pass.
+/// Group 0 of every NPR pass of one view.
 #[derive(Component)]
-pub(crate) struct NprBindGroups {
-    pub view: BindGroup,
+pub(crate) struct NprViewBindGroup(pub BindGroup);
+
+/// Groups binding each AO-stage texture as the input of a later pass.
+#[derive(Component)]
+pub(crate) struct AoBindGroups {
     pub gbuffer: BindGroup,
     pub raw_ao: BindGroup,
     pub blur_scratch: Option<BindGroup>,
     pub final_ao: BindGroup,
+}
+
+/// A bind group of the shared one-texture layout.
+pub(crate) fn texture_bind_group(
+    render_device: &RenderDevice,
+    pipeline_cache: &PipelineCache,
+    layouts: &NprViewLayouts,
+    label: &'static str,
+    texture: &CachedTexture,
+) -> BindGroup {
+    render_device.create_bind_group(
+        label,
+        &pipeline_cache.get_bind_group_layout(&layouts.texture),
+        &BindGroupEntries::single(&texture.default_view),
+    )
 }
 
 fn prepare_npr_bind_groups(
@@ -348,13 +411,13 @@ fn prepare_npr_bind_groups(
     pipeline_cache: Res<PipelineCache>,
     layouts: Res<NprViewLayouts>,
     view_uniforms: Res<ViewUniforms>,
-    views: Query<(Entity, &NprTextures, &NprUniform, &ViewPrepassTextures)>,
+    views: Query<(Entity, &NprUniform, &ViewPrepassTextures, Option<&AoTextures>)>,
 ) {
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
         return;
     };
     let view_layout = pipeline_cache.get_bind_group_layout(&layouts.view);
-    for (entity, textures, uniform, prepass) in &views {
+    for (entity, uniform, prepass, ao) in &views {
         let (Some(depth), Some(normals), Some(settings)) = (
             prepass.depth_view(),
             prepass.normal_view(),
@@ -367,26 +430,22 @@ fn prepare_npr_bind_groups(
             &view_layout,
             &BindGroupEntries::sequential((view_binding.clone(), settings, depth, normals)),
         );
-        let single = |label, layout: &BindGroupLayoutDescriptor, texture: &CachedTexture| {
-            render_device.create_bind_group(
-                label,
-                &pipeline_cache.get_bind_group_layout(layout),
-                &BindGroupEntries::single(&texture.default_view),
-            )
+        let mut entity = commands.entity(entity);
+        entity.insert(NprViewBindGroup(view));
+        let Some(ao) = ao else {
+            continue;
         };
-        commands.entity(entity).insert(NprBindGroups {
-            view,
-            gbuffer: single(
-                "npr_gbuffer_bind_group",
-                &layouts.gbuffer,
-                &textures.gbuffer,
-            ),
-            raw_ao: single("npr_raw_ao_bind_group", &layouts.ao, &textures.raw_ao),
-            blur_scratch: textures
+        let single = |label, texture| {
+            texture_bind_group(&render_device, &pipeline_cache, &layouts, label, texture)
+        };
+        entity.insert(AoBindGroups {
+            gbuffer: single("npr_gbuffer_bind_group", &ao.gbuffer),
+            raw_ao: single("npr_raw_ao_bind_group", &ao.raw_ao),
+            blur_scratch: ao
                 .blur_scratch
                 .as_ref()
-                .map(|t| single("npr_blur_scratch_bind_group", &layouts.ao, t)),
-            final_ao: single("npr_final_ao_bind_group", &layouts.ao, textures.final_ao()),
+                .map(|t| single("npr_blur_scratch_bind_group", t)),
+            final_ao: single("npr_final_ao_bind_group", ao.final_ao()),
         });
     }
 }
@@ -415,18 +474,14 @@ pub(crate) fn fullscreen_pipeline(
     }
 }
 
-/// Draws one fullscreen triangle over the camera's viewport of the main colour target,
-/// reading groups 0-2 (view, G-buffer, the given AO texture).
-#[allow(clippy::too_many_arguments)]
+/// Draws one fullscreen triangle over the camera's viewport of the main colour target.
 pub(crate) fn draw_over_view(
     ctx: &mut RenderContext,
     label: &'static str,
     attachment: RenderPassColorAttachment,
     viewport: Option<&Viewport>,
     pipeline: &RenderPipeline,
-    bind_groups: &NprBindGroups,
-    view_offset: u32,
-    ao: &BindGroup,
+    bind_groups: &[(&BindGroup, &[u32])],
 ) {
     let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
         label: Some(label),
@@ -437,9 +492,9 @@ pub(crate) fn draw_over_view(
         pass.set_camera_viewport(viewport);
     }
     pass.set_render_pipeline(pipeline);
-    pass.set_bind_group(0, &bind_groups.view, &[view_offset]);
-    pass.set_bind_group(1, &bind_groups.gbuffer, &[]);
-    pass.set_bind_group(2, ao, &[]);
+    for (index, (group, offsets)) in bind_groups.iter().enumerate() {
+        pass.set_bind_group(index, group, offsets);
+    }
     pass.draw(0..3, 0..1);
 }
 

@@ -17,8 +17,8 @@ use bevy::{
 };
 
 use crate::view::{
-    AO_FORMAT, ExtractedNpr, NprBindGroups, NprTextures, NprViewLayouts, draw_fullscreen,
-    fullscreen_pipeline,
+    AO_FORMAT, AoBindGroups, AoTextures, ExtractedNpr, NprViewBindGroup, NprViewLayouts,
+    draw_fullscreen, fullscreen_pipeline,
 };
 
 /// How the noisy SSAO is smoothed before it is applied. Part of
@@ -141,8 +141,8 @@ fn init_blur_pipelines(
             label,
             vec![
                 layouts.view.clone(),
-                layouts.gbuffer.clone(),
-                layouts.ao.clone(),
+                layouts.texture.clone(),
+                layouts.texture.clone(),
             ],
             &fullscreen,
             shader.clone(),
@@ -160,21 +160,25 @@ fn init_blur_pipelines(
 fn blur_node(
     view: ViewQuery<(
         &ExtractedNpr,
-        &NprTextures,
-        &NprBindGroups,
+        &AoTextures,
+        &NprViewBindGroup,
+        &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipelines: Res<BlurPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (npr, textures, bind_groups, view_offset) = view.into_inner();
+    let (npr, textures, view_group, bind_groups, view_offset) = view.into_inner();
+    let Some(ssao) = npr.ssao else {
+        return;
+    };
     let Some(blurred) = &textures.blurred_ao else {
         return;
     };
     // (pipeline, input, output) per pass.
     let passes = match (
-        npr.ssao.blur,
+        ssao.blur,
         &textures.blur_scratch,
         &bind_groups.blur_scratch,
     ) {
@@ -202,7 +206,7 @@ fn blur_node(
             &output.default_view,
             pipeline,
             &[
-                (&bind_groups.view, &[view_offset.offset][..]),
+                (&view_group.0, &[view_offset.offset][..]),
                 (&bind_groups.gbuffer, &[]),
                 (input, &[]),
             ],

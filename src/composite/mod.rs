@@ -24,7 +24,8 @@ use bevy::{
 
 use crate::ssao::AoResolution;
 use crate::view::{
-    ExtractedNpr, NprBindGroups, NprViewLayouts, draw_over_view, fullscreen_pipeline,
+    AoBindGroups, ExtractedNpr, NprViewBindGroup, NprViewLayouts, draw_over_view,
+    fullscreen_pipeline,
 };
 
 pub(crate) struct CompositePlugin;
@@ -106,8 +107,8 @@ impl SpecializedRenderPipeline for CompositePipeline {
             "npr_composite_pipeline",
             vec![
                 self.layouts.view.clone(),
-                self.layouts.gbuffer.clone(),
-                self.layouts.ao.clone(),
+                self.layouts.texture.clone(),
+                self.layouts.texture.clone(),
             ],
             &self.fullscreen,
             self.shader.clone(),
@@ -132,9 +133,12 @@ fn prepare_composite_pipelines(
     views: Query<(Entity, &ExtractedNpr, &ViewTarget)>,
 ) {
     for (entity, npr, target) in &views {
+        let Some(ssao) = npr.ssao else {
+            continue;
+        };
         let key = CompositeKey {
             format: target.main_texture_format(),
-            resolution: npr.ssao.resolution,
+            resolution: ssao.resolution,
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(CompositePipelineId(id));
@@ -146,13 +150,14 @@ fn composite_node(
         &ExtractedCamera,
         &ViewTarget,
         &CompositePipelineId,
-        &NprBindGroups,
+        &NprViewBindGroup,
+        &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, target, pipeline_id, bind_groups, view_offset) = view.into_inner();
+    let (camera, target, pipeline_id, view_group, bind_groups, view_offset) = view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
@@ -165,9 +170,11 @@ fn composite_node(
         target.get_color_attachment(),
         camera.viewport.as_ref(),
         pipeline,
-        bind_groups,
-        view_offset.offset,
-        &bind_groups.final_ao,
+        &[
+            (&view_group.0, &[view_offset.offset]),
+            (&bind_groups.gbuffer, &[]),
+            (&bind_groups.final_ao, &[]),
+        ],
     );
     span.end(ctx.command_encoder());
 }

@@ -13,6 +13,13 @@ struct NprSettings {
     blur_radius: u32,
     depth_sigma: f32,
     normal_sigma: f32,
+    silhouette_color: vec4<f32>,
+    ridge_color: vec4<f32>,
+    valley_color: vec4<f32>,
+    // Line widths in pixels (silhouette, ridge, valley; 0 = off), search radius in w.
+    line_widths: vec4<f32>,
+    // Silhouette relative depth jump; ridge and valley cosines of the crease angle.
+    edge_thresholds: vec4<f32>,
     noise: array<vec4<f32>, 16>,
     kernel: array<vec4<f32>, 256>,
 }

@@ -23,7 +23,7 @@ use bevy::{
 };
 
 use crate::view::{
-    GBUFFER_FORMAT, NprBindGroups, NprTextures, NprViewLayouts, draw_fullscreen,
+    AoTextures, GBUFFER_FORMAT, NprViewBindGroup, NprViewLayouts, draw_fullscreen,
     fullscreen_pipeline,
 };
 
@@ -102,12 +102,12 @@ fn init_gbuffer_pipeline(
 }
 
 pub(crate) fn gbuffer_node(
-    view: ViewQuery<(&NprTextures, &NprBindGroups, &ViewUniformOffset)>,
+    view: ViewQuery<(&AoTextures, &NprViewBindGroup, &ViewUniformOffset)>,
     pipeline: Res<GBufferPipeline>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (textures, bind_groups, view_offset) = view.into_inner();
+    let (textures, view_group, view_offset) = view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline.0) else {
         return;
     };
@@ -119,7 +119,7 @@ pub(crate) fn gbuffer_node(
         "npr_gbuffer",
         &textures.gbuffer.default_view,
         pipeline,
-        &[(&bind_groups.view, &[view_offset.offset][..])],
+        &[(&view_group.0, &[view_offset.offset][..])],
     );
     span.end(ctx.command_encoder());
 }

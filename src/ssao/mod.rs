@@ -21,7 +21,8 @@ use bevy::{
 
 use crate::blur::AoBlur;
 use crate::view::{
-    NprBindGroups, NprTextures, NprViewLayouts, draw_fullscreen, fullscreen_pipeline,
+    AoBindGroups, AoTextures, NprViewBindGroup, NprViewLayouts, draw_fullscreen,
+    fullscreen_pipeline,
 };
 
 /// Screen-space ambient occlusion for a 3D camera, multiplied into the lit colour of
@@ -227,7 +228,7 @@ impl SpecializedRenderPipeline for SsaoPipeline {
     fn specialize(&self, samples: u32) -> RenderPipelineDescriptor {
         fullscreen_pipeline(
             "npr_ssao_pipeline",
-            vec![self.layouts.view.clone(), self.layouts.gbuffer.clone()],
+            vec![self.layouts.view.clone(), self.layouts.texture.clone()],
             &self.fullscreen,
             self.shader.clone(),
             vec![bevy::shader::ShaderDefVal::UInt(
@@ -251,7 +252,10 @@ fn prepare_ssao_pipelines(
     views: Query<(Entity, &crate::view::ExtractedNpr)>,
 ) {
     for (entity, npr) in &views {
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, npr.ssao.samples);
+        let Some(ssao) = npr.ssao else {
+            continue;
+        };
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, ssao.samples);
         commands.entity(entity).insert(SsaoPipelineId(id));
     }
 }
@@ -259,14 +263,15 @@ fn prepare_ssao_pipelines(
 pub(crate) fn ssao_node(
     view: ViewQuery<(
         &SsaoPipelineId,
-        &NprTextures,
-        &NprBindGroups,
+        &AoTextures,
+        &NprViewBindGroup,
+        &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (pipeline_id, textures, bind_groups, view_offset) = view.into_inner();
+    let (pipeline_id, textures, view_group, ao_groups, view_offset) = view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
@@ -279,8 +284,8 @@ pub(crate) fn ssao_node(
         &textures.raw_ao.default_view,
         pipeline,
         &[
-            (&bind_groups.view, &[view_offset.offset][..]),
-            (&bind_groups.gbuffer, &[]),
+            (&view_group.0, &[view_offset.offset][..]),
+            (&ao_groups.gbuffer, &[]),
         ],
     );
     span.end(ctx.command_encoder());
