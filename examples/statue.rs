@@ -94,6 +94,7 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
             ..default()
         },
         Ssao::high(),
+        Outlines::default(),
         Msaa::Off,
         target.bundle(options),
         Orbit,

@@ -30,6 +30,7 @@ pub enum DebugViewArg {
     BlurredAo,
     Normals,
     Depth,
+    Edges,
 }
 
 impl From<DebugViewArg> for NprDebugView {
@@ -39,6 +40,7 @@ impl From<DebugViewArg> for NprDebugView {
             DebugViewArg::BlurredAo => NprDebugView::BlurredAo,
             DebugViewArg::Normals => NprDebugView::Normals,
             DebugViewArg::Depth => NprDebugView::Depth,
+            DebugViewArg::Edges => NprDebugView::Edges,
         }
     }
 }
