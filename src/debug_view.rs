@@ -109,7 +109,10 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
         // Edges: (view, edges); the others: (view, G-buffer, AO).
         let texture_groups = if mode == NprDebugView::Edges { 1 } else { 2 };
         let mut layout = vec![self.layouts.view.clone()];
-        layout.extend(std::iter::repeat_n(self.layouts.texture.clone(), texture_groups));
+        layout.extend(std::iter::repeat_n(
+            self.layouts.texture.clone(),
+            texture_groups,
+        ));
         fullscreen_pipeline(
             "npr_debug_view_pipeline",
             layout,
@@ -142,17 +145,24 @@ fn prepare_debug_view_pipelines(
     }
 }
 
+/// What the debug view reads of the current view.
+type DebugViewQuery<'w, 's> = ViewQuery<
+    'w,
+    's,
+    (
+        &'static ExtractedCamera,
+        &'static ExtractedNpr,
+        &'static ViewTarget,
+        &'static DebugViewPipelineId,
+        &'static NprViewBindGroup,
+        Option<&'static AoBindGroups>,
+        Option<&'static OutlineBindGroups>,
+        &'static ViewUniformOffset,
+    ),
+>;
+
 fn debug_view_node(
-    view: ViewQuery<(
-        &ExtractedCamera,
-        &ExtractedNpr,
-        &ViewTarget,
-        &DebugViewPipelineId,
-        &NprViewBindGroup,
-        Option<&AoBindGroups>,
-        Option<&OutlineBindGroups>,
-        &ViewUniformOffset,
-    )>,
+    view: DebugViewQuery,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {

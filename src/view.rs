@@ -59,7 +59,9 @@ impl Plugin for NprViewPlugin {
 
 /// Ssao and Outlines read the single-sampled prepass, so, as Bevy does for deferred
 /// rendering, MSAA is switched off (with one warning) on cameras that have them.
-fn disable_msaa(mut cameras: Query<(Entity, &mut Msaa), Or<(With<Ssao>, With<Outlines>)>>) {
+type NprStageFilter = Or<(With<Ssao>, With<Outlines>)>;
+
+fn disable_msaa(mut cameras: Query<(Entity, &mut Msaa), NprStageFilter>) {
     for (entity, mut msaa) in &mut cameras {
         if *msaa != Msaa::Off {
             warn!(
@@ -165,12 +167,19 @@ fn extract_npr_cameras(
             target.remove::<(AoTextures, AoBindGroups)>();
         }
         if outlines.is_none() {
-            target.remove::<(crate::outline::OutlineTextures, crate::outline::OutlineBindGroups)>();
+            target.remove::<(
+                crate::outline::OutlineTextures,
+                crate::outline::OutlineBindGroups,
+            )>();
         }
         target.insert(ExtractedNpr {
             ssao,
             outlines,
-            debug_view: if has_source { debug_view } else { NprDebugView::Off },
+            debug_view: if has_source {
+                debug_view
+            } else {
+                NprDebugView::Off
+            },
             scale_factor: camera.target_scaling_factor().unwrap_or(1.0),
         });
     }
@@ -411,7 +420,12 @@ fn prepare_npr_bind_groups(
     pipeline_cache: Res<PipelineCache>,
     layouts: Res<NprViewLayouts>,
     view_uniforms: Res<ViewUniforms>,
-    views: Query<(Entity, &NprUniform, &ViewPrepassTextures, Option<&AoTextures>)>,
+    views: Query<(
+        Entity,
+        &NprUniform,
+        &ViewPrepassTextures,
+        Option<&AoTextures>,
+    )>,
 ) {
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
         return;

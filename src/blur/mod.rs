@@ -177,11 +177,7 @@ fn blur_node(
         return;
     };
     // (pipeline, input, output) per pass.
-    let passes = match (
-        ssao.blur,
-        &textures.blur_scratch,
-        &bind_groups.blur_scratch,
-    ) {
+    let passes = match (ssao.blur, &textures.blur_scratch, &bind_groups.blur_scratch) {
         (AoBlur::Box, _, _) => vec![(pipelines.box_blur, &bind_groups.raw_ao, blurred)],
         (AoBlur::Bilateral { .. }, Some(scratch), Some(scratch_group)) => vec![
             (pipelines.horizontal, &bind_groups.raw_ao, scratch),

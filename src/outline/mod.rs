@@ -52,7 +52,7 @@ use crate::view::{
 /// a separable distance search of `2 * ceil(widest / 2) + 1` reads per pixel in each
 /// direction. Textures at the viewport's size: one `Rgba8Unorm` and one `Rgba16Float`.
 /// Cameras without this component pay nothing.
-#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(DepthPrepass, NormalPrepass)]
 pub struct Outlines {
@@ -62,16 +62,6 @@ pub struct Outlines {
     pub ridge: CreaseStyle,
     /// Lines on concave creases: the surface bends toward the viewer.
     pub valley: CreaseStyle,
-}
-
-impl Default for Outlines {
-    fn default() -> Self {
-        Self {
-            silhouette: SilhouetteStyle::default(),
-            ridge: CreaseStyle::default(),
-            valley: CreaseStyle::default(),
-        }
-    }
 }
 
 /// How silhouette lines are found and drawn.
@@ -137,13 +127,21 @@ impl Outlines {
         let mut out = *self;
         let mut fixed = Vec::new();
         let mut clamp = |value: &mut f32, max: f32, name: &'static str| {
-            let clamped = if value.is_finite() { value.clamp(0.0, max) } else { 0.0 };
+            let clamped = if value.is_finite() {
+                value.clamp(0.0, max)
+            } else {
+                0.0
+            };
             if clamped != *value {
                 fixed.push(name);
                 *value = clamped;
             }
         };
-        clamp(&mut out.silhouette.width, Self::MAX_WIDTH, "silhouette.width");
+        clamp(
+            &mut out.silhouette.width,
+            Self::MAX_WIDTH,
+            "silhouette.width",
+        );
         clamp(
             &mut out.silhouette.depth_threshold,
             Self::MAX_DEPTH_THRESHOLD,
@@ -176,9 +174,17 @@ impl OutlineUniform {
                 thresholds: Vec4::new(1.0, -1.0, -1.0, 0.0),
             };
         };
-        let scale = if scale_factor.is_finite() && scale_factor > 0.0 { scale_factor } else { 1.0 };
+        let scale = if scale_factor.is_finite() && scale_factor > 0.0 {
+            scale_factor
+        } else {
+            1.0
+        };
         let width = |enabled: bool, width: f32| {
-            if enabled { (width * scale).min(Outlines::MAX_WIDTH) } else { 0.0 }
+            if enabled {
+                (width * scale).min(Outlines::MAX_WIDTH)
+            } else {
+                0.0
+            }
         };
         let widths = Vec3::new(
             width(o.silhouette.enabled, o.silhouette.width),
@@ -187,7 +193,11 @@ impl OutlineUniform {
         );
         let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
         Self {
-            colors: [linear(o.silhouette.color), linear(o.ridge.color), linear(o.valley.color)],
+            colors: [
+                linear(o.silhouette.color),
+                linear(o.ridge.color),
+                linear(o.valley.color),
+            ],
             widths: widths.extend((widths.max_element() * 0.5).ceil()),
             thresholds: Vec4::new(
                 o.silhouette.depth_threshold,
@@ -267,7 +277,12 @@ fn init_outline_pipelines(
         pipeline_cache.queue_render_pipeline(descriptor)
     };
     commands.insert_resource(OutlinePipelines {
-        edges: pass("npr_outline_edges_pipeline", "detect_edges", 0, EDGES_FORMAT),
+        edges: pass(
+            "npr_outline_edges_pipeline",
+            "detect_edges",
+            0,
+            EDGES_FORMAT,
+        ),
         horizontal: pass(
             "npr_outline_distance_pipeline",
             "horizontal_distance",

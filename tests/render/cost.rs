@@ -61,4 +61,11 @@ fn passes_run_only_when_asked_for() {
         ["npr/composite", "npr/gbuffer", "npr/ssao"],
         "AoBlur::None runs no blur pass"
     );
+    assert_eq!(
+        npr_spans(|c| {
+            c.insert(Outlines::default());
+        }),
+        ["npr/outline"],
+        "Outlines alone run no AO pass"
+    );
 }

@@ -6,5 +6,6 @@ mod blur;
 mod common;
 mod cost;
 mod extremes;
+mod outline;
 mod plain;
 mod ssao;
