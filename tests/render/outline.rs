@@ -279,6 +279,7 @@ fn line_width_matches_the_setting() {
                 (1.0 - lit / unlit.max(1e-3)).clamp(0.0, 1.0)
             })
             .sum();
+        println!("silhouette width {width}: measured {measured:.2} px");
         assert!(
             (measured - width).abs() <= 1.0,
             "width {width}: measured {measured}"
@@ -308,6 +309,11 @@ fn classification_is_scale_invariant() {
             .filter(|&&(p, c)| class(&frame, p.x, p.y) == Some(c))
             .count();
         let fraction = agree as f32 / reference_pixels.len() as f32;
+        println!(
+            "scale {scale}: {agree} of {} edge pixels agree ({:.1} %)",
+            reference_pixels.len(),
+            100.0 * fraction
+        );
         assert!(
             fraction >= 0.95,
             "scale {scale}: {:.1} % of edge pixels agree",
