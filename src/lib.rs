@@ -31,6 +31,7 @@ pub mod gbuffer;
 pub mod headless;
 pub mod outline;
 pub mod ssao;
+pub mod toon;
 mod view;
 
 use bevy::prelude::*;

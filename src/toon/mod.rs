@@ -1,0 +1,3 @@
+//! The paper's stage 5: toon-shaded lit geometry.
+
+pub mod lab;
