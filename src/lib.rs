@@ -5,6 +5,8 @@
 //! - [`Ssao`](ssao::Ssao): screen-space ambient occlusion, blurred and multiplied into
 //!   the lit colour of opaque geometry (any material, `StandardMaterial` included).
 //! - [`Outlines`](outline::Outlines): lines on silhouettes, ridges and valleys.
+//!
+//! and use [`ToonMaterial`](toon::ToonMaterial) on meshes for banded lighting.
 //! - [`NprDebugView`](debug_view::NprDebugView): draw one of the intermediate buffers
 //!   instead of the scene.
 //!
@@ -43,6 +45,7 @@ pub mod prelude {
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
     pub use crate::ssao::{AoResolution, Ssao};
+    pub use crate::toon::{ToonMaterial, ToonShading};
 }
 
 /// Adds every NPR stage: G-buffer linearisation, SSAO, blur, AO composite and the
@@ -59,6 +62,7 @@ impl Plugin for NprPlugin {
             composite::CompositePlugin,
             outline::OutlinePlugin,
             debug_view::DebugViewPlugin,
+            toon::ToonPlugin,
         ));
     }
 }

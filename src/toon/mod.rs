@@ -1,3 +1,165 @@
 //! The paper's stage 5: toon-shaded lit geometry.
+//!
+//! [`ToonMaterial`] is Bevy's `StandardMaterial` extended with [`ToonShading`]: the
+//! standard material keeps textures, normal maps, alpha modes and the depth/normal
+//! prepass working (so SSAO and outlines see toon meshes) with no code of ours, and
+//! the extension replaces the lighting: the diffuse term of every directional, point
+//! and spot light quantised into bands, received shadows dropping to the lowest lit
+//! band, and the texture quantised on L* (hue kept).
 
 pub mod lab;
+
+use bevy::{
+    asset::{embedded_asset, embedded_path},
+    pbr::{ExtendedMaterial, MaterialExtension, MaterialPlugin},
+    prelude::*,
+    render::render_resource::{AsBindGroup, ShaderType},
+    shader::ShaderRef,
+};
+
+/// A toon-shaded material: a `StandardMaterial` (`base`: colour, textures, normal map,
+/// alpha mode) lit by [`ToonShading`] (`extension`).
+///
+/// ```no_run
+/// # use bevy::prelude::*;
+/// # use bevy_npr_ssao::prelude::*;
+/// fn spawn(mut commands: Commands, mut materials: ResMut<Assets<ToonMaterial>>, mut meshes: ResMut<Assets<Mesh>>) {
+///     commands.spawn((
+///         Mesh3d(meshes.add(Sphere::new(1.0))),
+///         MeshMaterial3d(materials.add(ToonMaterial {
+///             base: StandardMaterial::from_color(Color::srgb(0.9, 0.4, 0.2)),
+///             extension: ToonShading::default(),
+///         })),
+///     ));
+/// }
+/// ```
+pub type ToonMaterial = ExtendedMaterial<StandardMaterial, ToonShading>;
+
+/// The toon part of a [`ToonMaterial`].
+///
+/// # Cost
+/// One loop over the lights like `StandardMaterial`'s, with cheaper shading per light;
+/// `texture_levels > 0` adds an sRGB -> L*a*b* -> sRGB round trip per pixel.
+#[derive(Asset, AsBindGroup, Reflect, Debug, Clone, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+#[uniform(100, ToonShadingUniform)]
+pub struct ToonShading {
+    /// Number of discrete lit levels of each light's diffuse term, `1..=16`.
+    pub bands: u32,
+    /// Width of the anti-aliased edge between bands, in screen-space derivatives of the
+    /// banded quantity (`fwidth`): 1 is about one pixel at any distance, 0 is a hard
+    /// (aliased) step.
+    pub band_smoothness: f32,
+    /// L* levels the base colour (texture times colour) is quantised into, keeping a*
+    /// and b*; 0 leaves it as it is.
+    pub texture_levels: u32,
+    /// Colour multiplied with the base colour where no light reaches: the floor below
+    /// the lowest band.
+    pub shadow_color: Color,
+    /// Colour of the hard specular highlight; black turns it off.
+    pub specular_color: Color,
+    /// Size of the highlight, `0..=1` (fraction of the half-vector cone).
+    pub specular_size: f32,
+    /// Colour of the rim light (grazing angles); black turns it off.
+    pub rim_color: Color,
+    /// Width of the rim, `0..=1` of `1 - n.v`.
+    pub rim_width: f32,
+}
+
+impl Default for ToonShading {
+    fn default() -> Self {
+        Self {
+            bands: 3,
+            band_smoothness: 1.0,
+            texture_levels: 0,
+            shadow_color: Color::srgb(0.18, 0.18, 0.24),
+            specular_color: Color::BLACK,
+            specular_size: 0.1,
+            rim_color: Color::BLACK,
+            rim_width: 0.2,
+        }
+    }
+}
+
+impl ToonShading {
+    /// Largest supported band count.
+    pub const MAX_BANDS: u32 = 16;
+    /// Largest supported L* level count.
+    pub const MAX_TEXTURE_LEVELS: u32 = 64;
+}
+
+/// GPU layout of [`ToonShading`]; matches `ToonShading` in `toon.wgsl`.
+#[derive(ShaderType, Clone, Debug)]
+pub struct ToonShadingUniform {
+    shadow_color: Vec4,
+    specular_color: Vec4,
+    rim_color: Vec4,
+    bands: u32,
+    texture_levels: u32,
+    band_smoothness: f32,
+    specular_size: f32,
+    rim_width: f32,
+}
+
+impl From<&ToonShading> for ToonShadingUniform {
+    fn from(toon: &ToonShading) -> Self {
+        // Clamped here, not rejected: a material can't log per frame, and any value
+        // must render (no NaN pixel, no out-of-range loop).
+        let finite = |v: f32, lo: f32, hi: f32, default: f32| {
+            if v.is_finite() { v.clamp(lo, hi) } else { default }
+        };
+        let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
+        Self {
+            shadow_color: linear(toon.shadow_color),
+            specular_color: linear(toon.specular_color),
+            rim_color: linear(toon.rim_color),
+            bands: toon.bands.clamp(1, ToonShading::MAX_BANDS),
+            texture_levels: toon.texture_levels.min(ToonShading::MAX_TEXTURE_LEVELS),
+            band_smoothness: finite(toon.band_smoothness, 0.0, 8.0, 1.0),
+            specular_size: finite(toon.specular_size, 0.0, 1.0, 0.1),
+            rim_width: finite(toon.rim_width, 0.0, 1.0, 0.2),
+        }
+    }
+}
+
+impl MaterialExtension for ToonShading {
+    fn fragment_shader() -> ShaderRef {
+        ShaderRef::Path(
+            bevy::asset::AssetPath::from_path_buf(embedded_path!("toon.wgsl")).with_source("embedded"),
+        )
+    }
+}
+
+pub(crate) struct ToonPlugin;
+
+impl Plugin for ToonPlugin {
+    fn build(&self, app: &mut App) {
+        bevy::shader::load_shader_library!(app, "lab.wgsl");
+        embedded_asset!(app, "toon.wgsl");
+        app.add_plugins(MaterialPlugin::<ToonMaterial>::default());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_clamps_wild_settings() {
+        let wild = ToonShading {
+            bands: 0,
+            band_smoothness: f32::NAN,
+            texture_levels: 1000,
+            specular_size: -1.0,
+            rim_width: f32::INFINITY,
+            ..default()
+        };
+        let u = ToonShadingUniform::from(&wild);
+        assert_eq!(u.bands, 1);
+        assert_eq!(u.texture_levels, ToonShading::MAX_TEXTURE_LEVELS);
+        assert_eq!(u.band_smoothness, 1.0);
+        assert_eq!(u.specular_size, 0.0);
+        assert_eq!(u.rim_width, 0.2);
+        assert_eq!(ToonShadingUniform::from(&ToonShading { bands: 99, ..default() }).bands, 16);
+    }
+}

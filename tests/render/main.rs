@@ -9,3 +9,4 @@ mod extremes;
 mod outline;
 mod plain;
 mod ssao;
+mod toon;

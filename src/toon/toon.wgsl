@@ -1,0 +1,153 @@
+// Stage 5: toon lighting over Bevy's StandardMaterial inputs. Every light's diffuse
+// term N.L is quantised into bands (anti-aliased with fwidth), received shadows drop
+// it to the lowest lit band, and the base colour can be quantised on L* (hue kept).
+#import bevy_pbr::{
+    pbr_fragment::pbr_input_from_standard_material,
+    pbr_functions::alpha_discard,
+    mesh_view_bindings as view_bindings,
+    mesh_view_types,
+    clustered_forward as clustering,
+    shadows,
+    lighting,
+    mesh_types::MESH_FLAGS_SHADOW_RECEIVER_BIT,
+}
+#import bevy_npr_ssao::lab::quantize_linear
+
+#ifdef PREPASS_PIPELINE
+#import bevy_pbr::{
+    prepass_io::{VertexOutput, FragmentOutput},
+    pbr_deferred_functions::deferred_output,
+}
+#else
+#import bevy_pbr::{
+    forward_io::{VertexOutput, FragmentOutput},
+    pbr_functions::main_pass_post_lighting_processing,
+}
+#endif
+
+struct ToonShading {
+    shadow_color: vec4<f32>,
+    specular_color: vec4<f32>,
+    rim_color: vec4<f32>,
+    bands: u32,
+    texture_levels: u32,
+    band_smoothness: f32,
+    specular_size: f32,
+    rim_width: f32,
+}
+
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
+
+const PI: f32 = 3.141592653589793;
+
+// N.L in [-1, 1] to a banded level in {0, 1/n, ..., 1}: unlit below 0, then n equal
+// bands. Edges are smoothed over `band_smoothness` pixels using screen derivatives, so
+// they are neither jagged nor blurry at any distance. `normal_change` is
+// |fwidth(N)|, which bounds the change of N.L per pixel for any light: derivatives
+// must be taken in uniform control flow, outside the per-light loops.
+fn banded(n_dot_l: f32, shadow: f32, normal_change: f32) -> f32 {
+    let n = f32(toon.bands);
+    let scaled = clamp(n_dot_l, 0.0, 1.0) * n;
+    let width = clamp(normal_change * n * toon.band_smoothness, 1e-4, 1.0);
+    let whole = floor(scaled);
+    // Ramp up to the next band over the last `width` of each band.
+    let stepped = whole + smoothstep(1.0 - width, 1.0, scaled - whole);
+    let terminator = smoothstep(0.0, width, scaled);
+    let level = min(stepped + 1.0, n) / n * terminator;
+    // Shadowed: the lowest lit band, not black.
+    return mix(min(level, 1.0 / n), level, shadow);
+}
+
+fn highlight(n: vec3<f32>, to_light: vec3<f32>, v: vec3<f32>, normal_change: f32) -> f32 {
+    let h = normalize(to_light + v);
+    let threshold = 1.0 - toon.specular_size * toon.specular_size;
+    let x = dot(n, h);
+    let width = max(normal_change * toon.band_smoothness, 1e-4);
+    return smoothstep(threshold - width, threshold + width, x) * f32(toon.specular_size > 0.0);
+}
+
+@fragment
+fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
+    var pbr_input = pbr_input_from_standard_material(in, is_front);
+    pbr_input.material.base_color = alpha_discard(pbr_input.material, pbr_input.material.base_color);
+
+#ifdef PREPASS_PIPELINE
+    let out = deferred_output(in, pbr_input);
+#else
+    var base = pbr_input.material.base_color.rgb;
+    if toon.texture_levels > 0u {
+        base = quantize_linear(base, toon.texture_levels);
+    }
+    let n = pbr_input.N;
+    let v = pbr_input.V;
+    let normal_change = length(fwidth(n));
+    let rim_x = 1.0 - saturate(dot(n, v));
+    let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
+    let position = pbr_input.world_position;
+    let receives_shadows = (pbr_input.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u;
+    let view_z = dot(vec4<f32>(
+        view_bindings::view.view_from_world[0].z,
+        view_bindings::view.view_from_world[1].z,
+        view_bindings::view.view_from_world[2].z,
+        view_bindings::view.view_from_world[3].z
+    ), position);
+
+    var diffuse = vec3(0.0);
+    var specular = vec3(0.0);
+
+    for (var i = 0u; i < view_bindings::lights.n_directional_lights; i++) {
+        let light = &view_bindings::lights.directional_lights[i];
+        var shadow = 1.0;
+        if receives_shadows && ((*light).flags & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u {
+            shadow = shadows::fetch_directional_shadow(i, position, pbr_input.world_normal, view_z, in.position.xy);
+        }
+        let to_light = (*light).direction_to_light;
+        diffuse += (*light).color.rgb * banded(dot(n, to_light), shadow, normal_change);
+        specular += (*light).color.rgb * highlight(n, to_light, v, normal_change) * shadow;
+    }
+
+    let cluster_index = clustering::view_fragment_cluster_index(in.position.xy, view_z, pbr_input.is_orthographic);
+    let ranges = clustering::unpack_clusterable_object_index_ranges(cluster_index);
+    // Point lights, then spot lights: contiguous in the cluster's list.
+    for (var i = ranges.first_point_light_index_offset; i < ranges.first_reflection_probe_index_offset; i++) {
+        let light_id = clustering::get_clusterable_object_id(i);
+        let light = &view_bindings::clustered_lights.data[light_id];
+        let is_spot = i >= ranges.first_spot_light_index_offset;
+        let offset = (*light).position_radius.xyz - position.xyz;
+        let distance_squared = dot(offset, offset);
+        let to_light = offset * inverseSqrt(max(distance_squared, 1e-12));
+        var attenuation = lighting::getDistanceAttenuation(distance_squared, (*light).color_inverse_square_range.w);
+        var shadow = 1.0;
+        let casts = ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u;
+        if is_spot {
+            var spot_direction = vec3((*light).light_custom_data.x, 0.0, (*light).light_custom_data.y);
+            spot_direction.y = sqrt(max(0.0, 1.0 - spot_direction.x * spot_direction.x - spot_direction.z * spot_direction.z));
+            if ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SPOT_LIGHT_Y_NEGATIVE) != 0u {
+                spot_direction.y = -spot_direction.y;
+            }
+            let cone = saturate(dot(-spot_direction, to_light) * (*light).light_custom_data.z + (*light).light_custom_data.w);
+            attenuation *= cone * cone;
+            if receives_shadows && casts {
+                shadow = shadows::fetch_spot_shadow(light_id, position, pbr_input.world_normal, (*light).shadow_map_near_z, in.position.xy);
+            }
+        } else if receives_shadows && casts {
+            shadow = shadows::fetch_point_shadow(light_id, position, pbr_input.world_normal, in.position.xy);
+        }
+        let radiance = (*light).color_inverse_square_range.rgb * attenuation;
+        diffuse += radiance * banded(dot(n, to_light), shadow, normal_change);
+        specular += radiance * highlight(n, to_light, v, normal_change) * shadow;
+    }
+
+    let exposure = view_bindings::view.exposure;
+    // Lambert's 1/pi, as StandardMaterial's diffuse, so lights look as bright with both.
+    var colour = base * (toon.shadow_color.rgb + diffuse * exposure / PI);
+    colour += toon.specular_color.rgb * specular * exposure / PI;
+    let rim_edge = 1.0 - toon.rim_width;
+    colour += toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);
+    colour += pbr_input.material.emissive.rgb * exposure;
+
+    var out: FragmentOutput;
+    out.color = main_pass_post_lighting_processing(pbr_input, vec4(colour, pbr_input.material.base_color.a));
+#endif
+    return out;
+}
