@@ -45,7 +45,7 @@ pub mod prelude {
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
     pub use crate::ssao::{AoResolution, Ssao};
-    pub use crate::toon::{ToonMaterial, ToonShading};
+    pub use crate::toon::{ToonLight, ToonMaterial, ToonShading};
 }
 
 /// Adds every NPR stage: G-buffer linearisation, SSAO, blur, AO composite and the

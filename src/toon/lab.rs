@@ -16,9 +16,15 @@ pub const KAPPA: f32 = 24389.0 / 27.0;
 
 /// Linear sRGB (D65) to CIE XYZ, IEC 61966-2-1.
 pub const RGB_TO_XYZ: Mat3 = Mat3::from_cols_array(&[
-    0.412_456_4, 0.212_672_9, 0.019_333_9, // column R
-    0.357_576_1, 0.715_152_2, 0.119_192, // column G
-    0.180_437_5, 0.072_175, 0.950_304_1, // column B
+    0.412_456_4,
+    0.212_672_9,
+    0.019_333_9, // column R
+    0.357_576_1,
+    0.715_152_2,
+    0.119_192, // column G
+    0.180_437_5,
+    0.072_175,
+    0.950_304_1, // column B
 ]);
 
 /// White point: `RGB_TO_XYZ * (1, 1, 1)`.
@@ -28,33 +34,56 @@ pub fn white() -> Vec3 {
 
 /// Inputs outside [0, 1] clamped, NaN as 0.
 fn sanitize(c: Vec3) -> Vec3 {
-    Vec3::from_array(c.to_array().map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) }))
+    Vec3::from_array(
+        c.to_array()
+            .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) }),
+    )
 }
 
 /// sRGB transfer function, decoding one channel.
 pub fn srgb_to_linear_channel(c: f32) -> f32 {
-    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
 }
 
 /// sRGB transfer function, encoding one channel.
 pub fn linear_to_srgb_channel(c: f32) -> f32 {
-    if c <= 0.003_130_8 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
 }
 
 fn lab_f(t: f32) -> f32 {
-    if t > EPSILON { t.cbrt() } else { (KAPPA * t + 16.0) / 116.0 }
+    if t > EPSILON {
+        t.cbrt()
+    } else {
+        (KAPPA * t + 16.0) / 116.0
+    }
 }
 
 fn lab_f_inverse(f: f32) -> f32 {
     let cube = f * f * f;
-    if cube > EPSILON { cube } else { (116.0 * f - 16.0) / KAPPA }
+    if cube > EPSILON {
+        cube
+    } else {
+        (116.0 * f - 16.0) / KAPPA
+    }
 }
 
 /// Linear RGB to L*a*b* (L* in 0..=100).
 pub fn linear_to_lab(rgb: Vec3) -> Vec3 {
     let xyz = (RGB_TO_XYZ * sanitize(rgb)) / white();
     let f = xyz.to_array().map(lab_f);
-    Vec3::new(116.0 * f[1] - 16.0, 500.0 * (f[0] - f[1]), 200.0 * (f[1] - f[2]))
+    Vec3::new(
+        116.0 * f[1] - 16.0,
+        500.0 * (f[0] - f[1]),
+        200.0 * (f[1] - f[2]),
+    )
 }
 
 /// L*a*b* to linear RGB, clamped to the gamut.
@@ -70,7 +99,11 @@ pub fn lab_to_linear_unclamped(lab: Vec3) -> Vec3 {
     let fz = fy - lab.z / 200.0;
     // L* below kappa * epsilon (= 8) is on the linear segment; using f^3 there would
     // be discontinuous.
-    let y = if lab.x > KAPPA * EPSILON { fy * fy * fy } else { lab.x / KAPPA };
+    let y = if lab.x > KAPPA * EPSILON {
+        fy * fy * fy
+    } else {
+        lab.x / KAPPA
+    };
     let xyz = Vec3::new(lab_f_inverse(fx), y, lab_f_inverse(fz)) * white();
     RGB_TO_XYZ.inverse() * xyz
 }
@@ -82,7 +115,10 @@ pub fn srgb_to_lab(srgb: Vec3) -> Vec3 {
 
 /// L*a*b* to sRGB-encoded colour, clamped to the gamut.
 pub fn lab_to_srgb(lab: Vec3) -> Vec3 {
-    lab_to_linear(lab).to_array().map(linear_to_srgb_channel).into()
+    lab_to_linear(lab)
+        .to_array()
+        .map(linear_to_srgb_channel)
+        .into()
 }
 
 /// L* quantised into `levels` equal bands of 0..=100, each replaced by its middle;
@@ -92,7 +128,9 @@ pub fn quantize_lightness(lightness: f32, levels: u32) -> f32 {
         return lightness;
     }
     let n = levels as f32;
-    let band = (lightness.clamp(0.0, 100.0) / 100.0 * n).floor().min(n - 1.0);
+    let band = (lightness.clamp(0.0, 100.0) / 100.0 * n)
+        .floor()
+        .min(n - 1.0);
     (band + 0.5) * 100.0 / n
 }
 
@@ -121,7 +159,10 @@ mod tests {
     #[test]
     fn hdr_and_nan_inputs_are_defined() {
         assert_eq!(linear_to_lab(Vec3::splat(7.0)), linear_to_lab(Vec3::ONE));
-        assert_eq!(linear_to_lab(Vec3::new(f32::NAN, f32::NAN, f32::NAN)), Vec3::ZERO);
+        assert_eq!(
+            linear_to_lab(Vec3::new(f32::NAN, f32::NAN, f32::NAN)),
+            Vec3::ZERO
+        );
         let partly = linear_to_lab(Vec3::new(f32::NAN, 0.5, f32::INFINITY));
         assert!(partly.is_finite());
         assert!(lab_to_linear(Vec3::new(100.0, 500.0, -500.0)).is_finite());
@@ -147,7 +188,10 @@ mod tests {
         let levels: std::collections::BTreeSet<u32> = (0..=1000)
             .map(|i| (quantize_lightness(i as f32 / 10.0, 4) * 100.0).round() as u32)
             .collect();
-        assert_eq!(levels.into_iter().collect::<Vec<_>>(), [1250, 3750, 6250, 8750]);
+        assert_eq!(
+            levels.into_iter().collect::<Vec<_>>(),
+            [1250, 3750, 6250, 8750]
+        );
         assert_eq!(quantize_lightness(42.0, 0), 42.0);
     }
 

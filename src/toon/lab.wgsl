@@ -24,8 +24,16 @@ fn sanitize(c: vec3<f32>) -> vec3<f32> {
     return select(vec3(0.0), clamp(c, vec3(0.0), vec3(1.0)), finite);
 }
 
+// Cube root: `pow` may be a fast approximation (about 1e-3 relative on some drivers,
+// enough to move L* across a band edge), so refine it with one Newton step.
+fn cube_root(t: vec3<f32>) -> vec3<f32> {
+    let x = max(t, vec3(EPSILON));
+    let r = pow(x, vec3(1.0 / 3.0));
+    return r - (r * r * r - x) / (3.0 * r * r);
+}
+
 fn lab_f(t: vec3<f32>) -> vec3<f32> {
-    return select((KAPPA * t + 16.0) / 116.0, pow(max(t, vec3(0.0)), vec3(1.0 / 3.0)), t > vec3(EPSILON));
+    return select((KAPPA * t + 16.0) / 116.0, cube_root(t), t > vec3(EPSILON));
 }
 
 fn lab_f_inverse(f: vec3<f32>) -> vec3<f32> {

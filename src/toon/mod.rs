@@ -8,6 +8,9 @@
 //! band, and the texture quantised on L* (hue kept).
 
 pub mod lab;
+pub mod light;
+
+pub use light::ToonLight;
 
 use bevy::{
     asset::{embedded_asset, embedded_path},
@@ -64,6 +67,10 @@ pub struct ToonShading {
     pub rim_color: Color,
     /// Width of the rim, `0..=1` of `1 - n.v`.
     pub rim_width: f32,
+    /// Where the shader finds each light's [`ToonLight`] settings. Leave it at its
+    /// default, [`light::TOON_LIGHTS_BUFFER`], which the plugin keeps up to date.
+    #[storage(101, read_only)]
+    pub light_settings: Handle<bevy::render::storage::ShaderBuffer>,
 }
 
 impl Default for ToonShading {
@@ -77,6 +84,7 @@ impl Default for ToonShading {
             specular_size: 0.1,
             rim_color: Color::BLACK,
             rim_width: 0.2,
+            light_settings: light::TOON_LIGHTS_BUFFER,
         }
     }
 }
@@ -106,7 +114,11 @@ impl From<&ToonShading> for ToonShadingUniform {
         // Clamped here, not rejected: a material can't log per frame, and any value
         // must render (no NaN pixel, no out-of-range loop).
         let finite = |v: f32, lo: f32, hi: f32, default: f32| {
-            if v.is_finite() { v.clamp(lo, hi) } else { default }
+            if v.is_finite() {
+                v.clamp(lo, hi)
+            } else {
+                default
+            }
         };
         let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
         Self {
@@ -125,7 +137,8 @@ impl From<&ToonShading> for ToonShadingUniform {
 impl MaterialExtension for ToonShading {
     fn fragment_shader() -> ShaderRef {
         ShaderRef::Path(
-            bevy::asset::AssetPath::from_path_buf(embedded_path!("toon.wgsl")).with_source("embedded"),
+            bevy::asset::AssetPath::from_path_buf(embedded_path!("toon.wgsl"))
+                .with_source("embedded"),
         )
     }
 }
@@ -136,7 +149,10 @@ impl Plugin for ToonPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "lab.wgsl");
         embedded_asset!(app, "toon.wgsl");
-        app.add_plugins(MaterialPlugin::<ToonMaterial>::default());
+        app.add_plugins((
+            MaterialPlugin::<ToonMaterial>::default(),
+            light::ToonLightPlugin,
+        ));
     }
 }
 
@@ -160,6 +176,13 @@ mod tests {
         assert_eq!(u.band_smoothness, 1.0);
         assert_eq!(u.specular_size, 0.0);
         assert_eq!(u.rim_width, 0.2);
-        assert_eq!(ToonShadingUniform::from(&ToonShading { bands: 99, ..default() }).bands, 16);
+        assert_eq!(
+            ToonShadingUniform::from(&ToonShading {
+                bands: 99,
+                ..default()
+            })
+            .bands,
+            16
+        );
     }
 }

@@ -37,6 +37,18 @@ struct ToonShading {
 }
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
+// Per-light ToonLight settings (banded, bands or 0, shadow strength, 0): directional
+// lights first, by index, then clustered lights by id (see toon/light.rs).
+@group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> toon_lights: array<vec4<f32>>;
+
+const DIRECTIONAL_SLOTS: u32 = 10u;
+
+fn light_settings(slot: u32) -> vec4<f32> {
+    if slot < arrayLength(&toon_lights) {
+        return toon_lights[slot];
+    }
+    return vec4(1.0, 0.0, 1.0, 0.0);
+}
 
 const PI: f32 = 3.141592653589793;
 
@@ -45,8 +57,13 @@ const PI: f32 = 3.141592653589793;
 // they are neither jagged nor blurry at any distance. `normal_change` is
 // |fwidth(N)|, which bounds the change of N.L per pixel for any light: derivatives
 // must be taken in uniform control flow, outside the per-light loops.
-fn banded(n_dot_l: f32, shadow: f32, normal_change: f32) -> f32 {
-    let n = f32(toon.bands);
+fn banded(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>) -> f32 {
+    let shadow = mix(1.0, raw_shadow, settings.z);
+    if settings.x < 0.5 {
+        // This light adds smoothly.
+        return saturate(n_dot_l) * shadow;
+    }
+    let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
     let scaled = clamp(n_dot_l, 0.0, 1.0) * n;
     let width = clamp(normal_change * n * toon.band_smoothness, 1e-4, 1.0);
     let whole = floor(scaled);
@@ -102,7 +119,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_directional_shadow(i, position, pbr_input.world_normal, view_z, in.position.xy);
         }
         let to_light = (*light).direction_to_light;
-        diffuse += (*light).color.rgb * banded(dot(n, to_light), shadow, normal_change);
+        diffuse += (*light).color.rgb * banded(dot(n, to_light), shadow, normal_change, light_settings(i));
         specular += (*light).color.rgb * highlight(n, to_light, v, normal_change) * shadow;
     }
 
@@ -134,7 +151,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_point_shadow(light_id, position, pbr_input.world_normal, in.position.xy);
         }
         let radiance = (*light).color_inverse_square_range.rgb * attenuation;
-        diffuse += radiance * banded(dot(n, to_light), shadow, normal_change);
+        diffuse += radiance * banded(dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id));
         specular += radiance * highlight(n, to_light, v, normal_change) * shadow;
     }
 

@@ -12,48 +12,81 @@ use crate::common::*;
 const SIZE: UVec2 = UVec2::new(160, 160);
 
 fn toon(world: &mut World, colour: Color, shading: ToonShading) -> MeshMaterial3d<ToonMaterial> {
-    MeshMaterial3d(world.resource_mut::<Assets<ToonMaterial>>().add(ToonMaterial {
-        base: StandardMaterial::from_color(colour),
-        extension: shading,
-    }))
+    MeshMaterial3d(
+        world
+            .resource_mut::<Assets<ToonMaterial>>()
+            .add(ToonMaterial {
+                base: StandardMaterial::from_color(colour),
+                extension: shading,
+            }),
+    )
 }
 
-/// A white toon sphere lit by one directional light from the upper left, seen head on,
-/// without tonemapping (so levels map straight to bytes).
-fn lit_sphere(shading: ToonShading) -> Frame {
+fn test_camera(camera: &mut EntityWorldMut) {
+    camera.insert((
+        Tonemapping::None,
+        DebandDither::Disabled,
+        Msaa::Off,
+        Camera {
+            clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+            ..default()
+        },
+    ));
+}
+
+/// A white toon sphere seen head on, without tonemapping (levels map straight to
+/// bytes), lit by `lights` (direction towards the light, optional ToonLight).
+fn lit_sphere(shading: ToonShading, lights: Vec<(Vec3, Option<ToonLight>)>) -> Frame {
     let view = View::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
     render_scene(
         SIZE,
         view,
         true,
         move |world| {
-            let sphere = world.resource_mut::<Assets<Mesh>>().add(Sphere::new(1.2).mesh().ico(6).unwrap());
+            let sphere = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Sphere::new(1.2).mesh().ico(6).unwrap());
             let material = toon(world, Color::WHITE, shading);
             world.spawn((Mesh3d(sphere), material));
-            world.spawn((
-                DirectionalLight { illuminance: 2_000.0, ..default() },
-                Transform::from_xyz(-1.0, 1.0, 1.0).looking_at(Vec3::ZERO, Vec3::Y),
-            ));
+            for (towards, toon_light) in lights {
+                let mut light = world.spawn((
+                    DirectionalLight {
+                        illuminance: 2_000.0,
+                        ..default()
+                    },
+                    Transform::from_translation(towards).looking_at(Vec3::ZERO, Vec3::Y),
+                ));
+                if let Some(toon_light) = toon_light {
+                    light.insert(toon_light);
+                }
+            }
         },
-        |camera| {
-            camera.insert((Tonemapping::None, DebandDither::Disabled, Msaa::Off, Camera { clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)), ..default() }));
-        },
+        test_camera,
     )
 }
 
-/// Distinct grey levels covering at least 1 % of the sphere (band edges are
-/// anti-aliased, so a few pixels take values between levels).
-fn levels(frame: &Frame) -> Vec<u8> {
+fn is_background(p: &[u8]) -> bool {
+    p[0] == 255 && p[1] == 0 && p[2] == 255
+}
+
+/// Distinct lit grey levels covering at least 1 % of the sphere pixels in columns
+/// `columns` (band edges are anti-aliased, so a few pixels lie between levels). The
+/// tests use a black shadow colour, so unlit pixels are 0 and not counted.
+fn levels(frame: &Frame, columns: std::ops::Range<u32>) -> Vec<u8> {
     let mut histogram = [0u32; 256];
     let mut total = 0;
-    for p in frame.rgba.chunks_exact(4) {
-        if p[0] == 255 && p[1] == 0 && p[2] == 255 {
-            continue; // background
+    for y in 0..frame.size.y {
+        for x in columns.clone() {
+            let p = frame.pixel(x, y);
+            if !is_background(&p) {
+                histogram[p[1] as usize] += 1;
+                total += 1;
+            }
         }
-        histogram[p[1] as usize] += 1;
-        total += 1;
     }
-    let frequent: Vec<u8> = (0..=255u8).filter(|&g| histogram[g as usize] * 100 >= total).collect();
+    let frequent: Vec<u8> = (3..=255u8)
+        .filter(|&g| histogram[g as usize] * 100 >= total)
+        .collect();
     // Neighbouring bytes are one level (rounding of the same value across pixels).
     let mut merged: Vec<u8> = Vec::new();
     for g in frequent {
@@ -64,13 +97,335 @@ fn levels(frame: &Frame) -> Vec<u8> {
     merged
 }
 
+fn black_floor(bands: u32) -> ToonShading {
+    ToonShading {
+        bands,
+        shadow_color: Color::BLACK,
+        ..default()
+    }
+}
+
 #[test]
 fn lit_sphere_shows_one_level_per_band() {
+    let upper_left = Vec3::new(-1.0, 1.0, 1.0);
     for bands in [1, 3, 8] {
-        let frame = lit_sphere(ToonShading { bands, ..default() });
-        frame.save_png(out_path(&format!("toon_sphere_{bands}_bands"))).unwrap();
-        let found = levels(&frame);
-        // The lit bands plus the unlit floor (the sphere's far side is in view).
-        assert_eq!(found.len() as u32, bands + 1, "{bands} bands: levels {found:?}");
+        let frame = lit_sphere(black_floor(bands), vec![(upper_left, None)]);
+        frame
+            .save_png(out_path(&format!("toon_sphere_{bands}_bands")))
+            .unwrap();
+        let found = levels(&frame, 0..SIZE.x);
+        assert_eq!(found.len() as u32, bands, "{bands} bands: levels {found:?}");
     }
+    let overridden = ToonLight {
+        bands: Some(5),
+        ..default()
+    };
+    let frame = lit_sphere(black_floor(3), vec![(upper_left, Some(overridden))]);
+    assert_eq!(
+        levels(&frame, 0..SIZE.x).len(),
+        5,
+        "ToonLight overrides the band count"
+    );
+    let smooth = ToonLight {
+        banded: false,
+        ..default()
+    };
+    let frame = lit_sphere(black_floor(3), vec![(upper_left, Some(smooth))]);
+    frame
+        .save_png(out_path("toon_sphere_smooth_light"))
+        .unwrap();
+    let distinct: std::collections::BTreeSet<u8> = frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| !is_background(p))
+        .map(|p| p[1])
+        .collect();
+    assert!(
+        distinct.len() > 40,
+        "a smooth light is not banded: {} grey values",
+        distinct.len()
+    );
+}
+
+#[test]
+fn light_settings_follow_their_light_whatever_the_spawn_order() {
+    // Lights from -x and +x light disjoint halves of the sphere; only the right one has
+    // 5 bands. Spawned in both orders, so their entity order (Bevy's upload order) flips.
+    let left = (Vec3::new(-1.0, 0.0, 0.0), None);
+    let right = (
+        Vec3::new(1.0, 0.0, 0.0),
+        Some(ToonLight {
+            bands: Some(5),
+            ..default()
+        }),
+    );
+    for (name, lights) in [
+        ("left_first", vec![left, right]),
+        ("right_first", vec![right, left]),
+    ] {
+        let frame = lit_sphere(black_floor(3), lights);
+        frame
+            .save_png(out_path(&format!("toon_two_lights_{name}")))
+            .unwrap();
+        let half = SIZE.x / 2;
+        assert_eq!(levels(&frame, 0..half - 2).len(), 3, "{name}: left half");
+        assert_eq!(
+            levels(&frame, half + 2..SIZE.x).len(),
+            5,
+            "{name}: right half"
+        );
+    }
+}
+
+/// A toon floor with a box on it under `lights` (each shadow-casting, from the given
+/// direction), seen from above; returns the frame and the camera.
+fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
+    let view = View::new(Vec3::new(0.0, 6.0, 4.0), Vec3::new(0.0, 0.0, 0.0));
+    let lights = lights.to_vec();
+    let frame = render_scene(
+        SIZE,
+        view,
+        true,
+        move |world| {
+            let floor = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Plane3d::default().mesh().size(12.0, 12.0));
+            let cube = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Cuboid::from_length(1.0));
+            let material = toon(
+                world,
+                Color::WHITE,
+                ToonShading {
+                    bands: 2,
+                    ..default()
+                },
+            );
+            world.spawn((Mesh3d(floor), material.clone()));
+            world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
+            for towards in lights {
+                world.spawn((
+                    DirectionalLight {
+                        illuminance: 500.0,
+                        shadow_maps_enabled: true,
+                        ..default()
+                    },
+                    Transform::from_translation(towards).looking_at(Vec3::ZERO, Vec3::Y),
+                ));
+            }
+        },
+        test_camera,
+    );
+    (frame, view)
+}
+
+/// Where the shadow of the box's centre falls on the floor for a light from `towards`.
+fn shadow_point(towards: Vec3) -> Vec3 {
+    let centre = Vec3::new(0.0, 0.5, 0.0);
+    let down = -towards.normalize();
+    centre + down * (centre.y / -down.y)
+}
+
+#[test]
+fn box_casts_a_shadow_on_a_toon_floor_per_light() {
+    let lit_floor = Vec3::new(3.5, 0.0, 2.5);
+    let one = Vec3::new(2.0, 3.0, 0.0);
+    let two = Vec3::new(-2.0, 3.0, 1.0);
+    for (name, lights) in [("one_light", vec![one]), ("two_lights", vec![one, two])] {
+        let (frame, view) = shadowed_floor(&lights);
+        frame
+            .save_png(out_path(&format!("toon_shadow_{name}")))
+            .unwrap();
+        let luma = |p: Vec3| {
+            let px = view.project(p, SIZE);
+            frame.pixel(px.x, px.y)[1]
+        };
+        let open = luma(lit_floor);
+        for towards in &lights {
+            let shadowed = luma(shadow_point(*towards));
+            assert!(
+                (shadowed as f32) < 0.8 * open as f32,
+                "{name}: shadow of the light from {towards} is {shadowed}, open floor {open}"
+            );
+        }
+    }
+}
+
+#[test]
+fn any_number_of_lights_renders_without_nan() {
+    for count in [0usize, 1, 16] {
+        let view = View::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
+        let frame = render_scene(
+            SIZE,
+            view,
+            true,
+            move |world| {
+                let sphere = world
+                    .resource_mut::<Assets<Mesh>>()
+                    .add(Sphere::new(1.2).mesh().ico(5).unwrap());
+                let material = toon(world, Color::WHITE, ToonShading::default());
+                world.spawn((Mesh3d(sphere), material));
+                for i in 0..count {
+                    let angle = i as f32 / count.max(1) as f32 * core::f32::consts::TAU;
+                    let at = Vec3::new(angle.cos() * 2.5, 1.0, angle.sin() * 2.5 + 1.0);
+                    match i % 3 {
+                        0 => world.spawn((
+                            DirectionalLight {
+                                illuminance: 150.0,
+                                ..default()
+                            },
+                            Transform::from_translation(at).looking_at(Vec3::ZERO, Vec3::Y),
+                        )),
+                        1 => world.spawn((
+                            PointLight {
+                                intensity: 20_000.0,
+                                shadow_maps_enabled: true,
+                                ..default()
+                            },
+                            Transform::from_translation(at),
+                        )),
+                        _ => world.spawn((
+                            SpotLight {
+                                intensity: 20_000.0,
+                                shadow_maps_enabled: true,
+                                ..default()
+                            },
+                            Transform::from_translation(at).looking_at(Vec3::ZERO, Vec3::Y),
+                        )),
+                    };
+                }
+            },
+            test_camera,
+        );
+        frame
+            .save_png(out_path(&format!("toon_{count}_lights")))
+            .unwrap();
+        // The shadow colour is never black, so a NaN (stored as 0) would show.
+        let sphere: Vec<_> = frame
+            .rgba
+            .chunks_exact(4)
+            .filter(|p| !is_background(p))
+            .collect();
+        assert!(sphere.len() > 1000, "{count} lights: the sphere is drawn");
+        let black = sphere.iter().filter(|p| p[..3] == [0, 0, 0]).count();
+        assert_eq!(black, 0, "{count} lights: {black} black (NaN) pixels");
+    }
+}
+
+/// A 64x64 texture: hue around the x axis, lightness down the y axis, so it covers
+/// many hues and every L* band.
+pub fn gradient_texture(size: u32) -> Image {
+    let mut data = Vec::with_capacity((size * size * 4) as usize);
+    for y in 0..size {
+        for x in 0..size {
+            let hue = x as f32 / size as f32 * 360.0;
+            let lightness = 0.1 + 0.8 * (1.0 - y as f32 / (size - 1) as f32);
+            let c = Color::hsl(hue, 0.8, lightness).to_srgba().to_u8_array();
+            data.extend_from_slice(&c);
+        }
+    }
+    let mut image = Image::new(
+        bevy::render::render_resource::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 1,
+        },
+        bevy::render::render_resource::TextureDimension::D2,
+        data,
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        bevy::asset::RenderAssetUsages::RENDER_WORLD | bevy::asset::RenderAssetUsages::MAIN_WORLD,
+    );
+    image.sampler = bevy::image::ImageSampler::nearest();
+    image
+}
+
+#[test]
+fn texture_quantisation_matches_the_cpu_reference() {
+    for levels in [4, 16] {
+        check_quantisation(levels);
+    }
+}
+
+fn check_quantisation(levels: u32) {
+    use bevy_npr_ssao::toon::lab;
+    const N: u32 = 64;
+    let texture = gradient_texture(N);
+    let texels = texture.data.clone().unwrap();
+    // A quad filling an orthographic view exactly, one texel per pixel; no light and a
+    // white shadow colour, so the output is the quantised texture itself.
+    let view = View {
+        orthographic: Some(2.0),
+        ..View::new(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO)
+    };
+    let frame = render_scene(
+        UVec2::splat(N),
+        view,
+        true,
+        move |world| {
+            let image = world.resource_mut::<Assets<Image>>().add(texture);
+            let quad = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Rectangle::new(2.0, 2.0));
+            let material = world
+                .resource_mut::<Assets<ToonMaterial>>()
+                .add(ToonMaterial {
+                    base: StandardMaterial {
+                        base_color_texture: Some(image),
+                        ..default()
+                    },
+                    extension: ToonShading {
+                        texture_levels: levels,
+                        shadow_color: Color::WHITE,
+                        ..default()
+                    },
+                });
+            world.spawn((Mesh3d(quad), MeshMaterial3d(material)));
+        },
+        test_camera,
+    );
+    frame
+        .save_png(out_path(&format!("toon_lab_quantized_{levels}")))
+        .unwrap();
+    // A texel whose L* lies within 0.2 of a band edge may fall either side on the GPU
+    // (measured: GPU L* runs up to ~0.08 above the CPU's on llvmpipe; the 8-bit
+    // texel's sRGB decode and float order differ); it must then match that band.
+    let quantize_into = |linear: Vec3, lightness: f32| {
+        let lab_colour = lab::linear_to_lab(linear);
+        lab::lab_to_linear(Vec3::new(lightness, lab_colour.y, lab_colour.z))
+            .to_array()
+            .map(|c| (lab::linear_to_srgb_channel(c) * 255.0).round() as u8)
+    };
+    let mut worst = 0u8;
+    let mut at_edges = 0;
+    for y in 0..N {
+        for x in 0..N {
+            let i = (4 * (y * N + x)) as usize;
+            let srgb =
+                Vec3::new(texels[i] as f32, texels[i + 1] as f32, texels[i + 2] as f32) / 255.0;
+            let linear = Vec3::from(srgb.to_array().map(lab::srgb_to_linear_channel));
+            let lightness = lab::linear_to_lab(linear).x;
+            let got = frame.pixel(x, y);
+            let difference =
+                |expected: [u8; 3]| (0..3).map(|c| got[c].abs_diff(expected[c])).max().unwrap();
+            let band = 100.0 / levels as f32;
+            let mut candidates = vec![lab::quantize_lightness(lightness, levels)];
+            let edge = (lightness / band).round() * band;
+            if (lightness - edge).abs() < 0.2 {
+                candidates.push(lab::quantize_lightness(edge - 0.1, levels));
+                candidates.push(lab::quantize_lightness(edge + 0.1, levels));
+            }
+            let best = candidates
+                .iter()
+                .map(|&l| difference(quantize_into(linear, l)))
+                .min()
+                .unwrap();
+            at_edges += (candidates.len() > 1
+                && difference(quantize_into(linear, candidates[0])) > 2)
+                as u32;
+            worst = worst.max(best);
+        }
+    }
+    println!("{levels} levels: {at_edges} of 4096 texels took the other side of a band edge");
+    println!("{levels} levels: GPU vs CPU max difference {worst}/255");
+    assert!(worst <= 2, "GPU and CPU quantisation differ by {worst}/255");
 }
