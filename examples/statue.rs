@@ -32,55 +32,54 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
     let knot = meshes.add(torus_knot(2, 3, 0.9, 0.28, 256, 24));
     let sphere = meshes.add(Sphere::new(1.0).mesh().ico(4).unwrap());
     let bumpy = meshes.add(displaced_sphere(1.0, 5));
-    let mut materials = world.resource_mut::<Assets<StandardMaterial>>();
-    let stone = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.85, 0.82, 0.75),
-        perceptual_roughness: 0.9,
-        ..default()
-    });
-    let ground = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.55, 0.6, 0.5),
-        perceptual_roughness: 1.0,
-        ..default()
-    });
+    let stone = Surface::new(
+        world,
+        Color::srgb(0.85, 0.82, 0.75),
+        options.standard_material,
+    );
+    let ground = Surface::new(
+        world,
+        Color::srgb(0.55, 0.6, 0.5),
+        options.standard_material,
+    );
 
-    world.spawn((Mesh3d(floor), MeshMaterial3d(ground)));
+    ground.spawn(world, floor, Transform::default());
     // A plinth of stairs: each step narrower and higher.
     for i in 0..5 {
         let width = 3.0 - 0.45 * i as f32;
-        world.spawn((
-            Mesh3d(step.clone()),
-            MeshMaterial3d(stone.clone()),
+        stone.spawn(
+            world,
+            step.clone(),
             Transform::from_xyz(0.0, 0.15 + 0.3 * i as f32, 0.0)
                 .with_scale(Vec3::new(width, 0.3, width)),
-        ));
+        );
     }
     let top = 1.5;
-    world.spawn((
-        Mesh3d(knot),
-        MeshMaterial3d(stone.clone()),
+    stone.spawn(
+        world,
+        knot,
         Transform::from_xyz(0.0, top + 1.3, 0.0).with_rotation(Quat::from_rotation_x(0.4)),
-    ));
+    );
     // Stacked spheres beside the plinth.
     let mut y = 0.0;
     for radius in [0.7, 0.5, 0.35, 0.25] {
         y += radius;
-        world.spawn((
-            Mesh3d(sphere.clone()),
-            MeshMaterial3d(stone.clone()),
+        stone.spawn(
+            world,
+            sphere.clone(),
             Transform::from_xyz(-2.6, y, 1.0).with_scale(Vec3::splat(radius)),
-        ));
+        );
         y += radius * 0.85;
     }
-    world.spawn((
-        Mesh3d(bumpy),
-        MeshMaterial3d(stone),
+    stone.spawn(
+        world,
+        bumpy,
         Transform::from_xyz(2.4, 0.8, 1.2).with_scale(Vec3::splat(0.8)),
-    ));
+    );
 
     world.spawn((
         DirectionalLight {
-            illuminance: 8_000.0,
+            illuminance: 5_000.0,
             shadow_maps_enabled: true,
             ..default()
         },
@@ -99,6 +98,44 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
         target.bundle(options),
         Orbit,
     ));
+}
+
+/// The statue's material: toon-shaded, or Bevy's standard PBR for comparison.
+enum Surface {
+    Toon(MeshMaterial3d<ToonMaterial>),
+    Standard(MeshMaterial3d<StandardMaterial>),
+}
+
+impl Surface {
+    fn new(world: &mut World, colour: Color, standard: bool) -> Self {
+        let base = StandardMaterial {
+            base_color: colour,
+            perceptual_roughness: 0.9,
+            ..default()
+        };
+        if standard {
+            Surface::Standard(MeshMaterial3d(
+                world.resource_mut::<Assets<StandardMaterial>>().add(base),
+            ))
+        } else {
+            Surface::Toon(MeshMaterial3d(
+                world
+                    .resource_mut::<Assets<ToonMaterial>>()
+                    .add(ToonMaterial {
+                        base,
+                        extension: ToonShading::default(),
+                    }),
+            ))
+        }
+    }
+
+    fn spawn(&self, world: &mut World, mesh: Handle<Mesh>, transform: Transform) {
+        let mut entity = world.spawn((Mesh3d(mesh), transform));
+        match self {
+            Surface::Toon(material) => entity.insert(material.clone()),
+            Surface::Standard(material) => entity.insert(material.clone()),
+        };
+    }
 }
 
 /// Slowly orbits the camera in a window; static in screenshots (no time passes there

@@ -21,6 +21,9 @@ pub struct Options {
     /// and per-pass GPU times (milliseconds) as one line of JSON.
     #[arg(long, num_args = 0..=1, default_missing_value = "100")]
     pub bench: Option<u32>,
+    /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
+    #[arg(long)]
+    pub standard_material: bool,
 }
 
 /// `--debug-view` values.

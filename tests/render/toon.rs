@@ -312,33 +312,6 @@ fn any_number_of_lights_renders_without_nan() {
     }
 }
 
-/// A 64x64 texture: hue around the x axis, lightness down the y axis, so it covers
-/// many hues and every L* band.
-pub fn gradient_texture(size: u32) -> Image {
-    let mut data = Vec::with_capacity((size * size * 4) as usize);
-    for y in 0..size {
-        for x in 0..size {
-            let hue = x as f32 / size as f32 * 360.0;
-            let lightness = 0.1 + 0.8 * (1.0 - y as f32 / (size - 1) as f32);
-            let c = Color::hsl(hue, 0.8, lightness).to_srgba().to_u8_array();
-            data.extend_from_slice(&c);
-        }
-    }
-    let mut image = Image::new(
-        bevy::render::render_resource::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: 1,
-        },
-        bevy::render::render_resource::TextureDimension::D2,
-        data,
-        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
-        bevy::asset::RenderAssetUsages::RENDER_WORLD | bevy::asset::RenderAssetUsages::MAIN_WORLD,
-    );
-    image.sampler = bevy::image::ImageSampler::nearest();
-    image
-}
-
 #[test]
 fn texture_quantisation_matches_the_cpu_reference() {
     for levels in [4, 16] {
@@ -349,7 +322,7 @@ fn texture_quantisation_matches_the_cpu_reference() {
 fn check_quantisation(levels: u32) {
     use bevy_npr_ssao::toon::lab;
     const N: u32 = 64;
-    let texture = gradient_texture(N);
+    let texture = bevy_npr_ssao::headless::hue_lightness_chart(N);
     let texels = texture.data.clone().unwrap();
     // A quad filling an orthographic view exactly, one texel per pixel; no light and a
     // white shadow colour, so the output is the quantised texture itself.
