@@ -66,3 +66,8 @@ impl Plugin for NprPlugin {
         ));
     }
 }
+
+/// The README's code, compiled as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
