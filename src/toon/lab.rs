@@ -180,6 +180,7 @@ mod tests {
                 }
             }
         }
+        println!("Lab round trip over the 33^3 sRGB grid: max error {worst:e}");
         assert!(worst < 1e-4, "round-trip error {worst}");
     }
 

@@ -180,6 +180,16 @@ fn light_settings_follow_their_light_whatever_the_spawn_order() {
 /// A toon floor with a box on it under `lights` (each shadow-casting, from the given
 /// direction), seen from above; returns the frame and the camera.
 fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
+    shadowed_floor_with(lights, None, None)
+}
+
+/// Like `shadowed_floor`, with a ToonLight on every directional light and optionally a
+/// shadow-casting point light above the box at `point`.
+fn shadowed_floor_with(
+    lights: &[Vec3],
+    toon_light: Option<ToonLight>,
+    point: Option<(Vec3, Option<ToonLight>)>,
+) -> (Frame, View) {
     let view = View::new(Vec3::new(0.0, 6.0, 4.0), Vec3::new(0.0, 0.0, 0.0));
     let lights = lights.to_vec();
     let frame = render_scene(
@@ -204,7 +214,7 @@ fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
             world.spawn((Mesh3d(floor), material.clone()));
             world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
             for towards in lights {
-                world.spawn((
+                let mut light = world.spawn((
                     DirectionalLight {
                         illuminance: 500.0,
                         shadow_maps_enabled: true,
@@ -212,6 +222,23 @@ fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
                     },
                     Transform::from_translation(towards).looking_at(Vec3::ZERO, Vec3::Y),
                 ));
+                if let Some(toon_light) = toon_light {
+                    light.insert(toon_light);
+                }
+            }
+            if let Some((at, toon_light)) = point {
+                let mut light = world.spawn((
+                    PointLight {
+                        intensity: 60_000.0,
+                        range: 30.0,
+                        shadow_maps_enabled: true,
+                        ..default()
+                    },
+                    Transform::from_translation(at),
+                ));
+                if let Some(toon_light) = toon_light {
+                    light.insert(toon_light);
+                }
             }
         },
         test_camera,
@@ -219,18 +246,24 @@ fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
     (frame, view)
 }
 
-/// Where the shadow of the box's centre falls on the floor for a light from `towards`.
+/// Where the shadow of the centre of the box's top falls on the floor for a light
+/// from `towards`; asserted to be clear of the box itself.
 fn shadow_point(towards: Vec3) -> Vec3 {
-    let centre = Vec3::new(0.0, 0.5, 0.0);
+    let top = Vec3::new(0.0, 1.0, 0.0);
     let down = -towards.normalize();
-    centre + down * (centre.y / -down.y)
+    let point = top + down * (top.y / -down.y);
+    assert!(
+        point.x.abs().max(point.z.abs()) > 0.8,
+        "{point} is under the box"
+    );
+    point
 }
 
 #[test]
 fn box_casts_a_shadow_on_a_toon_floor_per_light() {
     let lit_floor = Vec3::new(3.5, 0.0, 2.5);
-    let one = Vec3::new(2.0, 3.0, 0.0);
-    let two = Vec3::new(-2.0, 3.0, 1.0);
+    let one = Vec3::new(2.0, 1.5, 0.0);
+    let two = Vec3::new(-2.0, 1.5, 1.0);
     for (name, lights) in [("one_light", vec![one]), ("two_lights", vec![one, two])] {
         let (frame, view) = shadowed_floor(&lights);
         frame
@@ -243,8 +276,9 @@ fn box_casts_a_shadow_on_a_toon_floor_per_light() {
         let open = luma(lit_floor);
         for towards in &lights {
             let shadowed = luma(shadow_point(*towards));
+            // With two lights, the other still lights this one's shadow.
             assert!(
-                (shadowed as f32) < 0.8 * open as f32,
+                shadowed + 10 < open,
                 "{name}: shadow of the light from {towards} is {shadowed}, open floor {open}"
             );
         }
@@ -401,4 +435,49 @@ fn check_quantisation(levels: u32) {
     println!("{levels} levels: {at_edges} of 4096 texels took the other side of a band edge");
     println!("{levels} levels: GPU vs CPU max difference {worst}/255");
     assert!(worst <= 2, "GPU and CPU quantisation differ by {worst}/255");
+}
+
+#[test]
+fn shadow_strength_zero_removes_the_shadow() {
+    let luma = |frame: &Frame, view: View, p: Vec3| {
+        let px = view.project(p, SIZE);
+        frame.pixel(px.x, px.y)[1] as f32
+    };
+    let no_shadows = ToonLight {
+        shadow_strength: 0.0,
+        ..default()
+    };
+    // A directional light (mapped by Bevy's directional order).
+    let sun = Vec3::new(2.0, 1.5, 0.0);
+    let (with, view) = shadowed_floor_with(&[sun], None, None);
+    let (without, _) = shadowed_floor_with(&[sun], Some(no_shadows), None);
+    let shadow = shadow_point(sun);
+    with.save_png(out_path("toon_sun_shadow")).unwrap();
+    without
+        .save_png(out_path("toon_sun_shadow_strength_0"))
+        .unwrap();
+    let (a, b) = (luma(&with, view, shadow), luma(&without, view, shadow));
+    assert!(
+        a < 0.8 * b,
+        "directional: shadowed floor {a} with shadows, {b} without"
+    );
+    // A point light beside the box (mapped through Bevy's clustered-light index).
+    let lamp = Vec3::new(1.6, 1.6, 0.0);
+    // In the box's shadow, and near enough for the floor to be in the upper band there
+    // (N.L > 1/2): in the lowest band a shadow changes nothing, by design.
+    let floor_shadow = Vec3::new(-0.8, 0.0, 0.0);
+    let (with, view) = shadowed_floor_with(&[], None, Some((lamp, None)));
+    let (without, _) = shadowed_floor_with(&[], None, Some((lamp, Some(no_shadows))));
+    with.save_png(out_path("toon_point_shadow")).unwrap();
+    without
+        .save_png(out_path("toon_point_shadow_strength_0"))
+        .unwrap();
+    let (a, b) = (
+        luma(&with, view, floor_shadow),
+        luma(&without, view, floor_shadow),
+    );
+    assert!(
+        a < 0.8 * b,
+        "point light: shadowed floor {a} with shadows, {b} without"
+    );
 }
