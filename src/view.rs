@@ -206,6 +206,30 @@ impl AoTextures {
     }
 }
 
+/// A 2D texture the NPR passes render into and later passes read, from Bevy's
+/// texture cache (reused across frames while the size stays the same).
+pub(crate) fn render_target_texture(
+    texture_cache: &mut TextureCache,
+    render_device: &RenderDevice,
+    label: &'static str,
+    size: UVec2,
+    format: TextureFormat,
+) -> CachedTexture {
+    texture_cache.get(
+        render_device,
+        TextureDescriptor {
+            label: Some(label),
+            size: size.max(UVec2::ONE).to_extents(),
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: TextureDimension::D2,
+            format,
+            usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+    )
+}
+
 /// Size of the AO textures for a viewport: rounded up, never zero.
 pub(crate) fn ao_texture_size(viewport: UVec2, divisor: u32) -> UVec2 {
     UVec2::new(viewport.x.div_ceil(divisor), viewport.y.div_ceil(divisor)).max(UVec2::ONE)
@@ -223,19 +247,7 @@ fn prepare_npr_textures(
         };
         let ao_size = ao_texture_size(viewport, ssao.resolution.divisor());
         let mut texture = |label: &'static str, format: TextureFormat| {
-            texture_cache.get(
-                &render_device,
-                TextureDescriptor {
-                    label: Some(label),
-                    size: ao_size.to_extents(),
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: TextureDimension::D2,
-                    format,
-                    usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-            )
+            render_target_texture(&mut texture_cache, &render_device, label, ao_size, format)
         };
         let gbuffer = texture("npr_gbuffer", GBUFFER_FORMAT);
         let raw_ao = texture("npr_raw_ao", AO_FORMAT);

@@ -22,7 +22,6 @@ use bevy::{
         schedule::{Core3d, Core3dSystems},
         tonemapping::tonemapping,
     },
-    image::ToExtents,
     prelude::*,
     render::{
         Render, RenderApp, RenderStartup, RenderSystems,
@@ -37,7 +36,7 @@ use bevy::{
 
 use crate::view::{
     ExtractedNpr, NprViewBindGroup, NprViewLayouts, draw_fullscreen, draw_over_view,
-    fullscreen_pipeline, texture_bind_group,
+    fullscreen_pipeline, render_target_texture, texture_bind_group,
 };
 
 /// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
@@ -353,19 +352,7 @@ fn prepare_outline_textures(
             continue;
         };
         let mut texture = |label, format| {
-            texture_cache.get(
-                &render_device,
-                TextureDescriptor {
-                    label: Some(label),
-                    size: size.max(UVec2::ONE).to_extents(),
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: TextureDimension::D2,
-                    format,
-                    usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
-                    view_formats: &[],
-                },
-            )
+            render_target_texture(&mut texture_cache, &render_device, label, size, format)
         };
         commands.entity(entity).insert(OutlineTextures {
             edges: texture("npr_outline_edges", EDGES_FORMAT),

@@ -187,3 +187,8 @@ pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
     }
     out
 }
+
+/// Linear value of an sRGB-encoded byte.
+pub fn srgb_to_linear(byte: u8) -> f32 {
+    bevy_npr_ssao::toon::lab::srgb_to_linear_channel(byte as f32 / 255.0)
+}

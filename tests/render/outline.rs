@@ -246,15 +246,6 @@ fn silhouette_row(outlines: Option<Outlines>) -> (Frame, UVec2) {
     (frame, view.project(Vec3::new(0.5, 0.5, 0.5), SIZE))
 }
 
-fn srgb_to_linear(byte: u8) -> f32 {
-    let c = byte as f32 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 #[test]
 fn line_width_matches_the_setting() {
     let (plain, edge) = silhouette_row(None);

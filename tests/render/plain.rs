@@ -35,15 +35,6 @@ fn camera_without_ssao_matches_plain_bevy() {
     assert!(difference <= 1, "max channel difference {difference}");
 }
 
-fn srgb_to_linear(byte: u8) -> f32 {
-    let c = byte as f32 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 #[test]
 fn ssao_multiplies_the_lit_colour() {
     let scene = |world: &mut World| spawn_box_on_plane(world, 1.0, true);
