@@ -287,23 +287,7 @@ impl HeadlessRenderer {
     /// identical, then returns the image. Never a fixed small frame count: the software
     /// driver takes many frames to compile shaders.
     pub fn render(&mut self) -> Result<Frame, HeadlessError> {
-        self.finish_setup()?;
-        let mut frames = 0;
-        // Settled: no pipeline waiting for several frames in a row (new pipelines can be
-        // queued once the first ones exist, e.g. when assets finish loading).
-        let mut settled = 0;
-        while settled < 5 {
-            if frames >= self.max_frames {
-                return Err(HeadlessError::Timeout { frames });
-            }
-            self.app.update();
-            frames += 1;
-            settled = if self.pending_pipelines()? == 0 {
-                settled + 1
-            } else {
-                0
-            };
-        }
+        self.settle()?;
         let mut previous = self.capture()?;
         for _ in 0..8 {
             let next = self.capture()?;
@@ -341,9 +325,9 @@ impl HeadlessRenderer {
         timings
     }
 
-    /// Runs `frames` frames (animations advance), then captures without waiting for
-    /// stability: for dynamic scenes. Pipelines are compiled first.
-    pub fn render_after(&mut self, frames: u32) -> Result<Frame, HeadlessError> {
+    /// Runs frames until every pipeline has compiled and stayed compiled for a few
+    /// frames; returns how many frames that took.
+    pub fn settle(&mut self) -> Result<u32, HeadlessError> {
         self.finish_setup()?;
         let mut settled = 0;
         let mut waited = 0;
@@ -359,6 +343,13 @@ impl HeadlessRenderer {
                 0
             };
         }
+        Ok(waited)
+    }
+
+    /// Settles the pipelines, runs `frames` more frames (animations advance), then
+    /// captures without waiting for a stable image: for dynamic scenes.
+    pub fn render_after(&mut self, frames: u32) -> Result<Frame, HeadlessError> {
+        self.settle()?;
         for _ in 0..frames {
             self.app.update();
         }

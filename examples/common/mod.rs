@@ -21,6 +21,10 @@ pub struct Options {
     /// and per-pass GPU times (milliseconds) as one line of JSON.
     #[arg(long, num_args = 0..=1, default_missing_value = "100")]
     pub bench: Option<u32>,
+    /// With `--screenshot`: run this many frames of the animation (1/30 s each) before
+    /// the capture, to show the scene moves. 0 captures the still scene.
+    #[arg(long, default_value_t = 0)]
+    pub frames: u32,
     /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
     #[arg(long)]
     pub standard_material: bool,
@@ -76,13 +80,54 @@ impl CameraTarget {
     }
 }
 
-/// A headless renderer with the plugin, for `--screenshot` and `--bench`.
-fn headless(options: &Options) -> HeadlessRenderer {
+/// Time the examples animate by. In a window it follows the clock; headless it stands
+/// still while shaders compile, then advances 1/30 s per frame, so `--frames N` shows
+/// the same moment on every machine.
+#[derive(Resource, Default)]
+pub struct SceneClock {
+    /// Seconds of animation so far.
+    pub seconds: f32,
+    /// Whether time passes.
+    pub running: bool,
+    /// Fixed step per frame; `None` follows real time.
+    pub step: Option<f32>,
+}
+
+fn advance_clock(time: Res<Time>, mut clock: ResMut<SceneClock>) {
+    if clock.running {
+        clock.seconds += clock.step.unwrap_or(time.delta_secs());
+    }
+}
+
+/// A headless renderer with the plugin, the scene and its animation, for
+/// `--screenshot` and `--bench`.
+fn headless<M>(
+    options: &Options,
+    scene: SceneBuilder,
+    update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
+) -> HeadlessRenderer {
     let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
         plugins.disable::<bevy::winit::WinitPlugin>()
     });
-    renderer.app_mut().add_plugins(NprPlugin);
     renderer
+        .app_mut()
+        .add_plugins(NprPlugin)
+        .insert_resource(SceneClock {
+            step: Some(1.0 / 30.0),
+            ..default()
+        })
+        .add_systems(Update, (advance_clock, update).chain());
+    let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
+    scene(renderer.app_mut().world_mut(), options, target);
+    renderer
+}
+
+fn start_clock(renderer: &mut HeadlessRenderer) {
+    renderer
+        .app_mut()
+        .world_mut()
+        .resource_mut::<SceneClock>()
+        .running = true;
 }
 
 /// Parses the options and runs the example: in a window, or headless to a PNG.
@@ -93,15 +138,13 @@ pub fn run<M>(
 ) {
     let options = Options::parse();
     if let Some(frames) = options.bench {
-        let mut renderer = headless(&options);
+        let mut renderer = headless(&options, scene, update);
         renderer.app_mut().add_plugins((
             bevy::render::diagnostic::RenderDiagnosticsPlugin,
             bevy::diagnostic::FrameTimeDiagnosticsPlugin::default(),
         ));
-        renderer.app_mut().add_systems(Update, update);
-        let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
-        scene(renderer.app_mut().world_mut(), &options, target);
-        renderer.render().unwrap_or_else(|e| panic!("{title}: {e}"));
+        renderer.settle().unwrap_or_else(|e| panic!("{title}: {e}"));
+        start_clock(&mut renderer);
         // Drop warm-up measurements: only the benchmarked frames count.
         renderer
             .app_mut()
@@ -135,11 +178,19 @@ pub fn run<M>(
     }
     match options.screenshot.clone() {
         Some(path) => {
-            let mut renderer = headless(&options);
-            renderer.app_mut().add_systems(Update, update);
-            let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
-            scene(renderer.app_mut().world_mut(), &options, target);
-            let frame = renderer.render().unwrap_or_else(|e| {
+            let mut renderer = headless(&options, scene, update);
+            let frame = if options.frames == 0 {
+                renderer.render()
+            } else {
+                renderer.settle().and_then(|_| {
+                    start_clock(&mut renderer);
+                    for _ in 0..options.frames {
+                        renderer.update()?;
+                    }
+                    renderer.capture()
+                })
+            }
+            .unwrap_or_else(|e| {
                 eprintln!("{title}: {e}");
                 std::process::exit(1);
             });
@@ -159,7 +210,11 @@ pub fn run<M>(
                 }),
                 NprPlugin,
             ))
-            .add_systems(Update, update);
+            .insert_resource(SceneClock {
+                running: true,
+                ..default()
+            })
+            .add_systems(Update, (advance_clock, update).chain());
             scene(app.world_mut(), &options, CameraTarget(None));
             app.run();
         }
