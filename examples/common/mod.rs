@@ -25,6 +25,9 @@ pub struct Options {
     /// the capture, to show the scene moves. 0 captures the still scene.
     #[arg(long, default_value_t = 0)]
     pub frames: u32,
+    /// (statue) Draw the paper's figure: raw AO, blurred AO, toon without and with SSAO.
+    #[arg(long)]
+    pub figure: bool,
     /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
     #[arg(long)]
     pub standard_material: bool,

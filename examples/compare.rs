@@ -1,0 +1,47 @@
+//! Per-camera styling, as in the paper's first figure: the same scene through four
+//! cameras in a 2x2 split, each with its own components: toon shading only (top left),
+//! + SSAO (top right), + outlines (bottom left), both (bottom right).
+//!
+//! ```sh
+//! cargo run --example compare
+//! cargo run --example compare -- --screenshot compare.png --size 1024x768
+//! ```
+
+#[path = "common/mod.rs"]
+mod common;
+#[path = "common/quadrants.rs"]
+mod quadrants;
+#[path = "common/statue_scene.rs"]
+mod statue_scene;
+
+use bevy::{prelude::*, render::view::Msaa};
+use bevy_npr_ssao::prelude::*;
+use common::{CameraTarget, Options};
+use quadrants::Quadrant;
+
+fn main() {
+    common::run("compare", build_scene, quadrants::fit_quadrants);
+}
+
+fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
+    statue_scene::spawn_statue(world, options.standard_material);
+    for quadrant in 0..4 {
+        let mut camera = world.spawn((
+            Camera3d::default(),
+            Camera {
+                order: quadrant as isize,
+                ..default()
+            },
+            Transform::from_xyz(5.5, 4.5, 7.5).looking_at(Vec3::new(0.0, 1.6, 0.0), Vec3::Y),
+            Msaa::Off,
+            target.bundle(options),
+            Quadrant(quadrant),
+        ));
+        if quadrant % 2 == 1 {
+            camera.insert(Ssao::high());
+        }
+        if quadrant >= 2 {
+            camera.insert(Outlines::default());
+        }
+    }
+}
