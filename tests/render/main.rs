@@ -5,6 +5,7 @@
 mod blur;
 mod common;
 mod cost;
+mod examples;
 mod extremes;
 mod outline;
 mod plain;

@@ -1,0 +1,126 @@
+//! Every example runs headless with `--screenshot` and `--frames`, exits 0 and draws
+//! something: a varied image, outline pixels and AO-darkened pixels where it has them.
+
+use std::{path::PathBuf, process::Command};
+
+use bevy_npr_ssao::headless::Frame;
+
+use crate::common::*;
+
+/// The examples cargo built beside this test binary (`cargo test` builds them).
+fn example(name: &str) -> PathBuf {
+    let deps = std::env::current_exe()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    deps.parent().unwrap().join("examples").join(name)
+}
+
+/// Runs `name` headless and reads back its PNG.
+fn run(name: &str, args: &[&str], png: &str) -> Frame {
+    let _gpu = gpu_lock();
+    let path = out_path(png);
+    let status = Command::new(example(name))
+        .args(["--screenshot", path.to_str().unwrap(), "--size", "192x144"])
+        .args(args)
+        .status()
+        .unwrap_or_else(|e| panic!("{name} did not start: {e} (built at {:?}?)", example(name)));
+    assert!(status.success(), "{name} {args:?} exited with {status}");
+    let image = image::open(&path).unwrap().to_rgba8();
+    Frame {
+        size: bevy::math::UVec2::new(image.width(), image.height()),
+        rgba: image.into_raw(),
+    }
+}
+
+fn luminance(p: &[u8]) -> f32 {
+    (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
+}
+
+fn assert_not_blank(name: &str, frame: &Frame) {
+    let values: Vec<f32> = frame.rgba.chunks_exact(4).map(luminance).collect();
+    let (mean, variance) = mean_variance(&values);
+    assert!(
+        variance > 1e-3 && mean > 0.05,
+        "{name}: blank image (mean {mean}, variance {variance})"
+    );
+}
+
+/// Fraction of pixels of the `Edges` debug view that are edges, and of the
+/// `BlurredAo` view that are darker than 0.7.
+fn check_npr_buffers(name: &str) {
+    let edges = run(
+        name,
+        &["--frames", "30", "--debug-view", "edges"],
+        &format!("example_{name}_edges"),
+    );
+    let edge_pixels = edges
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| p[..3] != [0, 0, 0])
+        .count();
+    assert!(edge_pixels > 100, "{name}: only {edge_pixels} edge pixels");
+    let ao = run(
+        name,
+        &["--frames", "30", "--debug-view", "blurred-ao"],
+        &format!("example_{name}_ao"),
+    );
+    let dark = ao.values().iter().filter(|&&v| v < 0.7).count();
+    assert!(dark > 50, "{name}: only {dark} AO-darkened pixels");
+}
+
+#[test]
+fn statue_runs_and_draws() {
+    assert_not_blank(
+        "statue",
+        &run("statue", &["--frames", "30"], "example_statue"),
+    );
+    assert_not_blank(
+        "statue figure",
+        &run(
+            "statue",
+            &["--frames", "30", "--figure"],
+            "example_statue_figure",
+        ),
+    );
+    check_npr_buffers("statue");
+}
+
+#[test]
+fn compare_runs_and_draws() {
+    let frame = run("compare", &["--frames", "30"], "example_compare");
+    assert_not_blank("compare", &frame);
+}
+
+#[test]
+fn texture_bands_runs_and_draws() {
+    assert_not_blank(
+        "texture_bands",
+        &run(
+            "texture_bands",
+            &["--frames", "30"],
+            "example_texture_bands",
+        ),
+    );
+}
+
+#[test]
+fn forest_runs_draws_and_moves() {
+    let early = run("forest", &["--frames", "10"], "example_forest_10");
+    let late = run("forest", &["--frames", "60"], "example_forest_60");
+    assert_not_blank("forest", &late);
+    let changed = early
+        .rgba
+        .chunks_exact(4)
+        .zip(late.rgba.chunks_exact(4))
+        .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 8))
+        .count();
+    let fraction = changed as f32 / (early.rgba.len() / 4) as f32;
+    assert!(
+        fraction > 0.02,
+        "forest: only {:.1} % of pixels changed between frames 10 and 60",
+        100.0 * fraction
+    );
+    check_npr_buffers("forest");
+}
