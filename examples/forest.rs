@@ -220,7 +220,7 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
     world.spawn((
         DirectionalLight {
             illuminance: 6_000.0,
-            shadow_maps_enabled: true,
+            shadow_maps_enabled: !options.effects_off,
             ..default()
         },
         CascadeShadowConfigBuilder {
@@ -233,7 +233,7 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
         Transform::default(),
         Sun,
     ));
-    world.spawn((
+    let mut camera = world.spawn((
         Camera3d::default(),
         Camera {
             clear_color: ClearColorConfig::Custom(Color::srgb(0.62, 0.78, 0.92)),
@@ -241,14 +241,18 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
         },
         Transform::from_xyz(24.0, 14.0, 24.0).looking_at(Vec3::new(0.0, 2.0, 0.0), Vec3::Y),
         Msaa::Off,
-        Ssao {
-            radius: 0.8,
-            ..Ssao::high()
-        },
-        Outlines::default(),
         target.bundle(options),
         OrbitCamera,
     ));
+    if !options.effects_off {
+        camera.insert((
+            Ssao {
+                radius: 0.8,
+                ..Ssao::high()
+            },
+            Outlines::default(),
+        ));
+    }
     let mut objects = 0;
     let mut triangles = 0;
     let mut drawn = world.query::<&Mesh3d>();

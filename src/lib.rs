@@ -31,6 +31,8 @@ pub mod composite;
 pub mod debug_view;
 pub mod gbuffer;
 pub mod headless;
+#[cfg(feature = "inspector")]
+pub mod inspector;
 pub mod outline;
 pub mod ssao;
 pub mod toon;

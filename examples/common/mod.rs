@@ -25,6 +25,9 @@ pub struct Options {
     /// the capture, to show the scene moves. 0 captures the still scene.
     #[arg(long, default_value_t = 0)]
     pub frames: u32,
+    /// (forest) Turn SSAO, outlines and shadows off, to measure what they cost.
+    #[arg(long)]
+    pub effects_off: bool,
     /// (statue) Draw the paper's figure: raw AO, blurred AO, toon without and with SSAO.
     #[arg(long)]
     pub figure: bool,
@@ -212,8 +215,10 @@ pub fn run<M>(
                     ..default()
                 }),
                 NprPlugin,
-            ))
-            .insert_resource(SceneClock {
+            ));
+            #[cfg(feature = "inspector")]
+            app.add_plugins(bevy_npr_ssao::inspector::NprInspectorPlugin);
+            app.insert_resource(SceneClock {
                 running: true,
                 ..default()
             })

@@ -7,6 +7,8 @@ mod common;
 mod cost;
 mod examples;
 mod extremes;
+#[cfg(feature = "inspector")]
+mod inspector;
 mod outline;
 mod plain;
 mod ssao;

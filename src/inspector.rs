@@ -1,0 +1,228 @@
+//! A tuning panel (feature `inspector`): edit every NPR setting of a camera and its
+//! toon lights live, switch stages and presets, and read frame and per-pass GPU time.
+//!
+//! ```no_run
+//! # use bevy::prelude::*;
+//! # use bevy_npr_ssao::{inspector::NprInspectorPlugin, prelude::*};
+//! App::new().add_plugins((DefaultPlugins, NprPlugin, NprInspectorPlugin));
+//! ```
+
+use bevy::{
+    diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin},
+    prelude::*,
+    render::diagnostic::RenderDiagnosticsPlugin,
+};
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
+
+use crate::prelude::*;
+
+/// Adds the panel (and `bevy_egui`, frame-time and render diagnostics if missing).
+pub struct NprInspectorPlugin;
+
+impl Plugin for NprInspectorPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<EguiPlugin>() {
+            app.add_plugins(EguiPlugin::default());
+        }
+        if !app.is_plugin_added::<FrameTimeDiagnosticsPlugin>() {
+            app.add_plugins(FrameTimeDiagnosticsPlugin::default());
+        }
+        if !app.is_plugin_added::<RenderDiagnosticsPlugin>() {
+            app.add_plugins(RenderDiagnosticsPlugin);
+        }
+        app.init_resource::<NprInspector>()
+            .add_systems(EguiPrimaryContextPass, inspector_panel);
+    }
+}
+
+/// State of the panel.
+#[derive(Resource, Default, Debug)]
+pub struct NprInspector {
+    /// The camera being edited; the first 3D camera when `None`.
+    pub selected: Option<Entity>,
+    /// Frames in which the panel was drawn.
+    pub frames_drawn: u64,
+}
+
+/// What the panel asked for, applied after drawing (egui borrows the world's data).
+enum Change {
+    Ssao(Entity, Option<Ssao>),
+    Outlines(Entity, Option<Outlines>),
+    DebugView(Entity, NprDebugView),
+}
+
+type CameraItem<'a> = (
+    Entity,
+    Option<&'a Name>,
+    Option<&'a mut Ssao>,
+    Option<&'a mut Outlines>,
+    Option<&'a NprDebugView>,
+);
+
+fn inspector_panel(
+    mut contexts: EguiContexts,
+    mut state: ResMut<NprInspector>,
+    mut cameras: Query<CameraItem, With<Camera3d>>,
+    mut lights: Query<(Entity, Option<&Name>, &mut ToonLight)>,
+    diagnostics: Res<DiagnosticsStore>,
+    mut commands: Commands,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let mut changes = Vec::new();
+    egui::Window::new("NPR").default_width(280.0).show(ctx, |ui| {
+        timings(ui, &diagnostics);
+        ui.separator();
+        let entities: Vec<(Entity, String)> = cameras
+            .iter()
+            .map(|(e, name, ..)| (e, name.map_or_else(|| format!("camera {e}"), |n| n.to_string())))
+            .collect();
+        let Some(&(first, _)) = entities.first() else {
+            ui.label("no 3D camera");
+            return;
+        };
+        let selected = state.selected.filter(|s| entities.iter().any(|(e, _)| e == s)).unwrap_or(first);
+        egui::ComboBox::from_label("camera")
+            .selected_text(entities.iter().find(|(e, _)| *e == selected).map_or("", |(_, n)| n.as_str()))
+            .show_ui(ui, |ui| {
+                for (entity, name) in &entities {
+                    if ui.selectable_label(*entity == selected, name).clicked() {
+                        state.selected = Some(*entity);
+                    }
+                }
+            });
+        if let Ok((entity, _, ssao, outlines, debug_view)) = cameras.get_mut(selected) {
+            camera_settings(ui, entity, ssao, outlines, debug_view.copied().unwrap_or_default(), &mut changes);
+        }
+        ui.separator();
+        ui.collapsing("toon lights", |ui| {
+            for (entity, name, mut light) in &mut lights {
+                ui.label(name.map_or_else(|| format!("light {entity}"), |n| n.to_string()));
+                ui.checkbox(&mut light.banded, "banded");
+                let mut overridden = light.bands.is_some();
+                ui.checkbox(&mut overridden, "own band count");
+                let mut bands = light.bands.unwrap_or(3);
+                if overridden {
+                    ui.add(egui::Slider::new(&mut bands, 1..=ToonShading::MAX_BANDS).text("bands"));
+                }
+                light.bands = overridden.then_some(bands);
+                ui.add(egui::Slider::new(&mut light.shadow_strength, 0.0..=1.0).text("shadow strength"));
+            }
+        });
+    });
+    for change in changes {
+        match change {
+            Change::Ssao(e, Some(ssao)) => commands.entity(e).insert(ssao),
+            Change::Ssao(e, None) => commands.entity(e).remove::<Ssao>(),
+            Change::Outlines(e, Some(outlines)) => commands.entity(e).insert(outlines),
+            Change::Outlines(e, None) => commands.entity(e).remove::<Outlines>(),
+            Change::DebugView(e, view) => commands.entity(e).insert(view),
+        };
+    }
+    state.frames_drawn += 1;
+    Ok(())
+}
+
+/// Frame time and the GPU time of every `npr/*` pass.
+fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
+    let frame = diagnostics
+        .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
+        .and_then(|d| d.smoothed());
+    ui.label(frame.map_or("frame: -".into(), |ms| format!("frame: {ms:.2} ms")));
+    for diagnostic in diagnostics.iter() {
+        let path = diagnostic.path().as_str();
+        if let (Some(span), Some(ms)) = (
+            path.strip_prefix("render/npr/").and_then(|p| p.strip_suffix("/elapsed_gpu")),
+            diagnostic.smoothed(),
+        ) {
+            ui.label(format!("{span}: {ms:.3} ms GPU"));
+        }
+    }
+}
+
+fn camera_settings(
+    ui: &mut egui::Ui,
+    entity: Entity,
+    ssao: Option<Mut<Ssao>>,
+    outlines: Option<Mut<Outlines>>,
+    debug_view: NprDebugView,
+    changes: &mut Vec<Change>,
+) {
+    let mut ssao_on = ssao.is_some();
+    if ui.checkbox(&mut ssao_on, "SSAO").changed() {
+        changes.push(Change::Ssao(entity, ssao_on.then(Ssao::default)));
+    }
+    if let Some(mut ssao) = ssao {
+        ui.horizontal(|ui| {
+            for (name, preset) in [("low", Ssao::low()), ("medium", Ssao::medium()), ("high", Ssao::high()), ("ultra", Ssao::ultra())] {
+                if ui.button(name).clicked() {
+                    *ssao = preset;
+                }
+            }
+        });
+        ui.add(egui::Slider::new(&mut ssao.radius, 0.01..=10.0).logarithmic(true).text("radius"));
+        ui.add(egui::Slider::new(&mut ssao.intensity, 0.0..=4.0).text("intensity"));
+        ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
+        ui.add(egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES).logarithmic(true).text("samples"));
+        let mut half = ssao.resolution == AoResolution::Half;
+        ui.checkbox(&mut half, "half resolution");
+        ssao.resolution = if half { AoResolution::Half } else { AoResolution::Full };
+        let mut blur = match ssao.blur {
+            AoBlur::None => 0,
+            AoBlur::Box => 1,
+            AoBlur::Bilateral { .. } => 2,
+        };
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut blur, 0, "no blur");
+            ui.radio_value(&mut blur, 1, "box");
+            ui.radio_value(&mut blur, 2, "bilateral");
+        });
+        ssao.blur = match (blur, ssao.blur) {
+            (0, _) => AoBlur::None,
+            (1, _) => AoBlur::Box,
+            (_, current @ AoBlur::Bilateral { .. }) => current,
+            _ => AoBlur::default(),
+        };
+        if let AoBlur::Bilateral { radius, depth_sigma, normal_sigma } = &mut ssao.blur {
+            ui.add(egui::Slider::new(radius, 1..=AoBlur::MAX_RADIUS).text("blur radius"));
+            ui.add(egui::Slider::new(depth_sigma, 0.001..=1.0).logarithmic(true).text("depth sigma"));
+            ui.add(egui::Slider::new(normal_sigma, 0.01..=2.0).text("normal sigma"));
+        }
+    }
+    let mut outlines_on = outlines.is_some();
+    if ui.checkbox(&mut outlines_on, "outlines").changed() {
+        changes.push(Change::Outlines(entity, outlines_on.then(Outlines::default)));
+    }
+    if let Some(mut outlines) = outlines {
+        let o = &mut *outlines;
+        ui.label("silhouette");
+        line_style(ui, &mut o.silhouette.enabled, &mut o.silhouette.color, &mut o.silhouette.width);
+        ui.add(egui::Slider::new(&mut o.silhouette.depth_threshold, 0.0..=Outlines::MAX_DEPTH_THRESHOLD).logarithmic(true).text("depth jump"));
+        for (name, crease) in [("ridge", &mut o.ridge), ("valley", &mut o.valley)] {
+            ui.label(name);
+            line_style(ui, &mut crease.enabled, &mut crease.color, &mut crease.width);
+            ui.add(egui::Slider::new(&mut crease.angle_degrees, 0.0..=180.0).text("angle"));
+        }
+    }
+    let mut view = debug_view;
+    egui::ComboBox::from_label("debug view")
+        .selected_text(format!("{view:?}"))
+        .show_ui(ui, |ui| {
+            for option in [NprDebugView::Off, NprDebugView::Depth, NprDebugView::Normals, NprDebugView::RawAo, NprDebugView::BlurredAo, NprDebugView::Edges] {
+                ui.selectable_value(&mut view, option, format!("{option:?}"));
+            }
+        });
+    if view != debug_view {
+        changes.push(Change::DebugView(entity, view));
+    }
+}
+
+fn line_style(ui: &mut egui::Ui, enabled: &mut bool, color: &mut Color, width: &mut f32) {
+    ui.horizontal(|ui| {
+        ui.checkbox(enabled, "on");
+        let mut rgba = color.to_srgba().to_f32_array();
+        if ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed() {
+            *color = Color::srgba(rgba[0], rgba[1], rgba[2], rgba[3]);
+        }
+        ui.add(egui::Slider::new(width, 0.0..=Outlines::MAX_WIDTH).text("width"));
+    });
+}
