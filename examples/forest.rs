@@ -220,7 +220,7 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
     world.spawn((
         DirectionalLight {
             illuminance: 6_000.0,
-            shadow_maps_enabled: !options.effects_off,
+            shadow_maps_enabled: !options.effects_off && !options.no_shadows,
             ..default()
         },
         CascadeShadowConfigBuilder {
@@ -242,8 +242,10 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
         Transform::from_xyz(24.0, 14.0, 24.0).looking_at(Vec3::new(0.0, 2.0, 0.0), Vec3::Y),
         Msaa::Off,
         target.bundle(options),
-        OrbitCamera,
     ));
+    if !options.still_camera {
+        camera.insert(OrbitCamera);
+    }
     if !options.effects_off {
         camera.insert((
             Ssao {

@@ -7,12 +7,13 @@ use bevy::{
         schedule::{Core3d, Core3dSystems},
         upscaling::upscaling,
     },
+    pbr::ScreenSpaceAmbientOcclusionResources,
     prelude::*,
     render::{
         Render, RenderApp, RenderStartup, RenderSystems,
         camera::ExtractedCamera,
         render_resource::*,
-        renderer::{RenderContext, ViewQuery},
+        renderer::{RenderContext, RenderDevice, ViewQuery},
         view::{ViewTarget, ViewUniformOffset},
     },
 };
@@ -20,7 +21,7 @@ use bevy::{
 use crate::outline::OutlineBindGroups;
 use crate::view::{
     AoBindGroups, ExtractedNpr, NprViewBindGroup, NprViewLayouts, draw_over_view,
-    fullscreen_pipeline,
+    fullscreen_pipeline, texture_bind_group,
 };
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
@@ -47,6 +48,10 @@ pub enum NprDebugView {
     BlurredAo,
     /// Detected edges: silhouettes red, ridges green, valleys blue, before widening.
     Edges,
+    /// Bevy's own SSAO result (white = unoccluded), on a camera with Bevy's
+    /// [`ScreenSpaceAmbientOcclusion`](bevy::pbr::ScreenSpaceAmbientOcclusion) instead
+    /// of [`Ssao`](crate::ssao::Ssao): to compare the two on the same scene.
+    BevySsao,
 }
 
 pub(crate) struct DebugViewPlugin;
@@ -104,10 +109,15 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
             NprDebugView::Depth => vec!["DEPTH".into()],
             NprDebugView::Normals => vec!["NORMALS".into()],
             NprDebugView::Edges => vec!["EDGES".into()],
+            NprDebugView::BevySsao => vec!["BEVY_SSAO".into()],
             _ => vec![],
         };
-        // Edges: (view, edges); the others: (view, G-buffer, AO).
-        let texture_groups = if mode == NprDebugView::Edges { 1 } else { 2 };
+        // Edges: (view, edges); Bevy's SSAO: (view, its AO); the others: (view,
+        // G-buffer, AO).
+        let texture_groups = match mode {
+            NprDebugView::Edges | NprDebugView::BevySsao => 1,
+            _ => 2,
+        };
         let mut layout = vec![self.layouts.view.clone()];
         layout.extend(std::iter::repeat_n(
             self.layouts.texture.clone(),
@@ -157,6 +167,7 @@ type DebugViewQuery<'w, 's> = ViewQuery<
         &'static NprViewBindGroup,
         Option<&'static AoBindGroups>,
         Option<&'static OutlineBindGroups>,
+        Option<&'static ScreenSpaceAmbientOcclusionResources>,
         &'static ViewUniformOffset,
     ),
 >;
@@ -164,16 +175,35 @@ type DebugViewQuery<'w, 's> = ViewQuery<
 fn debug_view_node(
     view: DebugViewQuery,
     pipeline_cache: Res<PipelineCache>,
+    debug_pipeline: Res<DebugViewPipeline>,
+    render_device: Res<RenderDevice>,
     mut ctx: RenderContext,
 ) {
-    let (camera, npr, target, pipeline_id, view_group, ao, outlines, view_offset) =
+    let (camera, npr, target, pipeline_id, view_group, ao, outlines, bevy_ssao, view_offset) =
         view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
+    // Bevy's AO texture is re-created with the view; a debug view can afford a new
+    // bind group per frame.
+    let bevy_ssao_group = bevy_ssao
+        .filter(|_| npr.debug_view == NprDebugView::BevySsao)
+        .map(|resources| {
+            texture_bind_group(
+                &render_device,
+                &pipeline_cache,
+                &debug_pipeline.layouts,
+                "npr_bevy_ssao_bind_group",
+                &resources.screen_space_ambient_occlusion_texture,
+            )
+        });
     let view_group = (&view_group.0, &[view_offset.offset][..]);
     let groups = match (npr.debug_view, ao, outlines) {
         (NprDebugView::Edges, _, Some(outlines)) => vec![view_group, (&outlines.edges, &[])],
+        (NprDebugView::BevySsao, ..) => match &bevy_ssao_group {
+            Some(group) => vec![view_group, (group, &[])],
+            None => return,
+        },
         (NprDebugView::RawAo, Some(ao), _) => {
             vec![view_group, (&ao.gbuffer, &[]), (&ao.raw_ao, &[])]
         }

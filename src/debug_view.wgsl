@@ -6,6 +6,9 @@
 #ifdef EDGES
 // Edge flags: silhouette, ridge, valley.
 @group(1) @binding(0) var edges: texture_2d<f32>;
+#else ifdef BEVY_SSAO
+// Bevy's own SSAO result, at the viewport's resolution.
+@group(1) @binding(0) var bevy_ssao: texture_2d<f32>;
 #else
 // World normal in xyz, linear depth in w.
 @group(1) @binding(0) var gbuffer: texture_2d<f32>;
@@ -24,6 +27,9 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     // Silhouette red, ridge green, valley blue; a silhouette hides a crease under it.
     let value = select(flags * vec3(0.0, 1.0, 1.0), vec3(1.0, 0.0, 0.0), flags.r > 0.5);
     return vec4(srgb_to_linear(value), 1.0);
+#else ifdef BEVY_SSAO
+    let value = clamp(textureLoad(bevy_ssao, vec2<i32>(floor(local)), 0).r, 0.0, 1.0);
+    return vec4(srgb_to_linear(vec3(value)), 1.0);
 #else
     let pixel = clamp(vec2<i32>(floor(local / settings.ao_divisor)), vec2(0), vec2<i32>(settings.ao_size) - 1);
     let texel = textureLoad(gbuffer, pixel, 0);

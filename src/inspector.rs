@@ -69,46 +69,73 @@ fn inspector_panel(
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     let mut changes = Vec::new();
-    egui::Window::new("NPR").default_width(280.0).show(ctx, |ui| {
-        timings(ui, &diagnostics);
-        ui.separator();
-        let entities: Vec<(Entity, String)> = cameras
-            .iter()
-            .map(|(e, name, ..)| (e, name.map_or_else(|| format!("camera {e}"), |n| n.to_string())))
-            .collect();
-        let Some(&(first, _)) = entities.first() else {
-            ui.label("no 3D camera");
-            return;
-        };
-        let selected = state.selected.filter(|s| entities.iter().any(|(e, _)| e == s)).unwrap_or(first);
-        egui::ComboBox::from_label("camera")
-            .selected_text(entities.iter().find(|(e, _)| *e == selected).map_or("", |(_, n)| n.as_str()))
-            .show_ui(ui, |ui| {
-                for (entity, name) in &entities {
-                    if ui.selectable_label(*entity == selected, name).clicked() {
-                        state.selected = Some(*entity);
+    egui::Window::new("NPR")
+        .default_width(280.0)
+        .show(ctx, |ui| {
+            timings(ui, &diagnostics);
+            ui.separator();
+            let entities: Vec<(Entity, String)> = cameras
+                .iter()
+                .map(|(e, name, ..)| {
+                    (
+                        e,
+                        name.map_or_else(|| format!("camera {e}"), |n| n.to_string()),
+                    )
+                })
+                .collect();
+            let Some(&(first, _)) = entities.first() else {
+                ui.label("no 3D camera");
+                return;
+            };
+            let selected = state
+                .selected
+                .filter(|s| entities.iter().any(|(e, _)| e == s))
+                .unwrap_or(first);
+            egui::ComboBox::from_label("camera")
+                .selected_text(
+                    entities
+                        .iter()
+                        .find(|(e, _)| *e == selected)
+                        .map_or("", |(_, n)| n.as_str()),
+                )
+                .show_ui(ui, |ui| {
+                    for (entity, name) in &entities {
+                        if ui.selectable_label(*entity == selected, name).clicked() {
+                            state.selected = Some(*entity);
+                        }
                     }
+                });
+            if let Ok((entity, _, ssao, outlines, debug_view)) = cameras.get_mut(selected) {
+                camera_settings(
+                    ui,
+                    entity,
+                    ssao,
+                    outlines,
+                    debug_view.copied().unwrap_or_default(),
+                    &mut changes,
+                );
+            }
+            ui.separator();
+            ui.collapsing("toon lights", |ui| {
+                for (entity, name, mut light) in &mut lights {
+                    ui.label(name.map_or_else(|| format!("light {entity}"), |n| n.to_string()));
+                    ui.checkbox(&mut light.banded, "banded");
+                    let mut overridden = light.bands.is_some();
+                    ui.checkbox(&mut overridden, "own band count");
+                    let mut bands = light.bands.unwrap_or(3);
+                    if overridden {
+                        ui.add(
+                            egui::Slider::new(&mut bands, 1..=ToonShading::MAX_BANDS).text("bands"),
+                        );
+                    }
+                    light.bands = overridden.then_some(bands);
+                    ui.add(
+                        egui::Slider::new(&mut light.shadow_strength, 0.0..=1.0)
+                            .text("shadow strength"),
+                    );
                 }
             });
-        if let Ok((entity, _, ssao, outlines, debug_view)) = cameras.get_mut(selected) {
-            camera_settings(ui, entity, ssao, outlines, debug_view.copied().unwrap_or_default(), &mut changes);
-        }
-        ui.separator();
-        ui.collapsing("toon lights", |ui| {
-            for (entity, name, mut light) in &mut lights {
-                ui.label(name.map_or_else(|| format!("light {entity}"), |n| n.to_string()));
-                ui.checkbox(&mut light.banded, "banded");
-                let mut overridden = light.bands.is_some();
-                ui.checkbox(&mut overridden, "own band count");
-                let mut bands = light.bands.unwrap_or(3);
-                if overridden {
-                    ui.add(egui::Slider::new(&mut bands, 1..=ToonShading::MAX_BANDS).text("bands"));
-                }
-                light.bands = overridden.then_some(bands);
-                ui.add(egui::Slider::new(&mut light.shadow_strength, 0.0..=1.0).text("shadow strength"));
-            }
         });
-    });
     for change in changes {
         match change {
             Change::Ssao(e, Some(ssao)) => commands.entity(e).insert(ssao),
@@ -131,7 +158,8 @@ fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
     for diagnostic in diagnostics.iter() {
         let path = diagnostic.path().as_str();
         if let (Some(span), Some(ms)) = (
-            path.strip_prefix("render/npr/").and_then(|p| p.strip_suffix("/elapsed_gpu")),
+            path.strip_prefix("render/npr/")
+                .and_then(|p| p.strip_suffix("/elapsed_gpu")),
             diagnostic.smoothed(),
         ) {
             ui.label(format!("{span}: {ms:.3} ms GPU"));
@@ -153,19 +181,36 @@ fn camera_settings(
     }
     if let Some(mut ssao) = ssao {
         ui.horizontal(|ui| {
-            for (name, preset) in [("low", Ssao::low()), ("medium", Ssao::medium()), ("high", Ssao::high()), ("ultra", Ssao::ultra())] {
+            for (name, preset) in [
+                ("low", Ssao::low()),
+                ("medium", Ssao::medium()),
+                ("high", Ssao::high()),
+                ("ultra", Ssao::ultra()),
+            ] {
                 if ui.button(name).clicked() {
                     *ssao = preset;
                 }
             }
         });
-        ui.add(egui::Slider::new(&mut ssao.radius, 0.01..=10.0).logarithmic(true).text("radius"));
+        ui.add(
+            egui::Slider::new(&mut ssao.radius, 0.01..=10.0)
+                .logarithmic(true)
+                .text("radius"),
+        );
         ui.add(egui::Slider::new(&mut ssao.intensity, 0.0..=4.0).text("intensity"));
         ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
-        ui.add(egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES).logarithmic(true).text("samples"));
+        ui.add(
+            egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES)
+                .logarithmic(true)
+                .text("samples"),
+        );
         let mut half = ssao.resolution == AoResolution::Half;
         ui.checkbox(&mut half, "half resolution");
-        ssao.resolution = if half { AoResolution::Half } else { AoResolution::Full };
+        ssao.resolution = if half {
+            AoResolution::Half
+        } else {
+            AoResolution::Full
+        };
         let mut blur = match ssao.blur {
             AoBlur::None => 0,
             AoBlur::Box => 1,
@@ -182,24 +227,53 @@ fn camera_settings(
             (_, current @ AoBlur::Bilateral { .. }) => current,
             _ => AoBlur::default(),
         };
-        if let AoBlur::Bilateral { radius, depth_sigma, normal_sigma } = &mut ssao.blur {
+        if let AoBlur::Bilateral {
+            radius,
+            depth_sigma,
+            normal_sigma,
+        } = &mut ssao.blur
+        {
             ui.add(egui::Slider::new(radius, 1..=AoBlur::MAX_RADIUS).text("blur radius"));
-            ui.add(egui::Slider::new(depth_sigma, 0.001..=1.0).logarithmic(true).text("depth sigma"));
+            ui.add(
+                egui::Slider::new(depth_sigma, 0.001..=1.0)
+                    .logarithmic(true)
+                    .text("depth sigma"),
+            );
             ui.add(egui::Slider::new(normal_sigma, 0.01..=2.0).text("normal sigma"));
         }
     }
     let mut outlines_on = outlines.is_some();
     if ui.checkbox(&mut outlines_on, "outlines").changed() {
-        changes.push(Change::Outlines(entity, outlines_on.then(Outlines::default)));
+        changes.push(Change::Outlines(
+            entity,
+            outlines_on.then(Outlines::default),
+        ));
     }
     if let Some(mut outlines) = outlines {
         let o = &mut *outlines;
         ui.label("silhouette");
-        line_style(ui, &mut o.silhouette.enabled, &mut o.silhouette.color, &mut o.silhouette.width);
-        ui.add(egui::Slider::new(&mut o.silhouette.depth_threshold, 0.0..=Outlines::MAX_DEPTH_THRESHOLD).logarithmic(true).text("depth jump"));
+        line_style(
+            ui,
+            &mut o.silhouette.enabled,
+            &mut o.silhouette.color,
+            &mut o.silhouette.width,
+        );
+        ui.add(
+            egui::Slider::new(
+                &mut o.silhouette.depth_threshold,
+                0.0..=Outlines::MAX_DEPTH_THRESHOLD,
+            )
+            .logarithmic(true)
+            .text("depth jump"),
+        );
         for (name, crease) in [("ridge", &mut o.ridge), ("valley", &mut o.valley)] {
             ui.label(name);
-            line_style(ui, &mut crease.enabled, &mut crease.color, &mut crease.width);
+            line_style(
+                ui,
+                &mut crease.enabled,
+                &mut crease.color,
+                &mut crease.width,
+            );
             ui.add(egui::Slider::new(&mut crease.angle_degrees, 0.0..=180.0).text("angle"));
         }
     }
@@ -207,7 +281,14 @@ fn camera_settings(
     egui::ComboBox::from_label("debug view")
         .selected_text(format!("{view:?}"))
         .show_ui(ui, |ui| {
-            for option in [NprDebugView::Off, NprDebugView::Depth, NprDebugView::Normals, NprDebugView::RawAo, NprDebugView::BlurredAo, NprDebugView::Edges] {
+            for option in [
+                NprDebugView::Off,
+                NprDebugView::Depth,
+                NprDebugView::Normals,
+                NprDebugView::RawAo,
+                NprDebugView::BlurredAo,
+                NprDebugView::Edges,
+            ] {
                 ui.selectable_value(&mut view, option, format!("{option:?}"));
             }
         });

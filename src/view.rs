@@ -104,6 +104,7 @@ type NprCameraQuery<'w, 's> = Query<
         Option<&'static Outlines>,
         Option<&'static NprDebugView>,
         Option<&'static Msaa>,
+        Has<bevy::pbr::ScreenSpaceAmbientOcclusion>,
     ),
     With<CameraRenderGraph>,
 >;
@@ -113,7 +114,9 @@ fn extract_npr_cameras(
     cameras: Extract<NprCameraQuery>,
     mut warned: Local<WarnedCameras>,
 ) {
-    for (main_entity, render_entity, camera, ssao, outlines, debug_view, msaa) in &cameras {
+    for (main_entity, render_entity, camera, ssao, outlines, debug_view, msaa, bevy_ssao) in
+        &cameras
+    {
         let Ok(mut target) = commands.get_entity(render_entity) else {
             continue;
         };
@@ -142,16 +145,20 @@ fn extract_npr_cameras(
         let has_source = match debug_view {
             NprDebugView::Off => true,
             NprDebugView::Edges => outlines.is_some(),
+            NprDebugView::BevySsao => bevy_ssao,
             _ => ssao.is_some(),
         };
         if !has_source && usable && warned.debug_without_source.insert(main_entity) {
             warn!(
                 "camera {main_entity}: NprDebugView::{debug_view:?} shows a buffer of a \
                  stage this camera does not run (Ssao for AO, depth and normals; \
-                 Outlines for edges); the scene is drawn instead"
+                 Outlines for edges; Bevy's ScreenSpaceAmbientOcclusion for BevySsao); \
+                 the scene is drawn instead"
             );
         }
-        if ssao.is_none() && outlines.is_none() {
+        // Showing Bevy's own SSAO needs the view group, nothing else of ours.
+        let shows_bevy_ssao = debug_view == NprDebugView::BevySsao && bevy_ssao && usable;
+        if ssao.is_none() && outlines.is_none() && !shows_bevy_ssao {
             target.remove::<(
                 ExtractedNpr,
                 AoTextures,

@@ -28,6 +28,12 @@ pub struct Options {
     /// (forest) Turn SSAO, outlines and shadows off, to measure what they cost.
     #[arg(long)]
     pub effects_off: bool,
+    /// (forest) No shadow maps (SSAO and outlines stay): to see what the shadows draw.
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// (forest) Keep the camera still while the scene animates.
+    #[arg(long)]
+    pub still_camera: bool,
     /// (statue) Draw the paper's figure: raw AO, blurred AO, toon without and with SSAO.
     #[arg(long)]
     pub figure: bool,

@@ -124,3 +124,56 @@ fn forest_runs_draws_and_moves() {
     );
     check_npr_buffers("forest");
 }
+
+/// Pixels darker with shadow maps than without, at the same moment.
+fn shadow_mask(frames: &str) -> (Vec<bool>, Frame) {
+    let args = ["--frames", frames, "--still-camera"];
+    let lit = run("forest", &args, &format!("example_forest_shadows_{frames}"));
+    let unlit = run(
+        "forest",
+        &[&args[..], &["--no-shadows"]].concat(),
+        &format!("example_forest_no_shadows_{frames}"),
+    );
+    let mask = lit
+        .rgba
+        .chunks_exact(4)
+        .zip(unlit.rgba.chunks_exact(4))
+        .map(|(a, b)| luminance(a) < luminance(b) - 0.04)
+        .collect();
+    (mask, unlit)
+}
+
+#[test]
+fn forest_sun_shadows_move() {
+    let (early, early_unlit) = shadow_mask("10");
+    let (late, late_unlit) = shadow_mask("60");
+    let count = |mask: &[bool]| mask.iter().filter(|&&s| s).count();
+    let pixels = early.len() as f32;
+    assert!(
+        count(&early) as f32 > 0.05 * pixels && count(&late) as f32 > 0.05 * pixels,
+        "the forest casts shadows: {} and {} of {pixels} pixels",
+        count(&early),
+        count(&late)
+    );
+    // Where no object moved (the shadowless images agree), only the sun can have moved
+    // a shadow.
+    let still: Vec<bool> = early_unlit
+        .rgba
+        .chunks_exact(4)
+        .zip(late_unlit.rgba.chunks_exact(4))
+        .map(|(a, b)| a.iter().zip(b).all(|(x, y)| x.abs_diff(*y) <= 2))
+        .collect();
+    let moved = (0..early.len())
+        .filter(|&i| still[i] && early[i] != late[i])
+        .count();
+    println!(
+        "shadow pixels {} -> {}, moved where nothing else did: {moved} of {} still pixels",
+        count(&early),
+        count(&late),
+        count(&still)
+    );
+    assert!(
+        moved as f32 > 0.002 * pixels,
+        "the sun's shadows moved on only {moved} still pixels"
+    );
+}

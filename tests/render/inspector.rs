@@ -9,7 +9,9 @@ use crate::common::*;
 fn inspector_draws_its_panel_headless() {
     let _gpu = gpu_lock();
     let mut renderer = renderer(UVec2::new(320, 240));
-    renderer.app_mut().add_plugins((NprPlugin, NprInspectorPlugin));
+    renderer
+        .app_mut()
+        .add_plugins((NprPlugin, NprInspectorPlugin));
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     spawn_box_on_plane(world, 1.0, true);

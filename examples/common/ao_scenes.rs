@@ -1,0 +1,166 @@
+//! Scenes for measuring AO accuracy: the statue, a box-and-stairs room and a dense
+//! cluster of thin branches. Plain white `StandardMaterial`: AO does not look at it.
+
+use bevy::prelude::*;
+
+use super::statue_scene::spawn_statue;
+
+/// One test scene: what to spawn and where the camera looks from.
+#[derive(Clone, Copy)]
+pub struct AoScene {
+    /// Short name, used in file names and tables.
+    pub name: &'static str,
+    /// Spawns the geometry (no camera).
+    pub spawn: fn(&mut World),
+    /// Camera position.
+    pub eye: Vec3,
+    /// Point the camera looks at.
+    pub look_at: Vec3,
+}
+
+impl AoScene {
+    /// The camera's transform.
+    pub fn camera_transform(&self) -> Transform {
+        Transform::from_translation(self.eye).looking_at(self.look_at, Vec3::Y)
+    }
+}
+
+/// Every scene, in the order the sweep runs them.
+pub const SCENES: [AoScene; 3] = [
+    AoScene {
+        name: "statue",
+        spawn: |world| spawn_statue(world, true),
+        eye: Vec3::new(5.5, 4.5, 7.5),
+        look_at: Vec3::new(0.0, 1.6, 0.0),
+    },
+    AoScene {
+        name: "room",
+        spawn: spawn_room,
+        eye: Vec3::new(3.2, 2.6, 3.6),
+        look_at: Vec3::new(-0.6, 0.6, -0.8),
+    },
+    AoScene {
+        name: "branches",
+        spawn: spawn_branches,
+        eye: Vec3::new(3.0, 2.2, 3.4),
+        look_at: Vec3::new(0.0, 1.0, 0.0),
+    },
+];
+
+/// The scene named `name`.
+pub fn scene(name: &str) -> Option<AoScene> {
+    SCENES.into_iter().find(|s| s.name == name)
+}
+
+fn white(world: &mut World) -> MeshMaterial3d<StandardMaterial> {
+    MeshMaterial3d(
+        world
+            .resource_mut::<Assets<StandardMaterial>>()
+            .add(StandardMaterial {
+                base_color: Color::srgb(0.8, 0.8, 0.8),
+                perceptual_roughness: 1.0,
+                ..default()
+            }),
+    )
+}
+
+fn spawn_cuboid(
+    world: &mut World,
+    material: &MeshMaterial3d<StandardMaterial>,
+    size: Vec3,
+    at: Vec3,
+) {
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_size(size));
+    world.spawn((
+        Mesh3d(mesh),
+        material.clone(),
+        Transform::from_translation(at),
+    ));
+}
+
+/// A corner of a room (floor and two walls) with a box against one wall and a
+/// staircase in the corner: inner corners, step noses, a box-floor crease.
+pub fn spawn_room(world: &mut World) {
+    let material = white(world);
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(8.0, 0.1, 8.0),
+        Vec3::new(0.0, -0.05, 0.0),
+    );
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(0.1, 4.0, 8.0),
+        Vec3::new(-2.05, 2.0, 0.0),
+    );
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(8.0, 4.0, 0.1),
+        Vec3::new(0.0, 2.0, -2.05),
+    );
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(0.8, 0.8, 0.8),
+        Vec3::new(0.6, 0.4, -1.6),
+    );
+    // Stairs against the left wall, stepping down into the room.
+    for step in 0..6 {
+        let height = 0.25 * (6 - step) as f32;
+        spawn_cuboid(
+            world,
+            &material,
+            Vec3::new(0.4, height, 1.2),
+            Vec3::new(-1.8 + 0.4 * step as f32, height / 2.0, 0.6),
+        );
+    }
+    world.spawn((
+        DirectionalLight::default(),
+        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+}
+
+/// A dense tangle of thin branches over a floor, like the forest's: thin occluders a
+/// screen-space method sees only from one side.
+pub fn spawn_branches(world: &mut World) {
+    let material = white(world);
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(8.0, 0.1, 8.0),
+        Vec3::new(0.0, -0.05, 0.0),
+    );
+    let branch = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cylinder::new(0.04, 1.6).mesh().resolution(10));
+    // A deterministic spread of tilted branches (golden-angle spiral).
+    for i in 0..90 {
+        let t = i as f32 / 90.0;
+        let angle = i as f32 * 2.399_963;
+        let radius = 1.3 * t.sqrt();
+        let position = Vec3::new(
+            radius * angle.cos(),
+            0.3 + 1.6 * ((i * 37 % 90) as f32 / 90.0),
+            radius * angle.sin(),
+        );
+        let rotation = Quat::from_euler(
+            EulerRot::YXZ,
+            angle * 1.7,
+            0.9 + 0.6 * (angle * 0.7).sin(),
+            0.4 * (angle * 1.3).cos(),
+        );
+        world.spawn((
+            Mesh3d(branch.clone()),
+            material.clone(),
+            Transform::from_translation(position).with_rotation(rotation),
+        ));
+    }
+    world.spawn((
+        DirectionalLight::default(),
+        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+}

@@ -1,0 +1,219 @@
+//! The ray-traced reference AO (examples/common/ao_reference.rs) and the metrics the
+//! `tradeoff` sweep compares with it; and our SSAO's error against it on the room.
+
+use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
+use bevy_npr_ssao::prelude::*;
+
+use crate::ao_reference::{
+    BEVY_SSAO_RADIUS, DEPTH_VIEW_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays, compare,
+    depths_from_debug_view, same_surface,
+};
+use crate::ao_scenes;
+use crate::common::*;
+
+/// The reference AO of a point on a floor at distance `d` from a perpendicular wall
+/// (a 90-degree inner corner), for radius `radius`. Cosine-weighted directions are
+/// uniform on the unit disk under the hemisphere; a ray with horizontal component
+/// `x` towards the wall reaches it within the radius when `x > d / radius = a`, so the
+/// occluded fraction is the area of the disk's segment beyond `a` over pi:
+/// `(acos a - a sqrt(1 - a^2)) / pi` (1/2 at the corner itself).
+fn corner_ao(d: f32, radius: f32) -> f32 {
+    let a = (d / radius).clamp(0.0, 1.0);
+    1.0 - (a.acos() - a * (1.0 - a * a).sqrt()) / std::f32::consts::PI
+}
+
+/// A quad from four corners, as two triangles.
+fn quad(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> [[Vec3; 3]; 2] {
+    [[a, b, c], [a, c, d]]
+}
+
+/// Rays straight down onto the floor at the given points.
+fn rays_down(points: &[Vec3]) -> Vec<Option<PrimaryRay>> {
+    points
+        .iter()
+        .map(|p| {
+            Some(PrimaryRay {
+                origin: *p + Vec3::Y * 3.0,
+                direction: Vec3::NEG_Y,
+                forward: Vec3::NEG_Y,
+            })
+        })
+        .collect()
+}
+
+#[test]
+fn reference_is_open_on_a_flat_plane() {
+    let s = 50.0;
+    let scene = RayScene::from_triangles(quad(
+        Vec3::new(-s, 0.0, -s),
+        Vec3::new(-s, 0.0, s),
+        Vec3::new(s, 0.0, s),
+        Vec3::new(s, 0.0, -s),
+    ));
+    // A grid of primary rays from a camera above, some at grazing angles.
+    let eye = Vec3::new(0.0, 1.0, 0.0);
+    let rays: Vec<Option<PrimaryRay>> = (0..32 * 32)
+        .map(|i| {
+            let target = Vec3::new((i % 32) as f32 - 15.5, 0.0, (i / 32) as f32 - 15.5) * 1.5;
+            Some(PrimaryRay {
+                origin: eye,
+                direction: (target - eye).normalize(),
+                forward: Vec3::NEG_Y,
+            })
+        })
+        .collect();
+    for radius in [0.01, 1.0, 10.0] {
+        let reference = ReferenceAo::compute(&scene, UVec2::new(32, 32), &rays, radius);
+        for ao in &reference.ao {
+            assert!(
+                (ao - 1.0).abs() <= 0.01,
+                "open plane AO {ao} at radius {radius}"
+            );
+        }
+        assert!(reference.max_std_error() < 0.01);
+    }
+}
+
+#[test]
+fn reference_matches_the_analytic_inner_corner() {
+    // Floor y = 0 for x >= 0, wall x = 0, both far larger than the radius.
+    let s = 20.0;
+    let mut triangles = Vec::new();
+    triangles.extend(quad(
+        Vec3::new(0.0, 0.0, -s),
+        Vec3::new(0.0, 0.0, s),
+        Vec3::new(s, 0.0, s),
+        Vec3::new(s, 0.0, -s),
+    ));
+    triangles.extend(quad(
+        Vec3::new(0.0, 0.0, -s),
+        Vec3::new(0.0, s, -s),
+        Vec3::new(0.0, s, s),
+        Vec3::new(0.0, 0.0, s),
+    ));
+    let scene = RayScene::from_triangles(triangles);
+    let radius = 0.8;
+    let distances: Vec<f32> = (0..40).map(|i| 0.005 + i as f32 * 0.025).collect();
+    let points: Vec<Vec3> = distances.iter().map(|d| Vec3::new(*d, 0.0, 0.0)).collect();
+    let reference = ReferenceAo::compute(
+        &scene,
+        UVec2::new(points.len() as u32, 1),
+        &rays_down(&points),
+        radius,
+    );
+    let mut worst: f32 = 0.0;
+    for (d, ao) in distances.iter().zip(&reference.ao) {
+        let expected = corner_ao(*d, radius);
+        worst = worst.max((ao - expected).abs());
+        assert!(
+            (ao - expected).abs() <= 0.02,
+            "{d} from the wall: reference {ao}, analytic {expected}"
+        );
+    }
+    println!(
+        "inner corner: worst difference {worst:.4}, max standard error {:.4}",
+        reference.max_std_error()
+    );
+    assert!(reference.max_std_error() < 0.01);
+    // Near the corner line, half the cosine-weighted hemisphere is wall.
+    assert!((reference.ao[0] - 0.5).abs() < 0.03);
+}
+
+#[test]
+fn comparison_of_an_image_with_itself_and_a_darker_copy() {
+    // A smooth synthetic AO image with a masked-out band.
+    let (w, h) = (64usize, 48usize);
+    let reference: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f32, (i / w) as f32);
+            0.6 + 0.3 * (x * 0.2).sin() * (y * 0.15).cos()
+        })
+        .collect();
+    let mask: Vec<bool> = (0..w * h).map(|i| i % w < 50).collect();
+    let same = compare(&reference, &reference, &mask, w);
+    assert_eq!(same.rmse, 0.0);
+    assert_eq!(same.bias, 0.0);
+    assert!((same.ssim - 1.0).abs() < 1e-6, "SSIM {}", same.ssim);
+    assert_eq!(same.pixels, 50 * h);
+
+    let darker: Vec<f32> = reference.iter().map(|a| a - 0.1).collect();
+    let error = compare(&reference, &darker, &mask, w);
+    assert!((error.bias + 0.1).abs() < 1e-5, "bias {}", error.bias);
+    assert!((error.rmse - 0.1).abs() < 1e-5, "rmse {}", error.rmse);
+    assert!(error.ssim < 1.0 && error.ssim > 0.5, "SSIM {}", error.ssim);
+}
+
+/// The bound on our SSAO's error on the room at `Ssao::high()` (intensity 1, Bevy's
+/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.137 (docs/tradeoff.md);
+/// the bound leaves a margin of about 15% for adapters' rounding differences.
+const ROOM_HIGH_RMSE_BOUND: f32 = 0.16;
+
+#[test]
+fn our_ssao_error_on_the_room_at_high_is_bounded() {
+    let size = UVec2::new(320, 240);
+    let room = ao_scenes::scene("room").unwrap();
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(size);
+    renderer.app_mut().add_plugins(NprPlugin);
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    (room.spawn)(world);
+    let camera = world
+        .spawn((
+            Camera3d::default(),
+            RenderTarget::Image(target.into()),
+            room.camera_transform(),
+            Msaa::Off,
+            Ssao {
+                radius: DEPTH_VIEW_RADIUS,
+                ..Ssao::high()
+            },
+            NprDebugView::Depth,
+        ))
+        .id();
+    let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
+    renderer.app_mut().world_mut().entity_mut(camera).insert((
+        Ssao {
+            radius: BEVY_SSAO_RADIUS,
+            intensity: 1.0,
+            ..Ssao::high()
+        },
+        NprDebugView::BlurredAo,
+    ));
+    let ao = renderer.render().unwrap_or_else(|e| panic!("{e}"));
+    ao.save_png(out_path("reference_room_high")).unwrap();
+
+    let world = renderer.app_mut().world_mut();
+    let scene = RayScene::from_world(world);
+    let (cam, transform) = world
+        .query::<(&Camera, &GlobalTransform)>()
+        .get(world, camera)
+        .map(|(c, t)| (c.clone(), *t))
+        .unwrap();
+    let reference = ReferenceAo::compute(
+        &scene,
+        size,
+        &camera_rays(&cam, &transform, size),
+        BEVY_SSAO_RADIUS,
+    );
+    let depths = depths_from_debug_view(&depth.rgba);
+    let mask = reference.mask(same_surface(&depths));
+    let error = compare(&reference.ao, &ao.values(), &mask, size.x as usize);
+    println!(
+        "room, Ssao::high(): {error:?}; reference: {} triangles, {} rays, max standard error {:.4}",
+        scene.len(),
+        reference.rays,
+        reference.max_std_error()
+    );
+    assert!(
+        error.pixels as u32 > size.x * size.y / 2,
+        "{} pixels compared",
+        error.pixels
+    );
+    assert!(reference.max_std_error() < 0.01);
+    assert!(
+        error.rmse < ROOM_HIGH_RMSE_BOUND,
+        "RMSE {} above the bound {ROOM_HIGH_RMSE_BOUND}",
+        error.rmse
+    );
+}
