@@ -93,9 +93,12 @@ impl RayScene {
             if mesh.primitive_topology() != bevy::mesh::PrimitiveTopology::TriangleList {
                 continue;
             }
+            // Meshes kept only in the render world cannot be traced: every mesh of a
+            // measured scene must keep `RenderAssetUsages::MAIN_WORLD`.
             let Some(positions) = mesh
-                .attribute(Mesh::ATTRIBUTE_POSITION)
-                .and_then(|p| p.as_float3())
+                .try_attribute(Mesh::ATTRIBUTE_POSITION)
+                .unwrap_or_else(|e| panic!("a mesh of the scene cannot be read back: {e}"))
+                .as_float3()
             else {
                 continue;
             };

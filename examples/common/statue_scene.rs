@@ -137,7 +137,7 @@ fn torus_knot(p: u32, q: u32, scale: f32, tube: f32, segments: u32, sides: u32) 
     }
     Mesh::new(
         PrimitiveTopology::TriangleList,
-        RenderAssetUsages::RENDER_WORLD,
+        RenderAssetUsages::default(),
     )
     .with_inserted_attribute(Mesh::ATTRIBUTE_POSITION, positions)
     .with_inserted_attribute(Mesh::ATTRIBUTE_NORMAL, normals)
