@@ -98,18 +98,15 @@ impl Ssao {
     /// Largest supported sample count (the size of the kernel uniform).
     pub const MAX_SAMPLES: u32 = 256;
 
-    /// Cheapest: 8 samples at half resolution, the paper's 4x4 box blur.
-    pub fn low() -> Self {
-        Self {
-            samples: 8,
-            resolution: AoResolution::Half,
-            blur: AoBlur::Box,
-            ..Self::high()
-        }
-    }
+    // The presets are points on the measured Pareto front of GPU time against error
+    // (`examples/tradeoff.rs`, docs/tradeoff.md): half resolution with the box blur
+    // is on the front of all three measured scenes at 16 samples, full resolution with
+    // the box blur on two of three at 32 and 64. The bilateral blur costs more and was
+    // never on the front: its advantage is at silhouettes, which the measurement masks
+    // out; choose it where halos across silhouettes show.
 
-    /// 16 samples at half resolution, bilateral blur.
-    pub fn medium() -> Self {
+    /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
+    pub fn low() -> Self {
         Self {
             samples: 16,
             resolution: AoResolution::Half,
@@ -117,7 +114,16 @@ impl Ssao {
         }
     }
 
-    /// 32 samples at full resolution, bilateral blur. The default.
+    /// 32 samples at half resolution, box blur.
+    pub fn medium() -> Self {
+        Self {
+            samples: 32,
+            resolution: AoResolution::Half,
+            ..Self::high()
+        }
+    }
+
+    /// 32 samples at full resolution, box blur. The default.
     pub fn high() -> Self {
         Self {
             radius: 0.5,
@@ -125,19 +131,14 @@ impl Ssao {
             bias: 0.05,
             samples: 32,
             resolution: AoResolution::Full,
-            blur: AoBlur::default(),
+            blur: AoBlur::Box,
         }
     }
 
-    /// 64 samples at full resolution, a wider bilateral blur.
+    /// 64 samples at full resolution, box blur.
     pub fn ultra() -> Self {
         Self {
             samples: 64,
-            blur: AoBlur::Bilateral {
-                radius: 6,
-                depth_sigma: 0.05,
-                normal_sigma: 0.4,
-            },
             ..Self::high()
         }
     }

@@ -144,8 +144,9 @@ fn comparison_of_an_image_with_itself_and_a_darker_copy() {
 }
 
 /// The bound on our SSAO's error on the room at `Ssao::high()` (intensity 1, Bevy's
-/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.137 (docs/tradeoff.md);
-/// the bound leaves a margin of about 15% for adapters' rounding differences.
+/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.1354 at full
+/// resolution, box blur, 32 samples (docs/tradeoff.csv); the bound leaves a margin of
+/// 0.025 (18 %) for other adapters' rounding, not tuned to the measurement's last digit.
 const ROOM_HIGH_RMSE_BOUND: f32 = 0.16;
 
 #[test]
