@@ -82,3 +82,32 @@ fn half_resolution_still_finds_the_crease() {
         "corner {corner_ao}, open {open_ao}"
     );
 }
+
+#[test]
+fn bevy_ssao_debug_view_shows_bevys_own_ao() {
+    let view = corner_view();
+    let frame = render_scene(
+        SIZE,
+        view,
+        true,
+        |world| spawn_box_on_plane(world, 1.0, true),
+        |camera| {
+            camera.insert((
+                bevy::pbr::ScreenSpaceAmbientOcclusion::default(),
+                bevy::render::view::Msaa::Off,
+                NprDebugView::BevySsao,
+            ));
+        },
+    );
+    frame.save_png(out_path("ssao_bevy_debug_view")).unwrap();
+    let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
+    let corner_ao = window(&frame, corner, 1).into_iter().fold(1.0, f32::min);
+    let open = view.project(Vec3::new(1.8, 0.0, 2.0), SIZE);
+    let (open_ao, _) = mean_variance(&window(&frame, open, 2));
+    // Bevy's AO is darker on open floors than ours; the crease is darker still.
+    assert!(
+        corner_ao + 0.15 < open_ao,
+        "Bevy's AO: corner {corner_ao}, open floor {open_ao}"
+    );
+    assert!(frame.values().iter().all(|v| v.is_finite()));
+}
