@@ -80,9 +80,9 @@ fn spawn_cuboid(
     ));
 }
 
-/// A corner of a room (floor and two walls) with a box against one wall and a
-/// staircase in the corner: inner corners, step noses, a box-floor crease.
-pub fn spawn_room(world: &mut World) {
+/// An 8x8 floor and a sun (AO does not need the light; the scene is also viewable);
+/// returns the white material.
+fn spawn_floor_and_sun(world: &mut World) -> MeshMaterial3d<StandardMaterial> {
     let material = white(world);
     spawn_cuboid(
         world,
@@ -90,6 +90,17 @@ pub fn spawn_room(world: &mut World) {
         Vec3::new(8.0, 0.1, 8.0),
         Vec3::new(0.0, -0.05, 0.0),
     );
+    world.spawn((
+        DirectionalLight::default(),
+        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    material
+}
+
+/// A corner of a room (floor and two walls) with a box against one wall and a
+/// staircase in the corner: inner corners, step noses, a box-floor crease.
+pub fn spawn_room(world: &mut World) {
+    let material = spawn_floor_and_sun(world);
     spawn_cuboid(
         world,
         &material,
@@ -118,22 +129,12 @@ pub fn spawn_room(world: &mut World) {
             Vec3::new(-1.8 + 0.4 * step as f32, height / 2.0, 0.6),
         );
     }
-    world.spawn((
-        DirectionalLight::default(),
-        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
 }
 
 /// A dense tangle of thin branches over a floor, like the forest's: thin occluders a
 /// screen-space method sees only from one side.
 pub fn spawn_branches(world: &mut World) {
-    let material = white(world);
-    spawn_cuboid(
-        world,
-        &material,
-        Vec3::new(8.0, 0.1, 8.0),
-        Vec3::new(0.0, -0.05, 0.0),
-    );
+    let material = spawn_floor_and_sun(world);
     let branch = world
         .resource_mut::<Assets<Mesh>>()
         .add(Cylinder::new(0.04, 1.6).mesh().resolution(10));
@@ -159,8 +160,4 @@ pub fn spawn_branches(world: &mut World) {
             Transform::from_translation(position).with_rotation(rotation),
         ));
     }
-    world.spawn((
-        DirectionalLight::default(),
-        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
 }
