@@ -155,15 +155,22 @@ fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
         .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
         .and_then(|d| d.smoothed());
     ui.label(frame.map_or("frame: -".into(), |ms| format!("frame: {ms:.2} ms")));
-    for diagnostic in diagnostics.iter() {
-        let path = diagnostic.path().as_str();
-        if let (Some(span), Some(ms)) = (
-            path.strip_prefix("render/npr/")
-                .and_then(|p| p.strip_suffix("/elapsed_gpu")),
-            diagnostic.smoothed(),
-        ) {
-            ui.label(format!("{span}: {ms:.3} ms GPU"));
-        }
+    let mut spans: Vec<(&str, f64)> = diagnostics
+        .iter()
+        .filter_map(|diagnostic| {
+            let span = diagnostic
+                .path()
+                .as_str()
+                .strip_prefix("render/npr/")?
+                .strip_suffix("/elapsed_gpu")?;
+            Some((span, diagnostic.smoothed()?))
+        })
+        .collect();
+    // In the order the passes run.
+    let order = ["gbuffer", "ssao", "blur", "composite", "outline"];
+    spans.sort_by_key(|(span, _)| order.iter().position(|o| o == span).unwrap_or(order.len()));
+    for (span, ms) in spans {
+        ui.label(format!("{span}: {ms:.3} ms GPU"));
     }
 }
 
@@ -288,6 +295,7 @@ fn camera_settings(
                 NprDebugView::RawAo,
                 NprDebugView::BlurredAo,
                 NprDebugView::Edges,
+                NprDebugView::BevySsao,
             ] {
                 ui.selectable_value(&mut view, option, format!("{option:?}"));
             }

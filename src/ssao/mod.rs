@@ -99,11 +99,14 @@ impl Ssao {
     pub const MAX_SAMPLES: u32 = 256;
 
     // The presets are points on the measured Pareto front of GPU time against error
-    // (`examples/tradeoff.rs`, docs/tradeoff.md): half resolution with the box blur
-    // is on the front of all three measured scenes at 16 samples, full resolution with
-    // the box blur on two of three at 32 and 64. The bilateral blur costs more and was
-    // never on the front: its advantage is at silhouettes, which the measurement masks
-    // out; choose it where halos across silhouettes show.
+    // (`examples/tradeoff.rs`, docs/tradeoff.md). low and medium (half resolution,
+    // box blur, 16 and 32 samples) sit at the front's knee, where more samples stop
+    // paying: on the front of all three scenes in one run, of one or two in the
+    // committed run (the same point timed twice differs by up to 25 %). high and
+    // ultra (full resolution, box blur, 32 and 64) are the front's full-resolution end
+    // on the statue and the room. The bilateral blur costs more and was never on the
+    // front: its advantage is at silhouettes, which the measurement masks out; choose
+    // it where halos across silhouettes show.
 
     /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
     pub fn low() -> Self {
