@@ -2,8 +2,13 @@
 //!
 //! The kernel is a low-discrepancy set of points in the unit hemisphere around +Z
 //! (tangent space: +Z is the surface normal): directions on a golden-angle spiral,
-//! cosine-distributed, lengths from a van der Corput sequence, squared so samples are
-//! denser near the shaded point, where occluders matter most.
+//! cosine-distributed, lengths `0.1 + 0.9 sqrt(t)` with `t` from a van der Corput
+//! sequence. Per unit volume that is denser near the shaded point than a uniform
+//! spread (density falling as `1/r`), but far less so than the common `t^2`: measured
+//! against a ray-traced reference (`examples/tradeoff.rs`), `t^2` starves the outer
+//! half ball and reads wide corners too light (RMSE 0.135 on the room at
+//! `Ssao::high()`, bias +0.08); `sqrt(t)` gives 0.094 (bias +0.06) there and 0.099 ->
+//! 0.077 on the statue, at the same cost.
 
 use bevy::math::{Vec3, Vec4};
 
@@ -26,7 +31,7 @@ pub fn hemisphere_kernel(count: u32) -> Vec<Vec3> {
             let phi = golden_angle * i as f32;
             let direction = Vec3::new(r * phi.cos(), r * phi.sin(), z).normalize();
             let t = van_der_corput(i + 1);
-            direction * (MIN_LENGTH + (1.0 - MIN_LENGTH) * t * t)
+            direction * (MIN_LENGTH + (1.0 - MIN_LENGTH) * t.sqrt())
         })
         .collect()
 }
@@ -76,8 +81,11 @@ mod tests {
     fn kernel_is_denser_near_the_centre() {
         let kernel = hemisphere_kernel(256);
         let inner = kernel.iter().filter(|p| p.length() < 0.5).count();
-        // Lengths 0.1 + 0.9 t^2 with t uniform: P(length < 0.5) = sqrt(0.4/0.9) ~ 0.67.
-        assert!(inner as f32 / 256.0 > 0.6, "{inner} of 256 inside r = 0.5");
+        // Lengths 0.1 + 0.9 sqrt(t) with t uniform: P(length < 0.5) = (0.4/0.9)^2 ~ 0.2,
+        // above the 0.125 of points spread uniformly through the half ball.
+        assert!(inner as f32 / 256.0 > 0.16, "{inner} of 256 inside r = 0.5");
+        let outer = kernel.iter().filter(|p| p.length() > 0.75).count();
+        assert!(outer as f32 / 256.0 > 0.4, "{outer} of 256 beyond r = 0.75");
     }
 
     #[test]

@@ -7,6 +7,25 @@ use crate::common::*;
 
 const SIZE: UVec2 = UVec2::new(160, 128);
 
+/// Variance of the AO's pixel-to-pixel noise in a window: half the mean squared
+/// difference of horizontal and vertical neighbours. Unlike the plain variance it
+/// ignores the smooth fall of AO towards the box, which the blur must keep.
+fn noise_variance(frame: &Frame, center: UVec2, radius: u32) -> f32 {
+    let mut sum = 0.0;
+    let mut count = 0;
+    for y in center.y - radius..=center.y + radius {
+        for x in center.x - radius..=center.x + radius {
+            let a = frame.value(x, y);
+            for (dx, dy) in [(1, 0), (0, 1)] {
+                let d = frame.value(x + dx, y + dy) - a;
+                sum += 0.5 * d * d;
+                count += 1;
+            }
+        }
+    }
+    sum / count as f32
+}
+
 #[test]
 fn blur_lowers_variance_on_the_floor() {
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
@@ -19,7 +38,7 @@ fn blur_lowers_variance_on_the_floor() {
     raw.save_png(out_path("blur_raw")).unwrap();
     // The floor in front of the box, inside the AO radius of it.
     let region = view.project(Vec3::new(0.7, 0.0, 0.0), SIZE);
-    let (_, raw_variance) = mean_variance(&window(&raw, region, 3));
+    let raw_variance = noise_variance(&raw, region, 3);
     assert!(raw_variance > 0.0, "raw AO shows the noise pattern");
     for blur in [AoBlur::Box, AoBlur::default()] {
         let blurred = render_ao(
@@ -35,7 +54,8 @@ fn blur_lowers_variance_on_the_floor() {
                 &format!("blur_{blur:?}").replace([' ', '{', '}', ':', ','], ""),
             ))
             .unwrap();
-        let (_, variance) = mean_variance(&window(&blurred, region, 3));
+        let variance = noise_variance(&blurred, region, 3);
+        println!("{blur:?}: noise variance {variance} vs raw {raw_variance}");
         assert!(
             variance < 0.5 * raw_variance,
             "{blur:?}: variance {variance} vs raw {raw_variance}"
