@@ -99,14 +99,13 @@ impl Ssao {
     pub const MAX_SAMPLES: u32 = 256;
 
     // The presets are points on the measured Pareto front of GPU time against error
-    // (`examples/tradeoff.rs`, docs/tradeoff.md). low and medium (half resolution,
-    // box blur, 16 and 32 samples) sit at the front's knee, where more samples stop
-    // paying: on the front of all three scenes in one run, of one or two in the
-    // committed run (the same point timed twice differs by up to 25 %). high and
-    // ultra (full resolution, box blur, 32 and 64) are the front's full-resolution end
-    // on the statue and the room. The bilateral blur costs more and was never on the
-    // front: its advantage is at silhouettes, which the measurement masks out; choose
-    // it where halos across silhouettes show.
+    // (`examples/tradeoff.rs`, docs/tradeoff.md). low (half resolution, box blur, 16
+    // samples) is on the front of all three scenes; medium (half, box, 32) on the
+    // room's and within timing noise of the others' (the same point timed twice
+    // differs by up to 31 %); high and ultra (full, box, 32 and 64) on the statue's
+    // and the room's. The bilateral blur costs more and was never on the front: its
+    // advantage is at silhouettes, which the measurement masks out; choose it where
+    // halos across silhouettes show.
 
     /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
     pub fn low() -> Self {

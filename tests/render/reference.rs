@@ -144,10 +144,11 @@ fn comparison_of_an_image_with_itself_and_a_darker_copy() {
 }
 
 /// The bound on our SSAO's error on the room at `Ssao::high()` (intensity 1, Bevy's
-/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.1354 at full
+/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.0944 at full
 /// resolution, box blur, 32 samples (docs/tradeoff.csv); the bound leaves a margin of
-/// 0.025 (18 %) for other adapters' rounding, not tuned to the measurement's last digit.
-const ROOM_HIGH_RMSE_BOUND: f32 = 0.16;
+/// 0.0156 (17 %) for other adapters' rounding, not tuned to the measurement's last
+/// digit. (Before the kernel change the same measurement was 0.1354.)
+const ROOM_HIGH_RMSE_BOUND: f32 = 0.11;
 
 #[test]
 fn our_ssao_error_on_the_room_at_high_is_bounded() {
