@@ -26,12 +26,13 @@ use std::{fmt::Write as _, path::PathBuf};
 use ao_reference::{AoError, RayScene, ReferenceAo, camera_rays, compare};
 use ao_scenes::AoScene;
 use bevy::{
-    camera::RenderTarget,
     pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel},
     prelude::*,
-    render::view::Msaa,
 };
-use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -88,7 +89,7 @@ impl Method {
     /// The curve this point belongs to in the plot.
     fn family(&self) -> String {
         match self {
-            Method::Ours { ssao, .. } => format!("{:?}, {}", ssao.resolution, blur_name(ssao.blur)),
+            Method::Ours { ssao, .. } => family_name(ssao.resolution, ssao.blur),
             Method::Bevy(..) => "Bevy".into(),
         }
     }
@@ -102,6 +103,11 @@ impl Method {
             Method::Bevy(name, _) => format!("Bevy {name}"),
         }
     }
+}
+
+/// The plot's name for the curve of one resolution and blur.
+fn family_name(resolution: AoResolution, blur: AoBlur) -> String {
+    format!("{resolution:?}, {}", blur_name(blur))
 }
 
 fn blur_name(blur: AoBlur) -> &'static str {
@@ -202,16 +208,7 @@ impl Bench {
             .app_mut()
             .add_plugins((NprPlugin, bevy::render::diagnostic::RenderDiagnosticsPlugin));
         let target = renderer.target();
-        let world = renderer.app_mut().world_mut();
-        (scene.spawn)(world);
-        let camera = world
-            .spawn((
-                Camera3d::default(),
-                RenderTarget::Image(target.into()),
-                scene.camera_transform(),
-                Msaa::Off,
-            ))
-            .id();
+        let camera = scene.spawn_with_camera(renderer.app_mut().world_mut(), target);
         Self {
             renderer,
             camera,
@@ -224,7 +221,7 @@ impl Bench {
     }
 
     /// Switches the camera to `method` showing `view`, renders a settled frame.
-    fn show(&mut self, method: &Method, view: NprDebugView) -> Vec<u8> {
+    fn show(&mut self, method: &Method, view: NprDebugView) -> Frame {
         let camera = self.camera;
         let mut entity = self.world().entity_mut(camera);
         match method {
@@ -243,19 +240,14 @@ impl Bench {
                 ));
             }
         }
-        let frame = self
-            .renderer
+        self.renderer
             .render()
-            .unwrap_or_else(|e| panic!("render: {e}"));
-        frame.rgba
+            .unwrap_or_else(|e| panic!("render: {e}"))
     }
 
     /// Mean GPU milliseconds of the AO passes of `method` over the timed frames.
     fn time(&mut self, method: &Method) -> f64 {
-        self.world()
-            .resource_mut::<bevy::diagnostic::DiagnosticsStore>()
-            .iter_mut()
-            .for_each(|d| d.clear_history());
+        self.renderer.clear_timings();
         for _ in 0..self.frames {
             self.renderer.update().unwrap_or_else(|e| panic!("{e}"));
         }
@@ -272,11 +264,6 @@ impl Bench {
     }
 }
 
-/// AO values of an RGBA frame of a debug view (red channel).
-fn ao_values(rgba: &[u8]) -> Vec<f32> {
-    rgba.chunks_exact(4).map(|p| p[0] as f32 / 255.0).collect()
-}
-
 fn run_scene(
     scene: &AoScene,
     args: &Args,
@@ -290,25 +277,20 @@ fn run_scene(
         radius: ao_reference::DEPTH_VIEW_RADIUS,
         ..Ssao::high()
     };
-    let depth_bytes = bench.show(
+    let depth_frame = bench.show(
         &Method::Ours {
             ssao: depth_ssao,
             preset: None,
         },
         NprDebugView::Depth,
     );
-    let gpu_depths = ao_reference::depths_from_debug_view(&depth_bytes);
+    let gpu_depths = ao_reference::depths_from_debug_view(&depth_frame.rgba);
     let same_surface = ao_reference::same_surface(&gpu_depths);
 
-    let camera_entity = bench.camera;
+    let camera = bench.camera;
     let world = bench.world();
     let ray_scene = RayScene::from_world(world);
-    let (camera, transform) = world
-        .query::<(&Camera, &GlobalTransform)>()
-        .get(world, camera_entity)
-        .map(|(c, t)| (c.clone(), *t))
-        .expect("the camera");
-    let rays = camera_rays(&camera, &transform, args.size);
+    let rays = camera_rays(world, camera, args.size);
 
     let mut references: Vec<(f32, ReferenceAo, Vec<bool>)> = Vec::new();
     let mut points = Vec::new();
@@ -337,7 +319,7 @@ fn run_scene(
         }
         let (_, reference, mask) = references.iter().find(|(r, ..)| *r == radius).unwrap();
         progress.set_message(format!("{}: {}", scene.name, method.label()));
-        let values = ao_values(&bench.show(method, NprDebugView::BlurredAo));
+        let values = bench.show(method, NprDebugView::BlurredAo).values();
         let gpu_ms = bench.time(method);
         let error = compare(&reference.ao, &values, mask, args.size.x as usize);
         if radius == BEVY_RADIUS && strip.is_empty() {
@@ -389,7 +371,6 @@ fn write_strip(images: &[(&str, Vec<f32>)], size: UVec2, path: &std::path::Path)
             );
         }
     }
-    std::fs::create_dir_all(path.parent().unwrap()).expect("create the output folder");
     strip.save(path).expect("write the AO images");
 }
 
@@ -552,14 +533,10 @@ fn write_plot(points: &[Point], scenes: &[&'static str], path: &std::path::Path)
             .into_drawing_area();
         root.fill(&WHITE).unwrap();
         let panels = root.split_evenly((1, scenes.len()));
-        let families = [
-            "Full, no blur",
-            "Full, box",
-            "Full, bilateral",
-            "Half, no blur",
-            "Half, box",
-            "Half, bilateral",
-        ];
+        let families: Vec<String> = [AoResolution::Full, AoResolution::Half]
+            .into_iter()
+            .flat_map(|r| [AoBlur::None, AoBlur::Box, AoBlur::default()].map(|b| family_name(r, b)))
+            .collect();
         let colours = [
             RGBColor(31, 119, 180),
             RGBColor(44, 160, 44),
@@ -606,7 +583,7 @@ fn write_plot(points: &[Point], scenes: &[&'static str], path: &std::path::Path)
                 // In order of sample count: time is measured, and noisy.
                 let mut family_points: Vec<&&Point> = scene_points
                     .iter()
-                    .filter(|p| is_grid_point(p) && p.method.family() == *family)
+                    .filter(|p| is_grid_point(p) && p.method.family() == **family)
                     .collect();
                 if family_points.is_empty() {
                     continue;
@@ -619,7 +596,7 @@ fn write_plot(points: &[Point], scenes: &[&'static str], path: &std::path::Path)
                 chart
                     .draw_series(LineSeries::new(curve.clone(), colour.stroke_width(2)))
                     .unwrap()
-                    .label(*family)
+                    .label(family.as_str())
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
                     });
@@ -754,6 +731,7 @@ fn read_csv(path: &std::path::Path) -> Vec<Point> {
 
 fn main() {
     let args = Args::parse();
+    std::fs::create_dir_all(&args.out).expect("create the output folder");
     if let Some(csv) = &args.from_csv {
         let points = read_csv(csv);
         let mut names: Vec<&'static str> = Vec::new();
@@ -785,7 +763,6 @@ fn main() {
         points.extend(run_scene(scene, &args, &methods, &progress));
     }
     progress.finish_and_clear();
-    std::fs::create_dir_all(&args.out).expect("create the output folder");
     let names: Vec<&'static str> = scenes.iter().map(|s| s.name).collect();
     write_csv(&points, &args.out.join("tradeoff.csv"));
     write_table(&points, &names, &args, &args.out.join("tradeoff.md"));

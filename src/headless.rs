@@ -316,13 +316,25 @@ impl HeadlessRenderer {
         let mut timings: Vec<(String, f64)> = store
             .iter()
             .filter_map(|diagnostic| {
-                let path = diagnostic.path().as_str();
-                let span = path.strip_prefix("render/")?.strip_suffix("/elapsed_gpu")?;
+                let span = gpu_span(diagnostic.path().as_str())?;
                 Some((span.to_string(), diagnostic.average()?))
             })
             .collect();
         timings.sort_by(|a, b| a.0.cmp(&b.0));
         timings
+    }
+
+    /// Forgets every diagnostic measured so far, so that [`gpu_timings`](Self::gpu_timings)
+    /// and the frame time average only the frames that follow (for instance, after
+    /// warm-up or a change of settings).
+    pub fn clear_timings(&mut self) {
+        if let Some(mut store) = self
+            .app
+            .world_mut()
+            .get_resource_mut::<bevy::diagnostic::DiagnosticsStore>()
+        {
+            store.iter_mut().for_each(|d| d.clear_history());
+        }
     }
 
     /// Runs frames until every pipeline has compiled and stayed compiled for a few
@@ -355,6 +367,12 @@ impl HeadlessRenderer {
         }
         self.capture()
     }
+}
+
+/// The render time span a `DiagnosticsStore` path measures on the GPU:
+/// `render/<span>/elapsed_gpu` gives `<span>` (e.g. `npr/ssao`).
+pub(crate) fn gpu_span(path: &str) -> Option<&str> {
+    path.strip_prefix("render/")?.strip_suffix("/elapsed_gpu")
 }
 
 /// A `size` x `size` sRGB test chart: hue around the x axis, lightness from light (top)

@@ -158,11 +158,8 @@ fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
     let mut spans: Vec<(&str, f64)> = diagnostics
         .iter()
         .filter_map(|diagnostic| {
-            let span = diagnostic
-                .path()
-                .as_str()
-                .strip_prefix("render/npr/")?
-                .strip_suffix("/elapsed_gpu")?;
+            let span =
+                crate::headless::gpu_span(diagnostic.path().as_str())?.strip_prefix("npr/")?;
             Some((span, diagnostic.smoothed()?))
         })
         .collect();

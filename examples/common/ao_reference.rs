@@ -153,13 +153,14 @@ pub struct PrimaryRay {
     pub forward: Vec3,
 }
 
-/// The primary ray through the centre of every pixel of a `size` image seen by
-/// `camera` (from `Camera::viewport_to_world`, the camera's own projection).
-pub fn camera_rays(
-    camera: &Camera,
-    transform: &GlobalTransform,
-    size: UVec2,
-) -> Vec<Option<PrimaryRay>> {
+/// The primary ray through the centre of every pixel of a `size` image seen by the
+/// camera entity `camera` of `world` (from `Camera::viewport_to_world`, the camera's own
+/// projection). Run a frame first so its projection and transform are up to date.
+pub fn camera_rays(world: &mut World, camera: Entity, size: UVec2) -> Vec<Option<PrimaryRay>> {
+    let (camera, transform) = world
+        .query::<(&Camera, &GlobalTransform)>()
+        .get(world, camera)
+        .expect("a camera entity");
     let forward = transform.forward().as_vec3();
     (0..size.x * size.y)
         .map(|i| {

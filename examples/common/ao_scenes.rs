@@ -1,7 +1,7 @@
 //! Scenes for measuring AO accuracy: the statue, a box-and-stairs room and a dense
 //! cluster of thin branches. Plain white `StandardMaterial`: AO does not look at it.
 
-use bevy::prelude::*;
+use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 
 use super::statue_scene::spawn_statue;
 
@@ -22,6 +22,20 @@ impl AoScene {
     /// The camera's transform.
     pub fn camera_transform(&self) -> Transform {
         Transform::from_translation(self.eye).looking_at(self.look_at, Vec3::Y)
+    }
+
+    /// Spawns the geometry and a camera rendering into `target` (no AO component yet);
+    /// returns the camera.
+    pub fn spawn_with_camera(&self, world: &mut World, target: Handle<Image>) -> Entity {
+        (self.spawn)(world);
+        world
+            .spawn((
+                Camera3d::default(),
+                RenderTarget::Image(target.into()),
+                self.camera_transform(),
+                Msaa::Off,
+            ))
+            .id()
     }
 }
 

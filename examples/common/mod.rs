@@ -158,12 +158,7 @@ pub fn run<M>(
         renderer.settle().unwrap_or_else(|e| panic!("{title}: {e}"));
         start_clock(&mut renderer);
         // Drop warm-up measurements: only the benchmarked frames count.
-        renderer
-            .app_mut()
-            .world_mut()
-            .resource_mut::<bevy::diagnostic::DiagnosticsStore>()
-            .iter_mut()
-            .for_each(|d| d.clear_history());
+        renderer.clear_timings();
         for _ in 0..frames {
             renderer.update().unwrap_or_else(|e| panic!("{title}: {e}"));
         }

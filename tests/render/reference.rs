@@ -1,7 +1,7 @@
 //! The ray-traced reference AO (examples/common/ao_reference.rs) and the metrics the
 //! `tradeoff` sweep compares with it; and our SSAO's error against it on the room.
 
-use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
+use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 
 use crate::ao_reference::{
@@ -159,20 +159,14 @@ fn our_ssao_error_on_the_room_at_high_is_bounded() {
     renderer.app_mut().add_plugins(NprPlugin);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
-    (room.spawn)(world);
-    let camera = world
-        .spawn((
-            Camera3d::default(),
-            RenderTarget::Image(target.into()),
-            room.camera_transform(),
-            Msaa::Off,
-            Ssao {
-                radius: DEPTH_VIEW_RADIUS,
-                ..Ssao::high()
-            },
-            NprDebugView::Depth,
-        ))
-        .id();
+    let camera = room.spawn_with_camera(world, target);
+    world.entity_mut(camera).insert((
+        Ssao {
+            radius: DEPTH_VIEW_RADIUS,
+            ..Ssao::high()
+        },
+        NprDebugView::Depth,
+    ));
     let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
     renderer.app_mut().world_mut().entity_mut(camera).insert((
         Ssao {
@@ -187,17 +181,8 @@ fn our_ssao_error_on_the_room_at_high_is_bounded() {
 
     let world = renderer.app_mut().world_mut();
     let scene = RayScene::from_world(world);
-    let (cam, transform) = world
-        .query::<(&Camera, &GlobalTransform)>()
-        .get(world, camera)
-        .map(|(c, t)| (c.clone(), *t))
-        .unwrap();
-    let reference = ReferenceAo::compute(
-        &scene,
-        size,
-        &camera_rays(&cam, &transform, size),
-        BEVY_SSAO_RADIUS,
-    );
+    let rays = camera_rays(world, camera, size);
+    let reference = ReferenceAo::compute(&scene, size, &rays, BEVY_SSAO_RADIUS);
     let depths = depths_from_debug_view(&depth.rgba);
     let mask = reference.mask(same_surface(&depths));
     let error = compare(&reference.ao, &ao.values(), &mask, size.x as usize);

@@ -1,7 +1,7 @@
 //! Stage 3: AO where geometry occludes, none where it does not.
 
 use bevy::prelude::*;
-use bevy_npr_ssao::prelude::*;
+use bevy_npr_ssao::{headless::Frame, prelude::*};
 
 use crate::common::*;
 
@@ -9,6 +9,15 @@ const SIZE: UVec2 = UVec2::new(192, 192);
 
 fn corner_view() -> View {
     View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0))
+}
+
+/// The darkest AO on the floor 3 cm in front of the box's +x face (half-way along it),
+/// and the mean AO of open floor at `open`, under `corner_view`.
+fn corner_and_floor(frame: &Frame, view: View, open: Vec3) -> (f32, f32) {
+    let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
+    let corner_ao = window(frame, corner, 1).into_iter().fold(1.0, f32::min);
+    let (open_ao, _) = mean_variance(&window(frame, view.project(open, SIZE), 2));
+    (corner_ao, open_ao)
 }
 
 #[test]
@@ -73,10 +82,7 @@ fn half_resolution_still_finds_the_crease() {
         NprDebugView::BlurredAo,
     );
     frame.save_png(out_path("ssao_half_resolution")).unwrap();
-    let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
-    let corner_ao = window(&frame, corner, 1).into_iter().fold(1.0, f32::min);
-    let open = view.project(Vec3::new(1.8, 0.0, 2.0), SIZE);
-    let (open_ao, _) = mean_variance(&window(&frame, open, 2));
+    let (corner_ao, open_ao) = corner_and_floor(&frame, view, Vec3::new(1.8, 0.0, 2.0));
     assert!(
         corner_ao < 0.7 && open_ao > 0.95,
         "corner {corner_ao}, open {open_ao}"
@@ -100,10 +106,7 @@ fn bevy_ssao_debug_view_shows_bevys_own_ao() {
         },
     );
     frame.save_png(out_path("ssao_bevy_debug_view")).unwrap();
-    let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
-    let corner_ao = window(&frame, corner, 1).into_iter().fold(1.0, f32::min);
-    let open = view.project(Vec3::new(1.8, 0.0, 2.0), SIZE);
-    let (open_ao, _) = mean_variance(&window(&frame, open, 2));
+    let (corner_ao, open_ao) = corner_and_floor(&frame, view, Vec3::new(1.8, 0.0, 2.0));
     // Bevy's AO is darker on open floors than ours; the crease is darker still.
     assert!(
         corner_ao + 0.15 < open_ao,
