@@ -136,9 +136,9 @@ fn sweep(quick: bool) -> Vec<Method> {
         &[1, 2, 4, 8, 16, 32, 64, 128]
     };
     let blurs: &[AoBlur] = if quick {
-        &[AoBlur::None, AoBlur::default()]
+        &[AoBlur::None, AoBlur::bilateral()]
     } else {
-        &[AoBlur::None, AoBlur::Box, AoBlur::default()]
+        &[AoBlur::None, AoBlur::Box, AoBlur::bilateral()]
     };
     // The estimator itself is measured: no artistic exponent.
     let base = Ssao {
@@ -535,7 +535,7 @@ fn write_plot(points: &[Point], scenes: &[&'static str], path: &std::path::Path)
         let panels = root.split_evenly((1, scenes.len()));
         let families: Vec<String> = [AoResolution::Full, AoResolution::Half]
             .into_iter()
-            .flat_map(|r| [AoBlur::None, AoBlur::Box, AoBlur::default()].map(|b| family_name(r, b)))
+            .flat_map(|r| [AoBlur::None, AoBlur::Box, AoBlur::bilateral()].map(|b| family_name(r, b)))
             .collect();
         let colours = [
             RGBColor(31, 119, 180),
@@ -701,7 +701,7 @@ fn read_csv(path: &std::path::Path) -> Vec<Point> {
                     blur: match f[5] {
                         "no blur" => AoBlur::None,
                         "box" => AoBlur::Box,
-                        _ => AoBlur::default(),
+                        _ => AoBlur::bilateral(),
                     },
                     radius: number(6) as f32,
                     intensity: 1.0,

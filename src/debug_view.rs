@@ -54,6 +54,19 @@ pub enum NprDebugView {
     BevySsao,
 }
 
+impl NprDebugView {
+    /// Every view, in declaration order (for menus and command-line options).
+    pub const ALL: [NprDebugView; 7] = [
+        NprDebugView::Off,
+        NprDebugView::Depth,
+        NprDebugView::Normals,
+        NprDebugView::RawAo,
+        NprDebugView::BlurredAo,
+        NprDebugView::Edges,
+        NprDebugView::BevySsao,
+    ];
+}
+
 pub(crate) struct DebugViewPlugin;
 
 impl Plugin for DebugViewPlugin {

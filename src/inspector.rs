@@ -185,12 +185,7 @@ fn camera_settings(
     }
     if let Some(mut ssao) = ssao {
         ui.horizontal(|ui| {
-            for (name, preset) in [
-                ("low", Ssao::low()),
-                ("medium", Ssao::medium()),
-                ("high", Ssao::high()),
-                ("ultra", Ssao::ultra()),
-            ] {
+            for (name, preset) in Ssao::PRESETS {
                 if ui.button(name).clicked() {
                     *ssao = preset;
                 }
@@ -229,7 +224,7 @@ fn camera_settings(
             (0, _) => AoBlur::None,
             (1, _) => AoBlur::Box,
             (_, current @ AoBlur::Bilateral { .. }) => current,
-            _ => AoBlur::default(),
+            _ => AoBlur::bilateral(),
         };
         if let AoBlur::Bilateral {
             radius,
@@ -285,15 +280,7 @@ fn camera_settings(
     egui::ComboBox::from_label("debug view")
         .selected_text(format!("{view:?}"))
         .show_ui(ui, |ui| {
-            for option in [
-                NprDebugView::Off,
-                NprDebugView::Depth,
-                NprDebugView::Normals,
-                NprDebugView::RawAo,
-                NprDebugView::BlurredAo,
-                NprDebugView::Edges,
-                NprDebugView::BevySsao,
-            ] {
+            for option in NprDebugView::ALL {
                 ui.selectable_value(&mut view, option, format!("{option:?}"));
             }
         });

@@ -47,17 +47,25 @@ pub enum AoBlur {
     },
 }
 
+/// The box blur, as in every [`Ssao`](crate::ssao::Ssao) preset: on the measured
+/// front of speed against accuracy, where the bilateral blur never was.
 impl Default for AoBlur {
     fn default() -> Self {
+        AoBlur::Box
+    }
+}
+
+impl AoBlur {
+    /// The bilateral blur with settings that keep silhouettes within a pixel on the
+    /// test scenes: radius 4, 5 % depth tolerance, normal tolerance 0.4.
+    pub const fn bilateral() -> Self {
         AoBlur::Bilateral {
             radius: 4,
             depth_sigma: 0.05,
             normal_sigma: 0.4,
         }
     }
-}
 
-impl AoBlur {
     /// Largest supported bilateral radius.
     pub const MAX_RADIUS: u32 = 16;
 

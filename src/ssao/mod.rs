@@ -98,6 +98,15 @@ impl Ssao {
     /// Largest supported sample count (the size of the kernel uniform).
     pub const MAX_SAMPLES: u32 = 256;
 
+    /// The presets by name, cheapest first: what the inspector's buttons and the
+    /// tradeoff sweep offer.
+    pub const PRESETS: [(&'static str, Ssao); 4] = [
+        ("low", Self::low()),
+        ("medium", Self::medium()),
+        ("high", Self::high()),
+        ("ultra", Self::ultra()),
+    ];
+
     // The presets are points on the measured Pareto front of GPU time against error
     // (`examples/tradeoff.rs`, docs/tradeoff.md). low (half resolution, box blur, 16
     // samples) is on the front of all three scenes; medium (half, box, 32) on the
@@ -108,7 +117,7 @@ impl Ssao {
     // halos across silhouettes show.
 
     /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
-    pub fn low() -> Self {
+    pub const fn low() -> Self {
         Self {
             samples: 16,
             resolution: AoResolution::Half,
@@ -117,7 +126,7 @@ impl Ssao {
     }
 
     /// 32 samples at half resolution, box blur.
-    pub fn medium() -> Self {
+    pub const fn medium() -> Self {
         Self {
             samples: 32,
             resolution: AoResolution::Half,
@@ -126,7 +135,7 @@ impl Ssao {
     }
 
     /// 32 samples at full resolution, box blur. The default.
-    pub fn high() -> Self {
+    pub const fn high() -> Self {
         Self {
             radius: 0.5,
             intensity: 1.5,
@@ -138,7 +147,7 @@ impl Ssao {
     }
 
     /// 64 samples at full resolution, box blur.
-    pub fn ultra() -> Self {
+    pub const fn ultra() -> Self {
         Self {
             samples: 64,
             ..Self::high()

@@ -40,7 +40,7 @@ fn blur_lowers_variance_on_the_floor() {
     let region = view.project(Vec3::new(0.7, 0.0, 0.0), SIZE);
     let raw_variance = noise_variance(&raw, region, 3);
     assert!(raw_variance > 0.0, "raw AO shows the noise pattern");
-    for blur in [AoBlur::Box, AoBlur::default()] {
+    for blur in [AoBlur::Box, AoBlur::bilateral()] {
         let blurred = render_ao(
             SIZE,
             view,
@@ -117,7 +117,7 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
         })
     };
     let raw = render(AoBlur::None, NprDebugView::RawAo);
-    let blurred = render(AoBlur::default(), NprDebugView::BlurredAo);
+    let blurred = render(AoBlur::bilateral(), NprDebugView::BlurredAo);
     raw.save_png(out_path("silhouette_raw")).unwrap();
     blurred.save_png(out_path("silhouette_bilateral")).unwrap();
     // The box's right silhouette, at mid-height of the box.
