@@ -535,7 +535,9 @@ fn write_plot(points: &[Point], scenes: &[&'static str], path: &std::path::Path)
         let panels = root.split_evenly((1, scenes.len()));
         let families: Vec<String> = [AoResolution::Full, AoResolution::Half]
             .into_iter()
-            .flat_map(|r| [AoBlur::None, AoBlur::Box, AoBlur::bilateral()].map(|b| family_name(r, b)))
+            .flat_map(|r| {
+                [AoBlur::None, AoBlur::Box, AoBlur::bilateral()].map(|b| family_name(r, b))
+            })
             .collect();
         let colours = [
             RGBColor(31, 119, 180),

@@ -50,10 +50,17 @@ pub enum HeadlessError {
     NoAdapter,
     /// A render pipeline failed to compile; the message says which and why.
     PipelineFailed(String),
-    /// The frame did not settle within the frame budget.
+    /// The pipelines did not finish compiling, or no capture arrived, within the frame
+    /// budget ([`HeadlessRenderer::max_frames`]).
     Timeout {
         /// Frames rendered before giving up.
         frames: u32,
+    },
+    /// Every pipeline had compiled, but consecutive captures kept differing: the scene
+    /// is animated (use [`HeadlessRenderer::render_after`]) or the output is unstable.
+    Unstable {
+        /// Captures compared before giving up.
+        captures: u32,
     },
 }
 
@@ -68,19 +75,31 @@ impl core::fmt::Display for HeadlessError {
             HeadlessError::Timeout { frames } => {
                 write!(f, "the frame did not settle in {frames} frames")
             }
+            HeadlessError::Unstable { captures } => write!(
+                f,
+                "{captures} consecutive captures all differed: the scene moves or the output \
+                 is unstable"
+            ),
         }
     }
 }
 
 impl std::error::Error for HeadlessError {}
 
-/// An RGBA8 (sRGB) image read back from the GPU.
+/// An image read back from the GPU: RGBA8 (sRGB), and the raw floats when the target
+/// is a float target ([`HeadlessRenderer::with_float_target`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     /// Width and height in pixels.
     pub size: UVec2,
-    /// Row-major RGBA8 pixels, sRGB-encoded, `4 * width * height` bytes.
+    /// Row-major RGBA8 pixels, sRGB-encoded, `4 * width * height` bytes. For a float
+    /// target, the floats clamped to `[0, 1]` and encoded (NaN as 0).
     pub rgba: Vec<u8>,
+    /// Row-major RGBA pixels exactly as the GPU wrote them, for a float target: under
+    /// [`NprDebugView`](crate::debug_view::NprDebugView) these are the raw buffers
+    /// (linear depth, normals, AO), so a NaN or an infinity can be seen. `None` for an
+    /// 8-bit target.
+    pub floats: Option<Vec<Vec4>>,
 }
 
 impl Frame {
@@ -95,6 +114,12 @@ impl Frame {
     /// the AO value itself (to 1/255).
     pub fn value(&self, x: u32, y: u32) -> f32 {
         self.pixel(x, y)[0] as f32 / 255.0
+    }
+
+    /// The raw float pixel `(x, y)` of a float target.
+    pub fn float(&self, x: u32, y: u32) -> Option<Vec4> {
+        let floats = self.floats.as_ref()?;
+        floats.get((y * self.size.x + x) as usize).copied()
     }
 
     /// Every pixel's [`value`](Self::value), row-major.
@@ -115,6 +140,53 @@ impl Frame {
         image::RgbImage::from_raw(self.size.x, self.size.y, rgb)
             .expect("buffer matches size")
             .save(path)
+    }
+}
+
+impl Frame {
+    fn from_image(image: Image) -> Self {
+        let size = image.size();
+        let pixels = (size.x * size.y) as usize;
+        let format = image.texture_descriptor.format;
+        let mut data = image.data.unwrap_or_default();
+        if format != TextureFormat::Rgba32Float {
+            data.truncate(4 * pixels);
+            return Frame {
+                size,
+                rgba: data,
+                floats: None,
+            };
+        }
+        let floats: Vec<Vec4> = data
+            .chunks_exact(16)
+            .take(pixels)
+            .map(|p| {
+                Vec4::from_array(core::array::from_fn(|i| {
+                    f32::from_le_bytes(p[4 * i..4 * i + 4].try_into().unwrap())
+                }))
+            })
+            .collect();
+        let encode = |v: f32| {
+            let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+            (crate::toon::lab::linear_to_srgb_channel(v) * 255.0).round() as u8
+        };
+        let rgba = floats
+            .iter()
+            .flat_map(|p| {
+                let [r, g, b, a] = p.to_array();
+                [
+                    encode(r),
+                    encode(g),
+                    encode(b),
+                    (a.clamp(0.0, 1.0) * 255.0) as u8,
+                ]
+            })
+            .collect();
+        Frame {
+            size,
+            rgba,
+            floats: Some(floats),
+        }
     }
 }
 
@@ -172,10 +244,7 @@ impl HeadlessRenderer {
         }
         app.add_plugins(ScheduleRunnerPlugin::default());
 
-        let mut image =
-            Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
-        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        let image = Self::target_image(size, TextureFormat::Rgba8UnormSrgb);
         let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
         Self {
             app,
@@ -184,6 +253,26 @@ impl HeadlessRenderer {
             finished: false,
             max_frames: 3000,
         }
+    }
+
+    /// Makes the target an `Rgba32Float` image, so that captured frames carry the raw
+    /// floats ([`Frame::floats`]): what the debug view writes there is the buffers'
+    /// values, NaN included. Call before spawning cameras on [`target`](Self::target).
+    pub fn with_float_target(mut self) -> Self {
+        let image = Self::target_image(self.size, TextureFormat::Rgba32Float);
+        let _ = self
+            .app
+            .world_mut()
+            .resource_mut::<Assets<Image>>()
+            .insert(&self.target, image);
+        self
+    }
+
+    fn target_image(size: UVec2, format: TextureFormat) -> Image {
+        let mut image = Image::new_target_texture(size.x, size.y, format, None);
+        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        image
     }
 
     /// The app, to add plugins, resources, systems and entities.
@@ -201,9 +290,9 @@ impl HeadlessRenderer {
         self.size
     }
 
-    fn finish_setup(&mut self) -> Result<(), HeadlessError> {
+    fn finish_setup(&mut self) {
         if self.finished {
-            return Ok(());
+            return;
         }
         while self.app.plugins_state() == PluginsState::Adding {
             bevy::tasks::tick_global_task_pools_on_main_thread();
@@ -211,14 +300,13 @@ impl HeadlessRenderer {
         self.app.finish();
         self.app.cleanup();
         self.finished = true;
-        Ok(())
     }
 
-    /// Runs one frame.
+    /// Runs one frame; fails when there is no adapter or a pipeline failed to compile.
     pub fn update(&mut self) -> Result<(), HeadlessError> {
-        self.finish_setup()?;
+        self.finish_setup();
         self.app.update();
-        Ok(())
+        self.pending_pipelines().map(|_| ())
     }
 
     /// Pipelines not yet compiled, or the first failure.
@@ -259,7 +347,7 @@ impl HeadlessRenderer {
 
     /// Captures the target once, running frames until the read-back arrives.
     pub fn capture(&mut self) -> Result<Frame, HeadlessError> {
-        self.finish_setup()?;
+        self.finish_setup();
         let slot: Arc<Mutex<Option<Image>>> = default();
         let sink = slot.clone();
         self.app
@@ -272,10 +360,7 @@ impl HeadlessRenderer {
             self.app.update();
             self.pending_pipelines()?;
             if let Some(image) = slot.lock().unwrap().take() {
-                let size = image.size();
-                let mut rgba = image.data.unwrap_or_default();
-                rgba.truncate(4 * (size.x * size.y) as usize);
-                return Ok(Frame { size, rgba });
+                return Ok(Frame::from_image(image));
             }
         }
         Err(HeadlessError::Timeout {
@@ -287,17 +372,18 @@ impl HeadlessRenderer {
     /// identical, then returns the image. Never a fixed small frame count: the software
     /// driver takes many frames to compile shaders.
     pub fn render(&mut self) -> Result<Frame, HeadlessError> {
+        const CAPTURES: u32 = 8;
         self.settle()?;
         let mut previous = self.capture()?;
-        for _ in 0..8 {
+        for _ in 0..CAPTURES {
             let next = self.capture()?;
             if next == previous {
                 return Ok(next);
             }
             previous = next;
         }
-        Err(HeadlessError::Timeout {
-            frames: self.max_frames,
+        Err(HeadlessError::Unstable {
+            captures: CAPTURES + 1,
         })
     }
 
@@ -340,7 +426,7 @@ impl HeadlessRenderer {
     /// Runs frames until every pipeline has compiled and stayed compiled for a few
     /// frames; returns how many frames that took.
     pub fn settle(&mut self) -> Result<u32, HeadlessError> {
-        self.finish_setup()?;
+        self.finish_setup();
         let mut settled = 0;
         let mut waited = 0;
         while settled < 5 {

@@ -2,15 +2,17 @@
 //! Non-Photorealistic Rendering* (Lajzer, Nottingham, Cutler).
 //!
 //! Add [`NprPlugin`], then put components on cameras:
-//! - [`Ssao`](ssao::Ssao): screen-space ambient occlusion, blurred and multiplied into
+//! - [`Ssao`](ao::Ssao): screen-space ambient occlusion, blurred and multiplied into
 //!   the lit colour of opaque geometry (any material, `StandardMaterial` included).
 //! - [`Outlines`](outline::Outlines): lines on silhouettes, ridges and valleys.
-//!
-//! and use [`ToonMaterial`](toon::ToonMaterial) on meshes for banded lighting.
 //! - [`NprDebugView`](debug_view::NprDebugView): draw one of the intermediate buffers
 //!   instead of the scene.
 //!
+//! Use [`ToonMaterial`](toon::ToonMaterial) on meshes for banded lighting, and
+//! [`ToonLight`](toon::ToonLight) on lights to band each light its own way.
+//!
 //! A camera without these components renders exactly as plain Bevy and costs nothing.
+//! The passes run in the order of [`NprSystems`].
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -26,46 +28,90 @@
 
 #![warn(missing_docs)]
 
-pub mod blur;
-pub mod composite;
+pub mod ao;
 pub mod debug_view;
-pub mod gbuffer;
+mod fullscreen;
 pub mod headless;
 #[cfg(feature = "inspector")]
 pub mod inspector;
 pub mod outline;
-pub mod ssao;
+pub mod prepass;
 pub mod toon;
-mod view;
+pub mod validation;
 
-use bevy::prelude::*;
+use bevy::{
+    core_pipeline::{
+        core_3d::{main_opaque_pass_3d, main_transparent_pass_3d},
+        schedule::{Core3d, Core3dSystems},
+        tonemapping::tonemapping,
+        upscaling::upscaling,
+    },
+    prelude::*,
+    render::RenderApp,
+};
 
-/// Everything a user of the crate needs: the plugin and the camera components.
+/// Everything a user of the crate needs: the plugin and the components.
 pub mod prelude {
     pub use crate::NprPlugin;
-    pub use crate::blur::AoBlur;
+    pub use crate::ao::{AoBlur, AoResolution, Ssao};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
-    pub use crate::ssao::{AoResolution, Ssao};
     pub use crate::toon::{ToonLight, ToonMaterial, ToonShading};
+    pub use crate::validation::Sanitize;
 }
 
-/// Adds every NPR stage: G-buffer linearisation, SSAO, blur, AO composite and the
-/// debug view. Stages only run for cameras whose components ask for them.
+/// The NPR passes of a camera, in the order they run in Bevy's `Core3d` schedule.
+/// Order your own render systems against them, e.g.
+/// `my_pass.after(NprSystems::Composite).before(NprSystems::Outline)`.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NprSystems {
+    /// Prepass depth and normals gathered into the AO G-buffer (after Bevy's prepass).
+    GBuffer,
+    /// Raw AO from the G-buffer.
+    Ssao,
+    /// The raw AO smoothed.
+    Blur,
+    /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
+    /// its transparent pass).
+    Composite,
+    /// Lines over the colour, before tonemapping.
+    Outline,
+    /// A buffer drawn instead of the scene, into the output after upscaling.
+    DebugView,
+}
+
+/// Adds every NPR stage: the AO chain (G-buffer, SSAO, blur, composite), outlines,
+/// toon shading (`ToonMaterial`, `ToonLight`) and the debug view. Stages only run for
+/// cameras whose components ask for them. Add it after `DefaultPlugins`.
 pub struct NprPlugin;
 
 impl Plugin for NprPlugin {
     fn build(&self, app: &mut App) {
         app.add_plugins((
-            view::NprViewPlugin,
-            gbuffer::GBufferPlugin,
-            ssao::SsaoPlugin,
-            blur::BlurPlugin,
-            composite::CompositePlugin,
+            prepass::PrepassPlugin,
+            ao::AoPlugin,
             outline::OutlinePlugin,
-            debug_view::DebugViewPlugin,
             toon::ToonPlugin,
+            debug_view::DebugViewPlugin,
         ));
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        use NprSystems::*;
+        render_app.configure_sets(
+            Core3d,
+            (
+                (GBuffer, Ssao, Blur)
+                    .chain()
+                    .after(Core3dSystems::Prepass)
+                    .before(Core3dSystems::MainPass),
+                Composite
+                    .after(main_opaque_pass_3d)
+                    .before(main_transparent_pass_3d),
+                Outline.after(Core3dSystems::MainPass).before(tonemapping),
+                DebugView.after(upscaling),
+            ),
+        );
     }
 }
 

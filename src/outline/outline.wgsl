@@ -1,8 +1,21 @@
 // Stage 6: outlines. Three entry points, one per pass (see outline/mod.rs).
-#import bevy_npr_ssao::common::{
-    view, settings, is_sky, linear_depth_from_device, view_position, ndc_of_pixel,
-    prepass_depth, world_normal, view_normal,
+#import bevy_npr_ssao::prepass::{
+    view, is_sky, linear_depth_from_device, view_position, ndc_of_pixel, prepass_depth,
+    world_normal, view_normal,
 }
+
+// Mirrors `OutlineSettingsUniform` in `settings.rs`.
+struct OutlineSettings {
+    silhouette_color: vec4<f32>,
+    ridge_color: vec4<f32>,
+    valley_color: vec4<f32>,
+    // Line widths in pixels (silhouette, ridge, valley; 0 = off), search radius in w.
+    line_widths: vec4<f32>,
+    // Silhouette relative depth jump; ridge and valley cosines of the crease angle.
+    edge_thresholds: vec4<f32>,
+}
+
+@group(0) @binding(3) var<uniform> settings: OutlineSettings;
 
 // Pass 2 reads the edge flags, pass 3 the horizontal distances.
 @group(1) @binding(0) var input: texture_2d<f32>;

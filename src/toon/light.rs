@@ -60,6 +60,11 @@ impl ToonLight {
 
 /// Slots of directional lights, in the order Bevy uploads them.
 const DIRECTIONAL_SLOTS: usize = MAX_DIRECTIONAL_LIGHTS;
+
+/// `DIRECTIONAL_SLOTS` for `toon.wgsl`, where the clustered lights' slots begin.
+pub(crate) fn directional_slots_def() -> bevy::shader::ShaderDefVal {
+    bevy::shader::ShaderDefVal::UInt("TOON_DIRECTIONAL_SLOTS".into(), DIRECTIONAL_SLOTS as u32)
+}
 /// Slots of clustered (point and spot) lights, by their clusterable-object index;
 /// lights beyond this use the defaults.
 const CLUSTERED_SLOTS: usize = 256;

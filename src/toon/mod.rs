@@ -14,9 +14,15 @@ pub use light::ToonLight;
 
 use bevy::{
     asset::{embedded_asset, embedded_path},
-    pbr::{ExtendedMaterial, MaterialExtension, MaterialPlugin},
+    mesh::MeshVertexBufferLayoutRef,
+    pbr::{
+        ExtendedMaterial, MaterialExtension, MaterialExtensionKey, MaterialExtensionPipeline,
+        MaterialPlugin,
+    },
     prelude::*,
-    render::render_resource::{AsBindGroup, ShaderType},
+    render::render_resource::{
+        AsBindGroup, RenderPipelineDescriptor, ShaderType, SpecializedMeshPipelineError,
+    },
     shader::ShaderRef,
 };
 
@@ -51,7 +57,7 @@ pub struct ToonShading {
     pub bands: u32,
     /// Width of the anti-aliased edge between bands, in screen-space derivatives of the
     /// banded quantity (`fwidth`): 1 is about one pixel at any distance, 0 is a hard
-    /// (aliased) step.
+    /// (aliased) step, `0..=8` (wider edges stop reading as bands).
     pub band_smoothness: f32,
     /// L* levels the base colour (texture times colour) is quantised into, keeping a*
     /// and b*; 0 leaves it as it is.
@@ -94,6 +100,8 @@ impl ToonShading {
     pub const MAX_BANDS: u32 = 16;
     /// Largest supported L* level count.
     pub const MAX_TEXTURE_LEVELS: u32 = 64;
+    /// Widest band edge, in pixels: past it a band is mostly its ramp.
+    pub const MAX_BAND_SMOOTHNESS: f32 = 8.0;
 }
 
 /// GPU layout of [`ToonShading`]; matches `ToonShading` in `toon.wgsl`.
@@ -127,7 +135,12 @@ impl From<&ToonShading> for ToonShadingUniform {
             rim_color: linear(toon.rim_color),
             bands: toon.bands.clamp(1, ToonShading::MAX_BANDS),
             texture_levels: toon.texture_levels.min(ToonShading::MAX_TEXTURE_LEVELS),
-            band_smoothness: finite(toon.band_smoothness, 0.0, 8.0, 1.0),
+            band_smoothness: finite(
+                toon.band_smoothness,
+                0.0,
+                ToonShading::MAX_BAND_SMOOTHNESS,
+                1.0,
+            ),
             specular_size: finite(toon.specular_size, 0.0, 1.0, 0.1),
             rim_width: finite(toon.rim_width, 0.0, 1.0, 0.2),
         }
@@ -140,6 +153,18 @@ impl MaterialExtension for ToonShading {
             bevy::asset::AssetPath::from_path_buf(embedded_path!("toon.wgsl"))
                 .with_source("embedded"),
         )
+    }
+
+    fn specialize(
+        _pipeline: &MaterialExtensionPipeline,
+        descriptor: &mut RenderPipelineDescriptor,
+        _layout: &MeshVertexBufferLayoutRef,
+        _key: MaterialExtensionKey<Self>,
+    ) -> Result<(), SpecializedMeshPipelineError> {
+        if let Some(fragment) = &mut descriptor.fragment {
+            fragment.shader_defs.push(light::directional_slots_def());
+        }
+        Ok(())
     }
 }
 

@@ -41,7 +41,8 @@ struct ToonShading {
 // lights first, by index, then clustered lights by id (see toon/light.rs).
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> toon_lights: array<vec4<f32>>;
 
-const DIRECTIONAL_SLOTS: u32 = 10u;
+// Bevy's MAX_DIRECTIONAL_LIGHTS, from `light.rs` as a shader def.
+const DIRECTIONAL_SLOTS: u32 = #{TOON_DIRECTIONAL_SLOTS}u;
 
 fn light_settings(slot: u32) -> vec4<f32> {
     if slot < arrayLength(&toon_lights) {

@@ -31,6 +31,7 @@ fn run(name: &str, args: &[&str], png: &str) -> Frame {
     Frame {
         size: bevy::math::UVec2::new(image.width(), image.height()),
         rgba: image.into_raw(),
+        floats: None,
     }
 }
 

@@ -1,6 +1,10 @@
-//! Rendering tests, one module per stage, in one binary so Bevy is linked once.
-//! They run on the machine's Vulkan adapter (Mesa's software driver without a GPU);
-//! a machine with no adapter fails them.
+//! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
+//! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
+//! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
+//! `extremes` (settings and scenes at their limits), `reference` (our AO against the
+//! ray-traced reference), `examples` (the example binaries) and `inspector`. They run
+//! on the machine's Vulkan adapter (Mesa's software driver without a GPU); a machine
+//! with no adapter fails them.
 
 #[path = "../../examples/common/ao_reference.rs"]
 mod ao_reference;
@@ -9,6 +13,7 @@ mod ao_scenes;
 mod blur;
 mod common;
 mod cost;
+mod depth;
 mod examples;
 mod extremes;
 #[cfg(feature = "inspector")]

@@ -1,6 +1,7 @@
 // Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
-#import bevy_npr_ssao::common::{settings, is_sky}
+#import bevy_npr_ssao::prepass::is_sky
+#import bevy_npr_ssao::ao::ao
 
 // World normal in xyz, linear depth in w.
 @group(1) @binding(0) var gbuffer: texture_2d<f32>;
@@ -9,7 +10,7 @@
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
-    let last = vec2<i32>(settings.ao_size) - 1;
+    let last = vec2<i32>(ao.ao_size) - 1;
     let centre = textureLoad(gbuffer, pixel, 0);
     let depth = centre.w;
     if is_sky(depth) {
@@ -35,8 +36,8 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
 #else
     let step = vec2(0, 1);
 #endif
-    let radius = i32(settings.blur_radius);
-    let spatial_sigma = max(f32(radius) * 0.5, 0.5);
+    let radius = i32(ao.blur_radius);
+    let spatial_sigma = ao.blur_spatial_sigma;
     var sum = 0.0;
     var weight_sum = 0.0;
     for (var i = -radius; i <= radius; i++) {
@@ -46,8 +47,10 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         if is_sky(d) {
             continue;
         }
-        let depth_difference = (d - depth) / max(abs(depth) * settings.depth_sigma, 1e-20);
-        let normal_difference = length(neighbour.xyz - centre.xyz) / settings.normal_sigma;
+        // Relative to the centre's depth; an orthographic surface on the near plane
+        // has depth 0, so the tolerance never reaches zero.
+        let depth_difference = (d - depth) / max(abs(depth) * ao.depth_sigma, 1e-20);
+        let normal_difference = length(neighbour.xyz - centre.xyz) / ao.normal_sigma;
         let spatial = f32(i) / spatial_sigma;
         let weight = exp(-0.5 * (spatial * spatial + depth_difference * depth_difference
             + normal_difference * normal_difference));

@@ -1,11 +1,18 @@
 // Stage 5 (AO part): multiply the blurred AO into the lit colour. The pipeline blends
 // colour = destination * source, so this writes straight onto the main texture with
 // no copy of it. Half-resolution AO is upsampled depth-aware.
-#import bevy_npr_ssao::common::{view, settings, is_sky, linear_depth_from_device, prepass_depth}
+#import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, linear_depth_from_device, prepass_depth}
+#import bevy_npr_ssao::ao::ao
 
 // World normal in xyz, linear depth in w.
 @group(1) @binding(0) var gbuffer: texture_2d<f32>;
-@group(2) @binding(0) var ao: texture_2d<f32>;
+@group(2) @binding(0) var ao_texture: texture_2d<f32>;
+
+// Upsampling weights fall as 1 / (floor + relative depth difference / scale): a texel
+// 0.1 % nearer or farther than this pixel weighs 1/100 of one at the same depth, 1 %
+// away 1/1000; the floor keeps equal depths from dividing by zero. Sky texels weigh 0.
+const DIFFERENCE_SCALE: f32 = 0.01;
+const DIFFERENCE_FLOOR: f32 = 1e-3;
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
@@ -19,22 +26,22 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     // Bilinear weights over the 4 nearest AO texels, each scaled down by how far its
     // depth is from this pixel's, so AO from a surface behind does not leak across a
     // silhouette.
-    let last = vec2<i32>(settings.ao_size) - 1;
-    let coordinate = local / settings.ao_divisor - 0.5;
+    let last = vec2<i32>(ao.ao_size) - 1;
+    let coordinate = local / ao.ao_divisor - 0.5;
     let base = vec2<i32>(floor(coordinate));
     let f = coordinate - floor(coordinate);
     var sum = 0.0;
     var weight_sum = 0.0;
     var nearest_ao = 1.0;
-    var nearest_difference = 3.0e38;
+    var nearest_difference = sky_depth();
     for (var i = 0; i < 4; i++) {
         let offset = vec2(i & 1, i >> 1u);
         let p = clamp(base + offset, vec2(0), last);
         let d = textureLoad(gbuffer, p, 0).w;
-        let value = textureLoad(ao, p, 0).r;
+        let value = textureLoad(ao_texture, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
-        let difference = select(abs(d - depth) / max(depth, 1e-20), 3.0e38, is_sky(d));
-        let weight = bilinear / (1e-3 + difference * 100.0);
+        let difference = select(abs(d - depth) / max(depth, 1e-20), sky_depth(), is_sky(d));
+        let weight = bilinear / (DIFFERENCE_FLOOR + difference / DIFFERENCE_SCALE);
         sum += weight * value;
         weight_sum += weight;
         if difference < nearest_difference {
@@ -44,8 +51,8 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let visibility = select(nearest_ao, sum / weight_sum, weight_sum > 1e-6);
 #else
-    let p = clamp(vec2<i32>(floor(local)), vec2(0), vec2<i32>(settings.ao_size) - 1);
-    let visibility = textureLoad(ao, p, 0).r;
+    let p = clamp(vec2<i32>(floor(local)), vec2(0), vec2<i32>(ao.ao_size) - 1);
+    let visibility = textureLoad(ao_texture, p, 0).r;
 #endif
     return vec4(vec3(clamp(visibility, 0.0, 1.0)), 1.0);
 }

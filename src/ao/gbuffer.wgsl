@@ -1,6 +1,7 @@
 // Stage 1: Bevy's prepass normals and depth, gathered at the AO resolution into one
 // texture: world normal in xyz, linear view depth in w.
-#import bevy_npr_ssao::common::{linear_depth_from_device, prepass_texel, prepass_depth, world_normal}
+#import bevy_npr_ssao::prepass::{linear_depth_from_device, prepass_depth, world_normal}
+#import bevy_npr_ssao::ao::prepass_texel
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {

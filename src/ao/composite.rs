@@ -6,11 +6,7 @@
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{
-        FullscreenShader,
-        core_3d::{main_opaque_pass_3d, main_transparent_pass_3d},
-        schedule::Core3d,
-    },
+    core_pipeline::{FullscreenShader, schedule::Core3d},
     prelude::*,
     render::{
         Render, RenderApp, RenderStartup, RenderSystems,
@@ -22,11 +18,10 @@ use bevy::{
     },
 };
 
-use crate::ssao::AoResolution;
-use crate::view::{
-    AoBindGroups, ExtractedNpr, NprViewBindGroup, NprViewLayouts, draw_over_view,
-    fullscreen_pipeline,
-};
+use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout};
+use super::settings::{AoResolution, Ssao};
+use crate::NprSystems;
+use crate::fullscreen::{FullscreenPass, draw_over_view, texture_layout};
 
 pub(crate) struct CompositePlugin;
 
@@ -38,41 +33,29 @@ impl Plugin for CompositePlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<CompositePipeline>>()
-            .add_systems(
-                RenderStartup,
-                init_composite_pipeline.after(crate::view::init_layouts),
-            )
+            .add_systems(RenderStartup, init_composite_pipeline)
             .add_systems(
                 Render,
                 prepare_composite_pipelines.in_set(RenderSystems::Prepare),
             )
-            .add_systems(
-                Core3d,
-                composite_node
-                    .after(main_opaque_pass_3d)
-                    .before(main_transparent_pass_3d),
-            );
+            .add_systems(Core3d, composite_node.in_set(NprSystems::Composite));
     }
 }
 
 #[derive(Resource)]
-pub(crate) struct CompositePipeline {
-    layouts: NprViewLayouts,
-    shader: Handle<Shader>,
-    fullscreen: FullscreenShader,
-}
+struct CompositePipeline(FullscreenPass);
 
 fn init_composite_pipeline(
     mut commands: Commands,
-    layouts: Res<NprViewLayouts>,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
 ) {
-    commands.insert_resource(CompositePipeline {
-        layouts: layouts.clone(),
-        shader: load_embedded_asset!(asset_server.as_ref(), "composite.wgsl"),
-        fullscreen: fullscreen.clone(),
-    });
+    // (view, G-buffer, final AO)
+    commands.insert_resource(CompositePipeline(FullscreenPass::new(
+        vec![ao_view_layout(), texture_layout(), texture_layout()],
+        load_embedded_asset!(asset_server.as_ref(), "composite.wgsl"),
+        &fullscreen,
+    )));
 }
 
 /// `colour = destination * source` on RGB; alpha kept.
@@ -90,7 +73,7 @@ const MULTIPLY: BlendState = BlendState {
 };
 
 #[derive(Clone, PartialEq, Eq, Hash)]
-pub(crate) struct CompositeKey {
+struct CompositeKey {
     format: TextureFormat,
     resolution: AoResolution,
 }
@@ -99,19 +82,13 @@ impl SpecializedRenderPipeline for CompositePipeline {
     type Key = CompositeKey;
 
     fn specialize(&self, key: CompositeKey) -> RenderPipelineDescriptor {
-        let defs = match key.resolution {
-            AoResolution::Full => vec![],
-            AoResolution::Half => vec!["HALF_RESOLUTION".into()],
-        };
-        fullscreen_pipeline(
+        let mut defs = ao_shader_defs();
+        if key.resolution == AoResolution::Half {
+            defs.push("HALF_RESOLUTION".into());
+        }
+        self.0.descriptor(
             "npr_composite_pipeline",
-            vec![
-                self.layouts.view.clone(),
-                self.layouts.texture.clone(),
-                self.layouts.texture.clone(),
-            ],
-            &self.fullscreen,
-            self.shader.clone(),
+            None,
             defs,
             ColorTargetState {
                 format: key.format,
@@ -123,19 +100,20 @@ impl SpecializedRenderPipeline for CompositePipeline {
 }
 
 #[derive(Component)]
-pub(crate) struct CompositePipelineId(CachedRenderPipelineId);
+struct CompositePipelineId(CachedRenderPipelineId);
 
 fn prepare_composite_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<CompositePipeline>>,
     pipeline: Res<CompositePipeline>,
-    views: Query<(Entity, &ExtractedNpr, &ViewTarget)>,
+    views: Query<(Entity, &Ssao, &ViewTarget)>,
+    stale: Query<Entity, (With<CompositePipelineId>, Without<Ssao>)>,
 ) {
-    for (entity, npr, target) in &views {
-        let Some(ssao) = npr.ssao else {
-            continue;
-        };
+    for entity in &stale {
+        commands.entity(entity).remove::<CompositePipelineId>();
+    }
+    for (entity, ssao, target) in &views {
         let key = CompositeKey {
             format: target.main_texture_format(),
             resolution: ssao.resolution,
@@ -150,14 +128,13 @@ fn composite_node(
         &ExtractedCamera,
         &ViewTarget,
         &CompositePipelineId,
-        &NprViewBindGroup,
         &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, target, pipeline_id, view_group, bind_groups, view_offset) = view.into_inner();
+    let (camera, target, pipeline_id, bind_groups, view_offset) = view.into_inner();
     let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
@@ -171,7 +148,7 @@ fn composite_node(
         camera.viewport.as_ref(),
         pipeline,
         &[
-            (&view_group.0, &[view_offset.offset]),
+            (&bind_groups.view, &[view_offset.offset]),
             (&bind_groups.gbuffer, &[]),
             (&bind_groups.final_ao, &[]),
         ],

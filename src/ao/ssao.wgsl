@@ -1,36 +1,39 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
-#import bevy_npr_ssao::common::{
-    view, settings, is_sky, view_position, ndc_of_pixel, view_normal,
-}
+#import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_position, ndc_of_pixel, view_normal}
+#import bevy_npr_ssao::ao::ao
 
 // World normal in xyz, linear depth in w.
 @group(1) @binding(0) var gbuffer: texture_2d<f32>;
 
-// Smaller one-sided change of linear depth from `pixel` along `axis`; sky counts as
-// no change.
+// Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
+// of a far surface's distance, so no sample may count as occluded by less.
+const DEPTH_PRECISION: f32 = 1e-5;
+
+// Smaller one-sided change of linear depth from `pixel` along `axis`; a sky
+// neighbour gives no step on its side, and sky on both sides counts as no change.
 fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) -> f32 {
     let forward = textureLoad(gbuffer, clamp(pixel + axis, vec2(0), size - 1), 0).w;
     let backward = textureLoad(gbuffer, clamp(pixel - axis, vec2(0), size - 1), 0).w;
-    let f = select(abs(forward - depth), 3.0e38, is_sky(forward));
-    let b = select(abs(backward - depth), 3.0e38, is_sky(backward));
-    return select(min(f, b), 0.0, min(f, b) >= 1.0e38);
+    let f = select(abs(forward - depth), sky_depth(), is_sky(forward));
+    let b = select(abs(backward - depth), sky_depth(), is_sky(backward));
+    return select(min(f, b), 0.0, is_sky(min(f, b)));
 }
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
-    let size = vec2<i32>(settings.ao_size);
+    let size = vec2<i32>(ao.ao_size);
     let centre = textureLoad(gbuffer, pixel, 0);
     let depth = centre.w;
     if is_sky(depth) {
         return vec4(1.0);
     }
-    let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), settings.ao_size), depth);
+    let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), ao.ao_size), depth);
     let normal = view_normal(centre.xyz);
 
     // Tangent frame rotated by the 4x4 noise tile (Gram-Schmidt); fall back to any
     // tangent when the noise vector is parallel to the normal.
-    let noise = settings.noise[(pixel.x & 3) + (pixel.y & 3) * 4].xyz;
+    let noise = ao.noise[(pixel.x & 3) + (pixel.y & 3) * 4].xyz;
     var tangent = noise - normal * dot(noise, normal);
     if dot(tangent, tangent) < 1e-8 {
         tangent = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);
@@ -39,7 +42,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     tangent = normalize(tangent);
     let bitangent = cross(normal, tangent);
 
-    let radius = settings.radius;
+    let radius = ao.radius;
     // A sample is compared with the depth at the centre of the pixel it falls in, up
     // to half a pixel away; on surfaces seen at a grazing angle depth changes fast
     // across a pixel, so the tolerance includes the local depth change per pixel (the
@@ -47,10 +50,10 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let slope = max(depth_step(pixel, vec2(1, 0), depth, size), depth_step(pixel, vec2(0, 1), depth, size));
     // Relative to the radius, so it means the same at any scene scale; the depth term
     // covers float precision of far surfaces.
-    let bias = settings.bias * radius + depth * 1e-5;
+    let bias = ao.bias * radius + depth * DEPTH_PRECISION;
     var occlusion = 0.0;
     for (var i = 0u; i < #{SAMPLE_COUNT}u; i++) {
-        let k = settings.kernel[i].xyz;
+        let k = ao.kernel[i].xyz;
         let sample = origin + (tangent * k.x + bitangent * k.y + normal * k.z) * radius;
         let clip = view.clip_from_view * vec4(sample, 1.0);
         if clip.w <= 0.0 {
@@ -61,7 +64,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         if any(uv < vec2(0.0)) || any(uv >= vec2(1.0)) {
             continue;
         }
-        let sample_pixel = clamp(vec2<i32>(uv * settings.ao_size), vec2(0), size - 1);
+        let sample_pixel = clamp(vec2<i32>(uv * ao.ao_size), vec2(0), size - 1);
         let scene_depth = textureLoad(gbuffer, sample_pixel, 0).w;
         if is_sky(scene_depth) {
             continue;
@@ -75,5 +78,5 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let visibility = clamp(1.0 - occlusion / f32(#{SAMPLE_COUNT}u), 0.0, 1.0);
     // pow(0, 0) is undefined in WGSL: keep the base positive.
-    return vec4(pow(max(visibility, 1e-4), settings.intensity));
+    return vec4(pow(max(visibility, 1e-4), ao.intensity));
 }

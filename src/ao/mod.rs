@@ -1,0 +1,32 @@
+//! The AO chain, the paper's stages 1, 3, 4 and the AO part of 5: for every camera
+//! with [`Ssao`], Bevy's prepass is gathered into a G-buffer (`gbuffer.rs`), sampled
+//! into raw AO (`ssao.rs`, on a CPU-generated [`kernel`]), smoothed (`blur.rs`) and
+//! multiplied into the lit colour (`composite.rs`). `resources.rs` holds what the
+//! passes share per view, `settings.rs` the public settings.
+
+mod blur;
+mod composite;
+mod gbuffer;
+pub mod kernel;
+pub(crate) mod resources;
+mod settings;
+mod ssao;
+
+pub use settings::{AoBlur, AoResolution, Ssao};
+
+use bevy::prelude::*;
+
+/// Every pass of the AO chain and the state they share.
+pub(crate) struct AoPlugin;
+
+impl Plugin for AoPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<Ssao>().add_plugins((
+            resources::AoResourcesPlugin,
+            gbuffer::GBufferPlugin,
+            ssao::SsaoPlugin,
+            blur::BlurPlugin,
+            composite::CompositePlugin,
+        ));
+    }
+}

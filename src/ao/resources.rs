@@ -1,0 +1,273 @@
+//! The per-view state of the AO chain: `Ssao` extracted and validated, the AO
+//! uniform (mirrored by `resources.wgsl`), the textures at the AO resolution and the
+//! bind groups every AO pass reads them through.
+
+use std::collections::HashMap;
+
+use bevy::{
+    core_pipeline::prepass::ViewPrepassTextures,
+    ecs::query::QueryItem,
+    prelude::*,
+    render::{
+        Render, RenderApp, RenderSystems,
+        camera::ExtractedCamera,
+        extract_component::{ExtractComponent, ExtractComponentPlugin},
+        render_resource::{binding_types::uniform_buffer, *},
+        renderer::{RenderDevice, RenderQueue},
+        sync_component::SyncComponent,
+        texture::{CachedTexture, TextureCache},
+        view::{Msaa, ViewUniforms},
+    },
+    shader::ShaderDefVal,
+};
+
+use super::kernel;
+use super::settings::{AoBlur, Ssao};
+use crate::fullscreen::{render_target_texture, texture_bind_group};
+use crate::prepass::{view_bind_group, view_layout};
+use crate::validation::{Sanitize, disable_msaa, msaa_on, warn_invalid};
+
+/// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
+/// (distance in front of the camera, world units) in `w`. One texture so every blur
+/// tap is one read; 32-bit floats so kilometre scenes keep centimetre depth precision.
+pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Float;
+/// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
+pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+
+pub(crate) struct AoResourcesPlugin;
+
+impl Plugin for AoResourcesPlugin {
+    fn build(&self, app: &mut App) {
+        bevy::shader::load_shader_library!(app, "resources.wgsl");
+        app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
+            .add_systems(PostUpdate, (disable_msaa::<Ssao>, warn_invalid::<Ssao>));
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app.add_systems(
+            Render,
+            (
+                prepare_ao_resources.in_set(RenderSystems::PrepareResources),
+                prepare_ao_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+            ),
+        );
+    }
+}
+
+// The render-world components below are `pub` because `SyncComponent::Target` names
+// them, but this module is private to the crate: they are not part of the API.
+impl SyncComponent for Ssao {
+    /// Everything the AO chain keeps on a view goes when `Ssao` does.
+    type Target = (Ssao, AoUniform, AoTextures, AoBindGroups);
+}
+
+impl ExtractComponent for Ssao {
+    type QueryData = (&'static Ssao, Option<&'static Msaa>);
+    type QueryFilter = With<Camera>;
+    type Out = Ssao;
+
+    /// The validated settings (warned about in the main world), or nothing on a camera
+    /// whose MSAA was turned back on after `disable_msaa` ran.
+    fn extract_component((ssao, msaa): QueryItem<'_, '_, Self::QueryData>) -> Option<Ssao> {
+        (!msaa_on(msaa)).then(|| ssao.sanitized().0)
+    }
+}
+
+/// Shader defs of every pass that imports `resources.wgsl`.
+pub(crate) fn ao_shader_defs() -> Vec<ShaderDefVal> {
+    vec![ShaderDefVal::UInt("MAX_SAMPLES".into(), Ssao::MAX_SAMPLES)]
+}
+
+/// Per-view constants of the AO passes. Field order and types match `AoSettings` in
+/// `resources.wgsl`.
+#[derive(ShaderType, Clone)]
+pub(crate) struct AoSettingsUniform {
+    ao_size: Vec2,
+    /// Full-resolution pixels per AO pixel.
+    ao_divisor: f32,
+    radius: f32,
+    intensity: f32,
+    bias: f32,
+    blur_radius: u32,
+    blur_spatial_sigma: f32,
+    depth_sigma: f32,
+    normal_sigma: f32,
+    noise: [Vec4; 16],
+    kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
+}
+
+/// The smallest spatial sigma of the bilateral blur, in AO pixels: radius 1 then
+/// still weighs its neighbours `e^-2` instead of almost nothing.
+const MIN_SPATIAL_SIGMA: f32 = 0.5;
+
+impl AoSettingsUniform {
+    fn new(ssao: &Ssao, ao_size: UVec2, kernel: [Vec4; Ssao::MAX_SAMPLES as usize]) -> Self {
+        let (blur_radius, depth_sigma, normal_sigma) = match ssao.blur {
+            AoBlur::Bilateral {
+                radius,
+                depth_sigma,
+                normal_sigma,
+            } => (radius, depth_sigma, normal_sigma),
+            // Read only by the bilateral passes.
+            AoBlur::None | AoBlur::Box => (0, 1.0, 1.0),
+        };
+        Self {
+            ao_size: ao_size.as_vec2(),
+            ao_divisor: ssao.resolution.divisor() as f32,
+            radius: ssao.radius,
+            intensity: ssao.intensity,
+            bias: ssao.bias,
+            blur_radius,
+            // The kernel ends at two sigmas.
+            blur_spatial_sigma: (blur_radius as f32 * 0.5).max(MIN_SPATIAL_SIGMA),
+            depth_sigma,
+            normal_sigma,
+            noise: kernel::rotation_noise(),
+            kernel,
+        }
+    }
+}
+
+/// The AO uniform buffer of one view, rewritten each frame (4 KiB).
+#[derive(Component)]
+pub struct AoUniform(UniformBuffer<AoSettingsUniform>);
+
+/// The AO textures of one view, allocated only for what its settings ask for.
+#[derive(Component)]
+pub struct AoTextures {
+    /// Normals and linear depth, see [`GBUFFER_FORMAT`].
+    pub gbuffer: CachedTexture,
+    pub raw_ao: CachedTexture,
+    /// Intermediate of the separable bilateral blur.
+    pub blur_scratch: Option<CachedTexture>,
+    /// `None` when the blur is off: the raw AO is applied directly.
+    pub blurred_ao: Option<CachedTexture>,
+}
+
+impl AoTextures {
+    /// The AO the composite applies.
+    pub fn final_ao(&self) -> &CachedTexture {
+        self.blurred_ao.as_ref().unwrap_or(&self.raw_ao)
+    }
+}
+
+/// The kernel padded to the uniform's array, generated once per sample count (two
+/// cameras with different counts do not regenerate it every frame).
+type KernelCache = HashMap<u32, [Vec4; Ssao::MAX_SAMPLES as usize]>;
+
+fn padded_kernel(cache: &mut KernelCache, samples: u32) -> [Vec4; Ssao::MAX_SAMPLES as usize] {
+    *cache.entry(samples).or_insert_with(|| {
+        let mut padded = [Vec4::ZERO; Ssao::MAX_SAMPLES as usize];
+        for (slot, point) in padded.iter_mut().zip(kernel::hemisphere_kernel(samples)) {
+            *slot = point.extend(0.0);
+        }
+        padded
+    })
+}
+
+/// Textures and uniform in one system, so the uniform describes the textures of the
+/// same frame (the AO size changes with the viewport and the resolution setting).
+fn prepare_ao_resources(
+    mut commands: Commands,
+    mut texture_cache: ResMut<TextureCache>,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
+    mut views: Query<(Entity, &ExtractedCamera, &Ssao, Option<&mut AoUniform>)>,
+    mut kernels: Local<KernelCache>,
+) {
+    for (entity, camera, ssao, uniform) in &mut views {
+        let Some(viewport) = camera.physical_viewport_size else {
+            continue;
+        };
+        let ao_size = ssao.resolution.texture_size(viewport);
+        let mut texture = |label: &'static str, format: TextureFormat| {
+            render_target_texture(&mut texture_cache, &render_device, label, ao_size, format)
+        };
+        let textures = AoTextures {
+            gbuffer: texture("npr_gbuffer", GBUFFER_FORMAT),
+            raw_ao: texture("npr_raw_ao", AO_FORMAT),
+            blur_scratch: matches!(ssao.blur, AoBlur::Bilateral { .. })
+                .then(|| texture("npr_blur_scratch", AO_FORMAT)),
+            blurred_ao: (ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT)),
+        };
+        let value =
+            AoSettingsUniform::new(ssao, ao_size, padded_kernel(&mut kernels, ssao.samples));
+        let mut entity = commands.entity(entity);
+        entity.insert(textures);
+        match uniform {
+            Some(mut uniform) => {
+                uniform.0.set(value);
+                uniform.0.write_buffer(&render_device, &render_queue);
+            }
+            None => {
+                let mut buffer = UniformBuffer::from(value);
+                buffer.set_label(Some("npr_ao_settings"));
+                buffer.write_buffer(&render_device, &render_queue);
+                entity.insert(AoUniform(buffer));
+            }
+        }
+    }
+}
+
+/// Group 0 of every AO pass: the view, the prepass and the AO settings.
+pub(crate) fn ao_view_layout() -> BindGroupLayoutDescriptor {
+    view_layout(
+        "npr_ao_view_layout",
+        Some(uniform_buffer::<AoSettingsUniform>(false)),
+    )
+}
+
+/// The bind groups of one view's AO passes: group 0, and each AO texture as the
+/// input of a later pass.
+#[derive(Component)]
+pub struct AoBindGroups {
+    pub view: BindGroup,
+    pub gbuffer: BindGroup,
+    pub raw_ao: BindGroup,
+    pub blur_scratch: Option<BindGroup>,
+    pub final_ao: BindGroup,
+}
+
+fn prepare_ao_bind_groups(
+    mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    view_uniforms: Res<ViewUniforms>,
+    views: Query<(Entity, &AoUniform, &AoTextures, &ViewPrepassTextures)>,
+) {
+    let layout = ao_view_layout();
+    for (entity, uniform, textures, prepass) in &views {
+        let Some(settings) = uniform.0.binding() else {
+            continue;
+        };
+        let Some(view) = view_bind_group(
+            "npr_ao_view_bind_group",
+            &render_device,
+            &pipeline_cache,
+            &layout,
+            &view_uniforms,
+            prepass,
+            Some(settings),
+        ) else {
+            continue;
+        };
+        let single = |label, texture: &CachedTexture| {
+            texture_bind_group(
+                &render_device,
+                &pipeline_cache,
+                label,
+                &texture.default_view,
+            )
+        };
+        commands.entity(entity).insert(AoBindGroups {
+            view,
+            gbuffer: single("npr_gbuffer_bind_group", &textures.gbuffer),
+            raw_ao: single("npr_raw_ao_bind_group", &textures.raw_ao),
+            blur_scratch: textures
+                .blur_scratch
+                .as_ref()
+                .map(|t| single("npr_blur_scratch_bind_group", t)),
+            final_ao: single("npr_final_ao_bind_group", textures.final_ao()),
+        });
+    }
+}

@@ -1,0 +1,28 @@
+// The AO chain's per-view settings (group 0, binding 3 of every AO pass); mirrors
+// `AoSettingsUniform` in `resources.rs`.
+#define_import_path bevy_npr_ssao::ao
+
+#import bevy_npr_ssao::prepass::{view, prepass_depth}
+
+struct AoSettings {
+    ao_size: vec2<f32>,
+    // Full-resolution pixels per AO pixel.
+    ao_divisor: f32,
+    radius: f32,
+    intensity: f32,
+    bias: f32,
+    blur_radius: u32,
+    blur_spatial_sigma: f32,
+    depth_sigma: f32,
+    normal_sigma: f32,
+    noise: array<vec4<f32>, 16>,
+    kernel: array<vec4<f32>, #{MAX_SAMPLES}>,
+}
+
+@group(0) @binding(3) var<uniform> ao: AoSettings;
+
+// Top-left full-resolution prepass texel of an AO-resolution pixel.
+fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
+    let full = vec2<i32>(view.viewport.xy) + ao_pixel * i32(ao.ao_divisor);
+    return clamp(full, vec2(0), vec2<i32>(textureDimensions(prepass_depth)) - 1);
+}

@@ -1,0 +1,363 @@
+//! The public settings of the AO chain: [`Ssao`] on a camera, with its
+//! [`AoResolution`] and [`AoBlur`].
+
+use bevy::{
+    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    prelude::*,
+};
+
+use crate::validation::Sanitize;
+
+/// Screen-space ambient occlusion for a 3D camera, multiplied into the lit colour of
+/// opaque geometry (the paper multiplies AO, it does not add it).
+///
+/// For every pixel, `samples` points are taken in the hemisphere of radius `radius`
+/// around the surface normal; a point is occluded when the depth buffer holds a surface
+/// in front of it. The noisy result is blurred (see [`AoBlur`]) and applied after the
+/// opaque main pass, before transparent geometry, so glass is not darkened.
+///
+/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). MSAA is
+/// incompatible (the prepass would be multisampled): like Bevy does for deferred
+/// rendering, the plugin sets `Msaa::Off` on cameras with `Ssao`, with one warning.
+/// Spawn the camera with `Msaa::Off` to silence it. Out-of-range fields are clamped
+/// when the settings are extracted, with one warning per field.
+///
+/// # Cost
+/// Per frame: one G-buffer pass, one SSAO pass of `samples` depth reads per pixel,
+/// one or two blur passes, and one blended fullscreen pass over the colour target.
+/// At [`AoResolution::Half`] the first three run on a quarter of the pixels.
+/// Textures at the AO resolution: one `Rgba32Float` G-buffer (normal + linear depth)
+/// and two or three `R8Unorm` AO textures. Cameras without this component pay nothing.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
+#[require(DepthPrepass, NormalPrepass)]
+pub struct Ssao {
+    /// Radius of the sampled hemisphere, in world units. Occluders farther than this
+    /// from the shaded point fade out (the paper's range check, made smooth).
+    pub radius: f32,
+    /// Exponent applied to the visibility: 0 disables AO, 1 is the raw estimate,
+    /// larger values darken creases more.
+    pub intensity: f32,
+    /// Depth tolerance as a fraction of `radius`: a sample is occluded only when the
+    /// depth buffer is in front of it by more than `bias * radius`. Hides self-occlusion
+    /// on flat and finely tessellated surfaces; being relative, it means the same at any
+    /// scene scale.
+    pub bias: f32,
+    /// Number of hemisphere samples per pixel, `1..=256`. Cost grows linearly.
+    pub samples: u32,
+    /// Resolution at which AO is computed.
+    pub resolution: AoResolution,
+    /// How the noisy AO is smoothed before it is applied.
+    pub blur: AoBlur,
+}
+
+/// Resolution at which AO is computed, relative to the camera's viewport.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug, Clone, PartialEq, Hash)]
+pub enum AoResolution {
+    /// One AO sample per pixel.
+    #[default]
+    Full,
+    /// One AO sample per 2x2 pixels (a quarter of the cost), upsampled depth-aware.
+    Half,
+}
+
+impl AoResolution {
+    /// Full-resolution pixels per AO pixel along each axis.
+    pub fn divisor(self) -> u32 {
+        match self {
+            AoResolution::Full => 1,
+            AoResolution::Half => 2,
+        }
+    }
+
+    /// Size of the AO textures for a viewport: rounded up, never zero.
+    pub fn texture_size(self, viewport: UVec2) -> UVec2 {
+        let divisor = self.divisor();
+        UVec2::new(viewport.x.div_ceil(divisor), viewport.y.div_ceil(divisor)).max(UVec2::ONE)
+    }
+}
+
+/// How the noisy SSAO is smoothed before it is applied. Part of [`Ssao`].
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub enum AoBlur {
+    /// No blur: the 4x4 noise pattern stays visible. Cheapest; for debugging and for
+    /// very high sample counts.
+    None,
+    /// The paper's blur: the mean of the 4x4 pixels matching the 4x4 noise tile, which
+    /// cancels the rotation pattern exactly. One pass of 16 reads; bleeds across
+    /// silhouettes by up to 2 pixels.
+    Box,
+    /// Separable depth- and normal-aware Gaussian: two passes of `2 * radius + 1` reads.
+    /// Weights fall off with depth and normal differences, so AO does not bleed across
+    /// silhouettes or creases. [`AoBlur::bilateral`] gives tested settings.
+    Bilateral {
+        /// Half-width of the kernel in AO pixels, `1..=16`. The Gaussian's spatial sigma
+        /// is half of it, so the kernel ends at two sigmas.
+        radius: u32,
+        /// Depth tolerance relative to the centre's depth (0.05 = 5 %): neighbours this
+        /// much nearer or farther weigh `e^-0.5`. Relative, so it works at any scale.
+        depth_sigma: f32,
+        /// Tolerance on the difference of unit normals, `|n_a - n_b|` (0 to 2).
+        normal_sigma: f32,
+    },
+}
+
+/// The box blur, as in every [`Ssao`] preset: it is on the measured front of speed
+/// against accuracy, where the bilateral blur never was.
+impl Default for AoBlur {
+    fn default() -> Self {
+        AoBlur::Box
+    }
+}
+
+impl AoBlur {
+    /// Largest supported bilateral radius.
+    pub const MAX_RADIUS: u32 = 16;
+
+    /// The bilateral blur with settings that keep silhouettes within a pixel on the
+    /// test scenes: radius 4, 5 % depth tolerance, normal tolerance 0.4.
+    pub const fn bilateral() -> Self {
+        AoBlur::Bilateral {
+            radius: 4,
+            depth_sigma: 0.05,
+            normal_sigma: 0.4,
+        }
+    }
+
+    /// These settings within their valid ranges, and the names of fields that changed.
+    /// A radius out of range is clamped to it; a sigma that is not a positive number
+    /// falls back to [`AoBlur::bilateral`]'s.
+    pub fn sanitized(self) -> (Self, Vec<&'static str>) {
+        let AoBlur::Bilateral {
+            radius,
+            depth_sigma,
+            normal_sigma,
+        } = self
+        else {
+            return (self, Vec::new());
+        };
+        let AoBlur::Bilateral {
+            depth_sigma: default_depth_sigma,
+            normal_sigma: default_normal_sigma,
+            ..
+        } = Self::bilateral()
+        else {
+            unreachable!("bilateral() is Bilateral")
+        };
+        let mut fixed = Vec::new();
+        let radius = if (1..=Self::MAX_RADIUS).contains(&radius) {
+            radius
+        } else {
+            fixed.push("blur.radius");
+            radius.clamp(1, Self::MAX_RADIUS)
+        };
+        let mut positive = |value: f32, default: f32, name| {
+            if value.is_finite() && value > 0.0 {
+                value
+            } else {
+                fixed.push(name);
+                default
+            }
+        };
+        let depth_sigma = positive(depth_sigma, default_depth_sigma, "blur.depth_sigma");
+        let normal_sigma = positive(normal_sigma, default_normal_sigma, "blur.normal_sigma");
+        (
+            AoBlur::Bilateral {
+                radius,
+                depth_sigma,
+                normal_sigma,
+            },
+            fixed,
+        )
+    }
+}
+
+impl Default for Ssao {
+    fn default() -> Self {
+        Self::high()
+    }
+}
+
+impl Ssao {
+    /// Largest supported sample count: the length of the kernel array in the AO
+    /// uniform, which reaches WGSL as the shader def `MAX_SAMPLES`.
+    pub const MAX_SAMPLES: u32 = 256;
+
+    /// The presets by name, cheapest first: what the inspector's buttons and the
+    /// tradeoff sweep offer.
+    pub const PRESETS: [(&'static str, Ssao); 4] = [
+        ("low", Self::low()),
+        ("medium", Self::medium()),
+        ("high", Self::high()),
+        ("ultra", Self::ultra()),
+    ];
+
+    // The presets are points on the measured Pareto front of GPU time against error
+    // (`examples/tradeoff`, docs/tradeoff.md). low (half resolution, box blur, 16
+    // samples) is on the front of all three scenes; medium (half, box, 32) on the
+    // room's and within timing noise of the others' (the same point timed twice
+    // differs by up to 31 %); high and ultra (full, box, 32 and 64) on the statue's
+    // and the room's. The bilateral blur costs more and was never on the front: its
+    // advantage is at silhouettes, which the measurement masks out; choose it where
+    // halos across silhouettes show.
+
+    /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
+    pub const fn low() -> Self {
+        Self {
+            samples: 16,
+            resolution: AoResolution::Half,
+            ..Self::high()
+        }
+    }
+
+    /// 32 samples at half resolution, box blur.
+    pub const fn medium() -> Self {
+        Self {
+            samples: 32,
+            resolution: AoResolution::Half,
+            ..Self::high()
+        }
+    }
+
+    /// 32 samples at full resolution, box blur. The default.
+    pub const fn high() -> Self {
+        Self {
+            radius: 0.5,
+            intensity: 1.5,
+            bias: 0.05,
+            samples: 32,
+            resolution: AoResolution::Full,
+            blur: AoBlur::Box,
+        }
+    }
+
+    /// 64 samples at full resolution, box blur.
+    pub const fn ultra() -> Self {
+        Self {
+            samples: 64,
+            ..Self::high()
+        }
+    }
+}
+
+/// A radius, intensity or bias that is not a number of its range falls back to
+/// [`Ssao::high`]'s; the sample count is clamped to `1..=256`.
+impl Sanitize for Ssao {
+    fn sanitized(&self) -> (Self, Vec<&'static str>) {
+        let defaults = Self::high();
+        let mut fixed = Vec::new();
+        let mut out = *self;
+        if !out.radius.is_finite() || out.radius <= 0.0 {
+            out.radius = defaults.radius;
+            fixed.push("radius");
+        }
+        if !out.intensity.is_finite() || out.intensity < 0.0 {
+            out.intensity = defaults.intensity;
+            fixed.push("intensity");
+        }
+        if !out.bias.is_finite() || out.bias < 0.0 {
+            out.bias = defaults.bias;
+            fixed.push("bias");
+        }
+        if !(1..=Self::MAX_SAMPLES).contains(&out.samples) {
+            out.samples = out.samples.clamp(1, Self::MAX_SAMPLES);
+            fixed.push("samples");
+        }
+        let (blur, blur_fixed) = out.blur.sanitized();
+        out.blur = blur;
+        fixed.extend(blur_fixed);
+        (out, fixed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_in_cost_order() {
+        for (name, preset) in Ssao::PRESETS {
+            assert_eq!(preset.sanitized().1, Vec::<&str>::new(), "{name}");
+        }
+        let cost = |s: Ssao| s.samples / (s.resolution.divisor() * s.resolution.divisor());
+        let costs: Vec<u32> = Ssao::PRESETS.iter().map(|(_, s)| cost(*s)).collect();
+        assert!(costs.windows(2).all(|w| w[0] <= w[1]), "{costs:?}");
+        assert_eq!(Ssao::default(), Ssao::high());
+        assert_eq!(Ssao::default().blur, AoBlur::default());
+    }
+
+    #[test]
+    fn sanitize_falls_back_to_defaults_and_clamps_counts() {
+        let wild = Ssao {
+            radius: f32::NAN,
+            intensity: -1.0,
+            bias: f32::INFINITY,
+            samples: 0,
+            resolution: AoResolution::Half,
+            blur: AoBlur::Bilateral {
+                radius: 99,
+                depth_sigma: 0.0,
+                normal_sigma: f32::NAN,
+            },
+        };
+        let (fixed, fields) = wild.sanitized();
+        assert_eq!(
+            fields,
+            [
+                "radius",
+                "intensity",
+                "bias",
+                "samples",
+                "blur.radius",
+                "blur.depth_sigma",
+                "blur.normal_sigma"
+            ]
+        );
+        assert_eq!(fixed.radius, 0.5);
+        assert_eq!(fixed.intensity, 1.5);
+        assert_eq!(fixed.bias, 0.05);
+        assert_eq!(fixed.samples, 1);
+        assert_eq!(fixed.resolution, AoResolution::Half);
+        assert_eq!(
+            fixed.blur,
+            AoBlur::Bilateral {
+                radius: AoBlur::MAX_RADIUS,
+                depth_sigma: 0.05,
+                normal_sigma: 0.4
+            }
+        );
+        let many = Ssao {
+            samples: 10_000,
+            ..default()
+        };
+        assert_eq!(many.sanitized().0.samples, Ssao::MAX_SAMPLES);
+        // Valid extremes are kept as they are.
+        let edge = Ssao {
+            intensity: 0.0,
+            bias: 0.0,
+            samples: Ssao::MAX_SAMPLES,
+            ..default()
+        };
+        assert_eq!(edge.sanitized(), (edge, vec![]));
+        assert_eq!(AoBlur::None.sanitized(), (AoBlur::None, vec![]));
+        assert_eq!(
+            AoBlur::bilateral().sanitized(),
+            (AoBlur::bilateral(), vec![])
+        );
+    }
+
+    #[test]
+    fn ao_textures_round_up_and_never_vanish() {
+        assert_eq!(
+            AoResolution::Half.texture_size(UVec2::new(5, 1)),
+            UVec2::new(3, 1)
+        );
+        assert_eq!(AoResolution::Half.texture_size(UVec2::ZERO), UVec2::ONE);
+        assert_eq!(
+            AoResolution::Full.texture_size(UVec2::new(7, 3)),
+            UVec2::new(7, 3)
+        );
+    }
+}

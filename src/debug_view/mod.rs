@@ -1,0 +1,338 @@
+//! Per-camera debug view: draw one of the NPR buffers instead of the scene.
+
+use bevy::{
+    asset::{embedded_asset, load_embedded_asset},
+    core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures, schedule::Core3d},
+    ecs::query::QueryItem,
+    pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionResources},
+    prelude::*,
+    render::{
+        Render, RenderApp, RenderStartup, RenderSystems,
+        camera::ExtractedCamera,
+        extract_component::{ExtractComponent, ExtractComponentPlugin},
+        render_resource::*,
+        renderer::{RenderContext, RenderDevice, ViewQuery},
+        sync_component::SyncComponent,
+        view::{ViewTarget, ViewUniformOffset, ViewUniforms},
+    },
+};
+
+use crate::NprSystems;
+use crate::ao::{
+    Ssao,
+    resources::{AoBindGroups, ao_shader_defs, ao_view_layout},
+};
+use crate::fullscreen::{FullscreenPass, draw_over_view, texture_bind_group, texture_layout};
+use crate::outline::{Outlines, lines::OutlineBindGroups};
+use crate::prepass::{view_bind_group, view_layout};
+use crate::validation::msaa_on;
+
+/// Draws one of the camera's NPR buffers to its target instead of the scene (after
+/// tonemapping and upscaling, straight into the camera's output, so the values are
+/// shown as they are). `Depth`, `Normals`, `RawAo` and `BlurredAo` need
+/// [`Ssao`] on the same camera, `Edges` needs [`Outlines`], `BevySsao` Bevy's
+/// [`ScreenSpaceAmbientOcclusion`]; without it the scene is drawn, with one warning.
+/// `Off` (the default) costs nothing.
+///
+/// On an 8-bit sRGB target the buffer's value `v` is stored as the byte
+/// `round(255 * v)`, so screenshots of `RawAo` and `BlurredAo` are the AO values
+/// themselves. On a float target (`Rgba32Float`, `Rgba16Float`) the raw values are
+/// written unclamped: linear depth in world units (the sky is
+/// [`SKY_DEPTH`](crate::prepass::SKY_DEPTH)), unit normals, AO; a NaN stays a NaN.
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Component, Default, Debug, Clone, PartialEq, Hash)]
+pub enum NprDebugView {
+    /// The scene, as rendered.
+    #[default]
+    Off,
+    /// Linear view depth: 1 at the camera, 0.5 at 16 AO radii, black sky.
+    Depth,
+    /// World-space normals as `n * 0.5 + 0.5`.
+    Normals,
+    /// SSAO before the blur (white = unoccluded).
+    RawAo,
+    /// SSAO after the blur: what is multiplied into the colour.
+    BlurredAo,
+    /// Detected edges: silhouettes red, ridges green, valleys blue, before widening.
+    Edges,
+    /// Bevy's own SSAO result (white = unoccluded), on a camera with Bevy's
+    /// [`ScreenSpaceAmbientOcclusion`] instead of [`Ssao`]: to compare the two on the
+    /// same scene.
+    BevySsao,
+}
+
+impl NprDebugView {
+    /// Every view, in declaration order (for menus and command-line options).
+    pub const ALL: [NprDebugView; 7] = [
+        NprDebugView::Off,
+        NprDebugView::Depth,
+        NprDebugView::Normals,
+        NprDebugView::RawAo,
+        NprDebugView::BlurredAo,
+        NprDebugView::Edges,
+        NprDebugView::BevySsao,
+    ];
+
+    /// The AO chain's views: drawn from the AO textures.
+    fn reads_ao(self) -> bool {
+        matches!(
+            self,
+            NprDebugView::Depth
+                | NprDebugView::Normals
+                | NprDebugView::RawAo
+                | NprDebugView::BlurredAo
+        )
+    }
+
+    /// Whether a camera with these components has the buffer this view shows.
+    fn has_source(self, ssao: bool, outlines: bool, bevy_ssao: bool) -> bool {
+        match self {
+            NprDebugView::Off => false,
+            NprDebugView::Edges => outlines,
+            NprDebugView::BevySsao => bevy_ssao,
+            _ => ssao,
+        }
+    }
+}
+
+pub(crate) struct DebugViewPlugin;
+
+impl Plugin for DebugViewPlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "debug_view.wgsl");
+        app.register_type::<NprDebugView>()
+            .add_plugins(ExtractComponentPlugin::<NprDebugView>::default())
+            .add_systems(PostUpdate, warn_debug_view_without_source);
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .init_resource::<SpecializedRenderPipelines<DebugViewPipeline>>()
+            .add_systems(RenderStartup, init_debug_view_pipeline)
+            .add_systems(
+                Render,
+                prepare_debug_view_pipelines.in_set(RenderSystems::Prepare),
+            )
+            .add_systems(Core3d, debug_view_node.in_set(NprSystems::DebugView));
+    }
+}
+
+/// What the debug view needs to know of the camera's other components.
+type DebugViewSources = (
+    &'static NprDebugView,
+    Has<Ssao>,
+    Has<Outlines>,
+    Has<ScreenSpaceAmbientOcclusion>,
+    Option<&'static Msaa>,
+);
+
+impl SyncComponent for NprDebugView {
+    type Target = NprDebugView;
+}
+
+impl ExtractComponent for NprDebugView {
+    type QueryData = DebugViewSources;
+    type QueryFilter = With<Camera>;
+    type Out = NprDebugView;
+
+    /// `Off`, and views of buffers the camera does not have, extract as nothing.
+    fn extract_component(
+        (view, ssao, outlines, bevy_ssao, msaa): QueryItem<'_, '_, Self::QueryData>,
+    ) -> Option<NprDebugView> {
+        (view.has_source(ssao, outlines, bevy_ssao) && !msaa_on(msaa)).then_some(*view)
+    }
+}
+
+fn warn_debug_view_without_source(
+    cameras: Query<(Entity, DebugViewSources), Changed<NprDebugView>>,
+) {
+    for (entity, (view, ssao, outlines, bevy_ssao, _)) in &cameras {
+        if *view != NprDebugView::Off && !view.has_source(ssao, outlines, bevy_ssao) {
+            warn!(
+                "camera {entity}: NprDebugView::{view:?} shows a buffer of a stage this \
+                 camera does not run (Ssao for AO, depth and normals; Outlines for edges; \
+                 Bevy's ScreenSpaceAmbientOcclusion for BevySsao); the scene is drawn \
+                 instead"
+            );
+        }
+    }
+}
+
+#[derive(Resource)]
+struct DebugViewPipeline {
+    /// (AO view, G-buffer, AO): the AO chain's views.
+    ao: FullscreenPass,
+    /// (view, one texture): edges and Bevy's AO.
+    single: FullscreenPass,
+}
+
+fn init_debug_view_pipeline(
+    mut commands: Commands,
+    fullscreen: Res<FullscreenShader>,
+    asset_server: Res<AssetServer>,
+) {
+    let shader = load_embedded_asset!(asset_server.as_ref(), "debug_view.wgsl");
+    commands.insert_resource(DebugViewPipeline {
+        ao: FullscreenPass::new(
+            vec![ao_view_layout(), texture_layout(), texture_layout()],
+            shader.clone(),
+            &fullscreen,
+        ),
+        single: FullscreenPass::new(
+            vec![plain_view_layout(), texture_layout()],
+            shader,
+            &fullscreen,
+        ),
+    });
+}
+
+fn plain_view_layout() -> BindGroupLayoutDescriptor {
+    view_layout("npr_debug_view_layout", None)
+}
+
+impl SpecializedRenderPipeline for DebugViewPipeline {
+    /// The view, and the format of the camera's output texture.
+    type Key = (NprDebugView, TextureFormat);
+
+    fn specialize(&self, (mode, format): Self::Key) -> RenderPipelineDescriptor {
+        let mut defs = match mode {
+            NprDebugView::Depth => vec!["DEPTH".into()],
+            NprDebugView::Normals => vec!["NORMALS".into()],
+            NprDebugView::Edges => vec!["EDGES".into()],
+            NprDebugView::BevySsao => vec!["BEVY_SSAO".into()],
+            NprDebugView::Off | NprDebugView::RawAo | NprDebugView::BlurredAo => vec![],
+        };
+        if format.is_srgb() {
+            defs.push("SRGB_TARGET".into());
+        }
+        if matches!(
+            format,
+            TextureFormat::Rgba32Float | TextureFormat::Rgba16Float
+        ) {
+            defs.push("RAW_VALUES".into());
+        }
+        let pass = if mode.reads_ao() {
+            defs.extend(ao_shader_defs());
+            &self.ao
+        } else {
+            &self.single
+        };
+        pass.descriptor(
+            "npr_debug_view_pipeline",
+            None,
+            defs,
+            ColorTargetState::from(format),
+        )
+    }
+}
+
+#[derive(Component)]
+struct DebugViewPipelineId(CachedRenderPipelineId);
+
+fn prepare_debug_view_pipelines(
+    mut commands: Commands,
+    pipeline_cache: Res<PipelineCache>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
+    pipeline: Res<DebugViewPipeline>,
+    views: Query<(Entity, &NprDebugView, &ViewTarget)>,
+    stale: Query<Entity, (With<DebugViewPipelineId>, Without<NprDebugView>)>,
+) {
+    for entity in &stale {
+        commands.entity(entity).remove::<DebugViewPipelineId>();
+    }
+    for (entity, mode, target) in &views {
+        let Some(format) = target.out_texture_view_format() else {
+            continue;
+        };
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, (*mode, format));
+        commands.entity(entity).insert(DebugViewPipelineId(id));
+    }
+}
+
+/// What the debug view reads of the current view.
+type DebugViewQuery<'w, 's> = ViewQuery<
+    'w,
+    's,
+    (
+        &'static ExtractedCamera,
+        &'static NprDebugView,
+        &'static ViewTarget,
+        &'static DebugViewPipelineId,
+        &'static ViewPrepassTextures,
+        Option<&'static AoBindGroups>,
+        Option<&'static OutlineBindGroups>,
+        Option<&'static ScreenSpaceAmbientOcclusionResources>,
+        &'static ViewUniformOffset,
+    ),
+>;
+
+fn debug_view_node(
+    view: DebugViewQuery,
+    pipeline_cache: Res<PipelineCache>,
+    render_device: Res<RenderDevice>,
+    view_uniforms: Res<ViewUniforms>,
+    mut ctx: RenderContext,
+) {
+    let (camera, mode, target, pipeline_id, prepass, ao, outlines, bevy_ssao, view_offset) =
+        view.into_inner();
+    let (Some(pipeline), Some(attachment)) = (
+        pipeline_cache.get_render_pipeline(pipeline_id.0),
+        target.out_texture_color_attachment(None),
+    ) else {
+        return;
+    };
+    let offset = [view_offset.offset];
+    // Edges and Bevy's AO need only the view; a debug view can afford new bind groups
+    // per frame (Bevy's AO texture is re-created with the view anyway).
+    let plain_view = || {
+        view_bind_group(
+            "npr_debug_view_bind_group",
+            &render_device,
+            &pipeline_cache,
+            &plain_view_layout(),
+            &view_uniforms,
+            prepass,
+            None,
+        )
+    };
+    let (view_group, input_group);
+    let groups: Vec<(&BindGroup, &[u32])> = match (mode, ao, outlines, bevy_ssao) {
+        (NprDebugView::RawAo, Some(ao), ..) => {
+            vec![(&ao.view, &offset), (&ao.gbuffer, &[]), (&ao.raw_ao, &[])]
+        }
+        (mode, Some(ao), ..) if mode.reads_ao() => {
+            vec![(&ao.view, &offset), (&ao.gbuffer, &[]), (&ao.final_ao, &[])]
+        }
+        (NprDebugView::Edges, _, Some(outlines), _) => {
+            let Some(group) = plain_view() else {
+                return;
+            };
+            view_group = group;
+            vec![(&view_group, &offset), (&outlines.edges, &[])]
+        }
+        (NprDebugView::BevySsao, .., Some(bevy_ssao)) => {
+            let Some(group) = plain_view() else {
+                return;
+            };
+            view_group = group;
+            input_group = texture_bind_group(
+                &render_device,
+                &pipeline_cache,
+                "npr_bevy_ssao_bind_group",
+                &bevy_ssao
+                    .screen_space_ambient_occlusion_texture
+                    .default_view,
+            );
+            vec![(&view_group, &offset), (&input_group, &[])]
+        }
+        _ => return,
+    };
+    draw_over_view(
+        &mut ctx,
+        "npr_debug_view",
+        attachment,
+        camera.viewport.as_ref(),
+        pipeline,
+        &groups,
+    );
+}

@@ -1,0 +1,171 @@
+//! Stage-agnostic helpers: every NPR stage is one or more fullscreen-triangle fragment
+//! passes, so it runs where compute shaders and storage textures are missing (WebGL2,
+//! small mobile GPUs). Nothing here knows any stage.
+
+use bevy::{
+    camera::Viewport,
+    core_pipeline::FullscreenShader,
+    image::ToExtents,
+    prelude::*,
+    render::{
+        render_resource::{binding_types::texture_2d, *},
+        renderer::{RenderContext, RenderDevice},
+        texture::{CachedTexture, TextureCache},
+    },
+    shader::ShaderDefVal,
+};
+
+/// What every fullscreen pipeline of a stage shares: its bind group layouts, its
+/// fragment shader and Bevy's fullscreen-triangle vertex shader. A stage's pipeline
+/// resource holds one and asks it for descriptors, specialised with shader defs.
+#[derive(Clone)]
+pub(crate) struct FullscreenPass {
+    pub layouts: Vec<BindGroupLayoutDescriptor>,
+    pub shader: Handle<Shader>,
+    pub fullscreen: FullscreenShader,
+}
+
+impl FullscreenPass {
+    pub fn new(
+        layouts: Vec<BindGroupLayoutDescriptor>,
+        shader: Handle<Shader>,
+        fullscreen: &FullscreenShader,
+    ) -> Self {
+        Self {
+            layouts,
+            shader,
+            fullscreen: fullscreen.clone(),
+        }
+    }
+
+    /// A pipeline of this pass writing `target`. `entry_point` `None` is `fragment`.
+    /// The crate-wide defs (see [`crate::prepass::shader_defs`]) are always added.
+    pub fn descriptor(
+        &self,
+        label: &'static str,
+        entry_point: Option<&'static str>,
+        mut shader_defs: Vec<ShaderDefVal>,
+        target: ColorTargetState,
+    ) -> RenderPipelineDescriptor {
+        shader_defs.extend(crate::prepass::shader_defs());
+        RenderPipelineDescriptor {
+            label: Some(label.into()),
+            layout: self.layouts.clone(),
+            vertex: self.fullscreen.to_vertex_state(),
+            fragment: Some(FragmentState {
+                shader: self.shader.clone(),
+                shader_defs,
+                entry_point: entry_point.map(Into::into),
+                targets: vec![Some(target)],
+            }),
+            ..default()
+        }
+    }
+}
+
+/// The layout of a group holding one unfilterable texture: the output of an earlier
+/// pass read by a later one with `textureLoad`.
+pub(crate) fn texture_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_texture_layout",
+        &BindGroupLayoutEntries::single(
+            ShaderStages::FRAGMENT,
+            texture_2d(TextureSampleType::Float { filterable: false }),
+        ),
+    )
+}
+
+/// A bind group of [`texture_layout`].
+pub(crate) fn texture_bind_group(
+    render_device: &RenderDevice,
+    pipeline_cache: &PipelineCache,
+    label: &'static str,
+    texture: &TextureView,
+) -> BindGroup {
+    render_device.create_bind_group(
+        label,
+        &pipeline_cache.get_bind_group_layout(&texture_layout()),
+        &BindGroupEntries::single(texture),
+    )
+}
+
+/// A 2D texture the NPR passes render into and later passes read, from Bevy's
+/// texture cache (reused across frames while the size stays the same).
+pub(crate) fn render_target_texture(
+    texture_cache: &mut TextureCache,
+    render_device: &RenderDevice,
+    label: &'static str,
+    size: UVec2,
+    format: TextureFormat,
+) -> CachedTexture {
+    texture_cache.get(
+        render_device,
+        TextureDescriptor {
+            label: Some(label),
+            size: size.max(UVec2::ONE).to_extents(),
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: TextureDimension::D2,
+            format,
+            usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+    )
+}
+
+/// Bind groups of one draw, by group index, with their dynamic offsets.
+pub(crate) type BindGroups<'a> = [(&'a BindGroup, &'a [u32])];
+
+/// Draws one fullscreen triangle over the camera's viewport of a target that other
+/// passes also draw (the main texture, the output texture): loaded, not cleared.
+pub(crate) fn draw_over_view(
+    ctx: &mut RenderContext,
+    label: &'static str,
+    attachment: RenderPassColorAttachment,
+    viewport: Option<&Viewport>,
+    pipeline: &RenderPipeline,
+    bind_groups: &BindGroups,
+) {
+    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(attachment)],
+        ..default()
+    });
+    if let Some(viewport) = viewport {
+        pass.set_camera_viewport(viewport);
+    }
+    pass.set_render_pipeline(pipeline);
+    for (index, (group, offsets)) in bind_groups.iter().enumerate() {
+        pass.set_bind_group(index, group, offsets);
+    }
+    pass.draw(0..3, 0..1);
+}
+
+/// Draws one fullscreen triangle into a texture of our own (cleared first; every
+/// pixel is written).
+pub(crate) fn draw_fullscreen(
+    encoder: &mut CommandEncoder,
+    label: &'static str,
+    target: &TextureView,
+    pipeline: &RenderPipeline,
+    bind_groups: &BindGroups,
+) {
+    let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: target,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations {
+                load: LoadOp::Clear(LinearRgba::WHITE.into()),
+                store: StoreOp::Store,
+            },
+        })],
+        ..default()
+    });
+    pass.set_pipeline(pipeline);
+    for (index, (group, offsets)) in bind_groups.iter().enumerate() {
+        pass.set_bind_group(index as u32, *group, offsets);
+    }
+    pass.draw(0..3, 0..1);
+}

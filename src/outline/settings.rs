@@ -1,0 +1,234 @@
+//! The public settings of the outline stage: [`Outlines`] on a camera, one style per
+//! line class, and their GPU form.
+
+use bevy::{
+    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    prelude::*,
+    render::render_resource::ShaderType,
+};
+
+use crate::validation::Sanitize;
+
+/// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
+/// each styled on its own. A camera component; `Default` draws black lines.
+///
+/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically); MSAA is
+/// switched off on the camera (with one warning), as for
+/// [`Ssao`](crate::ao::Ssao).
+///
+/// # Cost
+/// Three fullscreen passes: edge detection (9 depth and 5 normal reads per pixel), then
+/// a separable distance search of `2 * ceil(widest / 2) + 1` reads per pixel in each
+/// direction. Textures at the viewport's size: one `Rgba8Unorm` and one `Rgba16Float`.
+/// Cameras without this component pay nothing.
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
+#[require(DepthPrepass, NormalPrepass)]
+pub struct Outlines {
+    /// Lines where a surface ends in front of something farther (or the sky).
+    pub silhouette: SilhouetteStyle,
+    /// Lines on convex creases: the surface bends away from the viewer.
+    pub ridge: CreaseStyle,
+    /// Lines on concave creases: the surface bends toward the viewer.
+    pub valley: CreaseStyle,
+}
+
+/// How silhouette lines are found and drawn.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct SilhouetteStyle {
+    /// Draw these lines at all.
+    pub enabled: bool,
+    /// Line colour; its alpha is the line's opacity.
+    pub color: Color,
+    /// Line width in logical pixels (multiplied by the target's scale factor), `0..=64`.
+    pub width: f32,
+    /// Smallest depth jump that makes a silhouette, relative to the pixel's depth
+    /// (0.05 = 5 %). Relative, so it means the same near and far and at any scale.
+    pub depth_threshold: f32,
+}
+
+impl Default for SilhouetteStyle {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            color: Color::BLACK,
+            width: 2.0,
+            depth_threshold: 0.05,
+        }
+    }
+}
+
+/// How ridge or valley lines are found and drawn.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct CreaseStyle {
+    /// Draw these lines at all.
+    pub enabled: bool,
+    /// Line colour; its alpha is the line's opacity.
+    pub color: Color,
+    /// Line width in logical pixels (multiplied by the target's scale factor), `0..=64`.
+    pub width: f32,
+    /// Smallest angle between the normals on the two sides of a crease, in degrees,
+    /// `0..=180`.
+    pub angle_degrees: f32,
+}
+
+impl Default for CreaseStyle {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            color: Color::BLACK,
+            width: 1.5,
+            angle_degrees: 35.0,
+        }
+    }
+}
+
+impl Outlines {
+    /// Widest supported line, in physical pixels.
+    pub const MAX_WIDTH: f32 = 64.0;
+    /// Largest supported silhouette depth threshold (a 1000 % jump).
+    pub const MAX_DEPTH_THRESHOLD: f32 = 10.0;
+}
+
+/// Widths are clamped to `0..=64` pixels, thresholds and angles to their ranges.
+impl Sanitize for Outlines {
+    fn sanitized(&self) -> (Self, Vec<&'static str>) {
+        let mut out = *self;
+        let mut fixed = Vec::new();
+        let mut clamp = |value: &mut f32, max: f32, name: &'static str| {
+            let clamped = if value.is_finite() {
+                value.clamp(0.0, max)
+            } else {
+                0.0
+            };
+            if clamped != *value {
+                fixed.push(name);
+                *value = clamped;
+            }
+        };
+        clamp(
+            &mut out.silhouette.width,
+            Self::MAX_WIDTH,
+            "silhouette.width",
+        );
+        clamp(
+            &mut out.silhouette.depth_threshold,
+            Self::MAX_DEPTH_THRESHOLD,
+            "silhouette.depth_threshold",
+        );
+        clamp(&mut out.ridge.width, Self::MAX_WIDTH, "ridge.width");
+        clamp(&mut out.ridge.angle_degrees, 180.0, "ridge.angle_degrees");
+        clamp(&mut out.valley.width, Self::MAX_WIDTH, "valley.width");
+        clamp(&mut out.valley.angle_degrees, 180.0, "valley.angle_degrees");
+        (out, fixed)
+    }
+}
+
+/// Per-view constants of the outline passes. Field order and types match
+/// `OutlineSettings` in `outline.wgsl`.
+#[derive(ShaderType, Clone, Copy, Debug, PartialEq)]
+pub(crate) struct OutlineSettingsUniform {
+    /// Linear RGB, alpha = opacity, of silhouette, ridge and valley lines.
+    pub silhouette_color: Vec4,
+    pub ridge_color: Vec4,
+    pub valley_color: Vec4,
+    /// Line widths in physical pixels (silhouette, ridge, valley; 0 = off) and, in
+    /// `w`, the search radius of the distance passes.
+    pub line_widths: Vec4,
+    /// Silhouette relative depth jump, ridge and valley cosines of the crease angle.
+    pub edge_thresholds: Vec4,
+}
+
+impl OutlineSettingsUniform {
+    /// `o`, already sanitized, for a target with `scale_factor` physical pixels per
+    /// logical pixel.
+    pub fn new(o: &Outlines, scale_factor: f32) -> Self {
+        let scale = if scale_factor.is_finite() && scale_factor > 0.0 {
+            scale_factor
+        } else {
+            1.0
+        };
+        let width = |enabled: bool, width: f32| {
+            if enabled {
+                (width * scale).min(Outlines::MAX_WIDTH)
+            } else {
+                0.0
+            }
+        };
+        let widths = Vec3::new(
+            width(o.silhouette.enabled, o.silhouette.width),
+            width(o.ridge.enabled, o.ridge.width),
+            width(o.valley.enabled, o.valley.width),
+        );
+        let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
+        Self {
+            silhouette_color: linear(o.silhouette.color),
+            ridge_color: linear(o.ridge.color),
+            valley_color: linear(o.valley.color),
+            line_widths: widths.extend((widths.max_element() * 0.5).ceil()),
+            edge_thresholds: Vec4::new(
+                o.silhouette.depth_threshold,
+                o.ridge.angle_degrees.to_radians().cos(),
+                o.valley.angle_degrees.to_radians().cos(),
+                0.0,
+            ),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sanitize_clamps_every_field() {
+        let wild = Outlines {
+            silhouette: SilhouetteStyle {
+                width: f32::NAN,
+                depth_threshold: -1.0,
+                ..default()
+            },
+            ridge: CreaseStyle {
+                width: 1000.0,
+                angle_degrees: 400.0,
+                ..default()
+            },
+            valley: CreaseStyle {
+                width: -3.0,
+                angle_degrees: f32::INFINITY,
+                ..default()
+            },
+        };
+        let (fixed, fields) = wild.sanitized();
+        assert_eq!(fields.len(), 6);
+        assert_eq!(fixed.silhouette.width, 0.0);
+        assert_eq!(fixed.ridge.width, Outlines::MAX_WIDTH);
+        assert_eq!(fixed.ridge.angle_degrees, 180.0);
+        assert_eq!(fixed.valley.angle_degrees, 0.0);
+        assert_eq!(Outlines::default().sanitized().1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn uniform_scales_widths_and_turns_angles_into_cosines() {
+        let outlines = Outlines {
+            valley: CreaseStyle {
+                enabled: false,
+                ..default()
+            },
+            ..default()
+        };
+        let u = OutlineSettingsUniform::new(&outlines, 2.0);
+        assert_eq!(u.line_widths.x, 4.0);
+        assert_eq!(u.line_widths.y, 3.0);
+        assert_eq!(u.line_widths.z, 0.0, "disabled valleys have no width");
+        assert_eq!(u.line_widths.w, 2.0, "search radius = ceil(widest / 2)");
+        assert!((u.edge_thresholds.y - 35f32.to_radians().cos()).abs() < 1e-6);
+        let bad_scale = OutlineSettingsUniform::new(&outlines, f32::NAN);
+        assert_eq!(
+            bad_scale.line_widths.x, 2.0,
+            "a bad scale factor counts as 1"
+        );
+    }
+}

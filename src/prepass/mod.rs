@@ -1,0 +1,214 @@
+//! What every NPR stage reads of its camera: Bevy's view uniform and its depth and
+//! normal prepass (group 0, bindings 0 to 2, of every NPR pass; a stage puts its own
+//! settings at binding 3), and the math that turns prepass depth into distances.
+//!
+//! The math has CPU twins here, tested at the extremes on the CPU and, through the
+//! debug view's float read-back, against the GPU: [`linear_depth`] and
+//! [`view_position`] are what `prepass.wgsl` computes.
+
+use bevy::{
+    core_pipeline::prepass::ViewPrepassTextures,
+    prelude::*,
+    render::{
+        render_resource::{
+            binding_types::{texture_2d, texture_depth_2d, uniform_buffer},
+            *,
+        },
+        renderer::RenderDevice,
+        view::{ViewUniform, ViewUniforms},
+    },
+    shader::ShaderDefVal,
+};
+
+/// Linear depth the G-buffer stores for pixels that hit nothing (the sky). Finite, so
+/// no stage ever computes `inf - inf`; every stage tests for it before doing
+/// arithmetic with a depth. Reaches WGSL as the shader def `SKY_DEPTH_BITS`.
+pub const SKY_DEPTH: f32 = 3.0e38;
+
+/// Distance in front of the camera (`-z` in view space) of a device depth, for any
+/// projection Bevy builds: reversed-Z infinite perspective (`near / depth`) or
+/// orthographic (linear). Device depth 0 (the cleared far plane), negative depths and
+/// NaN are the sky and give [`SKY_DEPTH`]; the result is never infinite or NaN for a
+/// finite projection.
+pub fn linear_depth(device_depth: f32, clip_from_view: Mat4) -> f32 {
+    let p = clip_from_view;
+    let denominator = device_depth * p.z_axis.w - p.z_axis.z;
+    // The WGSL twin tests `!(d > 0)`, which is also true for NaN: the same test.
+    if device_depth.is_nan()
+        || device_depth <= 0.0
+        || denominator.is_nan()
+        || denominator.abs() < 1e-30
+    {
+        return SKY_DEPTH;
+    }
+    let z = (p.w_axis.z - device_depth * p.w_axis.w) / denominator;
+    let depth = -z;
+    if depth.is_nan() {
+        SKY_DEPTH
+    } else {
+        depth.min(SKY_DEPTH)
+    }
+}
+
+/// View-space position of the point at normalised device coordinates `ndc` whose
+/// linear depth is `linear_depth` (inverts `clip_from_view` without a matrix inverse).
+pub fn view_position(ndc: Vec2, linear_depth: f32, clip_from_view: Mat4) -> Vec3 {
+    let p = clip_from_view;
+    let z = -linear_depth;
+    let w = p.z_axis.w * z + p.w_axis.w;
+    let x = (ndc.x * w - p.z_axis.x * z - p.w_axis.x) / p.x_axis.x;
+    let y = (ndc.y * w - p.z_axis.y * z - p.w_axis.y) / p.y_axis.y;
+    Vec3::new(x, y, z)
+}
+
+/// Constants shared by Rust and every NPR shader, as shader defs.
+pub(crate) fn shader_defs() -> [ShaderDefVal; 1] {
+    [ShaderDefVal::UInt(
+        "SKY_DEPTH_BITS".into(),
+        SKY_DEPTH.to_bits(),
+    )]
+}
+
+pub(crate) struct PrepassPlugin;
+
+impl Plugin for PrepassPlugin {
+    fn build(&self, app: &mut App) {
+        bevy::shader::load_shader_library!(app, "prepass.wgsl");
+    }
+}
+
+/// The group-0 layout of a stage: Bevy's view uniform, the prepass depth and normals,
+/// and, at binding 3, the stage's own settings uniform (`None` for passes that need
+/// only the view).
+pub(crate) fn view_layout(
+    label: &'static str,
+    settings: Option<BindGroupLayoutEntryBuilder>,
+) -> BindGroupLayoutDescriptor {
+    let stages = ShaderStages::FRAGMENT;
+    let view = (
+        uniform_buffer::<ViewUniform>(true),
+        texture_depth_2d(),
+        texture_2d(TextureSampleType::Float { filterable: false }),
+    );
+    let entries = match settings {
+        Some(settings) => {
+            BindGroupLayoutEntries::sequential(stages, (view.0, view.1, view.2, settings)).to_vec()
+        }
+        None => BindGroupLayoutEntries::sequential(stages, view).to_vec(),
+    };
+    BindGroupLayoutDescriptor::new(label, &entries)
+}
+
+/// The `layout` bind group of one view, or `None` while the view uniform or the
+/// prepass textures are not ready.
+pub(crate) fn view_bind_group(
+    label: &'static str,
+    render_device: &RenderDevice,
+    pipeline_cache: &PipelineCache,
+    layout: &BindGroupLayoutDescriptor,
+    view_uniforms: &ViewUniforms,
+    prepass: &ViewPrepassTextures,
+    settings: Option<BindingResource>,
+) -> Option<BindGroup> {
+    let view = view_uniforms.uniforms.binding()?;
+    let depth = prepass.depth_view()?;
+    let normals = prepass.normal_view()?;
+    let layout = pipeline_cache.get_bind_group_layout(layout);
+    Some(match settings {
+        Some(settings) => render_device.create_bind_group(
+            label,
+            &layout,
+            &BindGroupEntries::sequential((view, depth, normals, settings)),
+        ),
+        None => render_device.create_bind_group(
+            label,
+            &layout,
+            &BindGroupEntries::sequential((view, depth, normals)),
+        ),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn perspective(near: f32) -> Mat4 {
+        Mat4::perspective_infinite_reverse_rh(45f32.to_radians(), 1.5, near)
+    }
+
+    #[test]
+    fn perspective_depth_inverts_projection_at_extreme_near_planes() {
+        for near in [1e-4, 1e-2, 1.0, 10.0] {
+            for distance in [near, near * 1.5, 1.0, 100.0, 1e4, 1e6] {
+                if distance < near {
+                    continue;
+                }
+                let clip = perspective(near) * Vec4::new(0.3, -0.2, -distance, 1.0);
+                let device = clip.z / clip.w;
+                let d = linear_depth(device, perspective(near));
+                assert!(d.is_finite());
+                assert!(
+                    (d - distance).abs() <= distance * 1e-4,
+                    "near {near}: {distance} came back as {d}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn sky_and_garbage_depths_never_divide_by_zero() {
+        let p = perspective(0.1);
+        assert_eq!(linear_depth(0.0, p), SKY_DEPTH);
+        assert_eq!(linear_depth(-1.0, p), SKY_DEPTH);
+        assert_eq!(linear_depth(f32::NAN, p), SKY_DEPTH);
+        assert_eq!(linear_depth(f32::NEG_INFINITY, p), SKY_DEPTH);
+        // The smallest positive depth is a surface extremely far away, still finite.
+        let far = linear_depth(f32::from_bits(1), p);
+        assert!(far.is_finite() && far > 1e30);
+        // A degenerate projection (all zero) never divides by zero.
+        assert_eq!(linear_depth(0.5, Mat4::ZERO), SKY_DEPTH);
+        assert_eq!(
+            linear_depth(0.5, Mat4::from_cols_array(&[f32::NAN; 16])),
+            SKY_DEPTH
+        );
+    }
+
+    #[test]
+    fn orthographic_depth_is_linear() {
+        let p = Mat4::orthographic_rh(-5.0, 5.0, -3.0, 3.0, 0.0, 1000.0);
+        // Bevy's orthographic projection is reversed: near -> 1, far -> 0.
+        let p = Mat4::from_cols(
+            p.x_axis,
+            p.y_axis,
+            Vec4::new(0.0, 0.0, 1.0 / 1000.0, 0.0),
+            Vec4::new(p.w_axis.x, p.w_axis.y, 1.0, 1.0),
+        );
+        for distance in [0.0f32, 0.5, 250.0, 999.0] {
+            let clip = p * Vec4::new(1.0, 2.0, -distance, 1.0);
+            let d = linear_depth(clip.z / clip.w, p);
+            assert!((d - distance).abs() < 1e-3, "{distance} -> {d}");
+        }
+    }
+
+    #[test]
+    fn view_position_inverts_projection() {
+        let bevy_ortho = {
+            let mut ortho = bevy::camera::OrthographicProjection::default_3d();
+            use bevy::camera::CameraProjection;
+            ortho.update(640.0, 480.0);
+            ortho.get_clip_from_view()
+        };
+        for p in [perspective(1e-4), perspective(10.0), bevy_ortho] {
+            for point in [Vec3::new(0.5, -0.25, -20.0), Vec3::new(-3.0, 1.0, -10.5)] {
+                let clip = p * point.extend(1.0);
+                let ndc = clip.truncate() / clip.w;
+                let d = linear_depth(ndc.z, p);
+                let back = view_position(ndc.truncate(), d, p);
+                assert!(
+                    (back - point).length() < 1e-3 * point.length(),
+                    "{point} -> {back}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,65 @@
+// What every NPR pass reads of its camera (group 0, bindings 0 to 2; a stage's own
+// settings sit at binding 3), and depth linearisation and view-space reconstruction.
+// CPU twins live in `prepass/mod.rs`, tested there and against this file on the GPU.
+#define_import_path bevy_npr_ssao::prepass
+
+#import bevy_render::view::View
+
+@group(0) @binding(0) var<uniform> view: View;
+@group(0) @binding(1) var prepass_depth: texture_depth_2d;
+@group(0) @binding(2) var prepass_normals: texture_2d<f32>;
+
+// Linear depth of pixels that hit nothing: `SKY_DEPTH` of `prepass/mod.rs`, bit for
+// bit (a function, not a const: naga cannot bitcast in constant expressions; the
+// shader compiler folds it).
+fn sky_depth() -> f32 {
+    return bitcast<f32>(#{SKY_DEPTH_BITS}u);
+}
+
+fn is_sky(linear_depth: f32) -> bool {
+    return linear_depth >= sky_depth();
+}
+
+// Distance in front of the camera (-z in view space) of a device depth. Solves
+// depth = (P22 z + P32) / (P23 z + P33) for z, which covers Bevy's reversed-Z infinite
+// perspective (z = -near / depth) and orthographic projections alike. Depth 0 is the
+// cleared far plane: the sky, never divided by. `!(d > 0)` also catches NaN.
+fn linear_depth_from_device(device_depth: f32) -> f32 {
+    let p = view.clip_from_view;
+    let denominator = device_depth * p[2][3] - p[2][2];
+    if !(device_depth > 0.0) || !(abs(denominator) >= 1e-30) {
+        return sky_depth();
+    }
+    let depth = -(p[3][2] - device_depth * p[3][3]) / denominator;
+    // `min` may return either operand for NaN: test it explicitly.
+    return select(min(depth, sky_depth()), sky_depth(), depth != depth);
+}
+
+// View-space position of the point at normalised device xy with the given linear depth.
+fn view_position(ndc: vec2<f32>, linear_depth: f32) -> vec3<f32> {
+    let p = view.clip_from_view;
+    let z = -linear_depth;
+    let w = p[2][3] * z + p[3][3];
+    let x = (ndc.x * w - p[2][0] * z - p[3][0]) / p[0][0];
+    let y = (ndc.y * w - p[2][1] * z - p[3][1]) / p[1][1];
+    return vec3(x, y, z);
+}
+
+// Normalised device xy of the centre of a pixel of a texture covering the viewport.
+fn ndc_of_pixel(pixel: vec2<f32>, size: vec2<f32>) -> vec2<f32> {
+    let uv = (pixel + 0.5) / size;
+    return vec2(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
+}
+
+// World-space unit normal from Bevy's normal prepass (encoded n * 0.5 + 0.5).
+fn world_normal(texel: vec2<i32>) -> vec3<f32> {
+    let n = textureLoad(prepass_normals, texel, 0).xyz * 2.0 - 1.0;
+    let len = length(n);
+    return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
+}
+
+fn view_normal(world: vec3<f32>) -> vec3<f32> {
+    let n = (view.view_from_world * vec4(world, 0.0)).xyz;
+    let len = length(n);
+    return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
+}
