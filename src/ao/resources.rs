@@ -24,7 +24,7 @@ use bevy::{
 use super::kernel;
 use super::settings::{AoBlur, Ssao};
 use crate::fullscreen::{render_target_texture, texture_bind_group};
-use crate::prepass::{view_bind_group, view_layout};
+use crate::prepass::{StageUniform, view_layout};
 use crate::validation::{Sanitize, disable_msaa, msaa_on, warn_invalid};
 
 /// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
@@ -81,7 +81,7 @@ pub(crate) fn ao_shader_defs() -> Vec<ShaderDefVal> {
 /// Per-view constants of the AO passes. Field order and types match `AoSettings` in
 /// `resources.wgsl`.
 #[derive(ShaderType, Clone)]
-pub(crate) struct AoSettingsUniform {
+pub struct AoSettingsUniform {
     ao_size: Vec2,
     /// Full-resolution pixels per AO pixel.
     ao_divisor: f32,
@@ -129,8 +129,7 @@ impl AoSettingsUniform {
 }
 
 /// The AO uniform buffer of one view, rewritten each frame (4 KiB).
-#[derive(Component)]
-pub struct AoUniform(UniformBuffer<AoSettingsUniform>);
+type AoUniform = StageUniform<AoSettingsUniform>;
 
 /// The AO textures of one view, allocated only for what its settings ask for.
 #[derive(Component)]
@@ -194,18 +193,15 @@ fn prepare_ao_resources(
             AoSettingsUniform::new(ssao, ao_size, padded_kernel(&mut kernels, ssao.samples));
         let mut entity = commands.entity(entity);
         entity.insert(textures);
-        match uniform {
-            Some(mut uniform) => {
-                uniform.0.set(value);
-                uniform.0.write_buffer(&render_device, &render_queue);
-            }
-            None => {
-                let mut buffer = UniformBuffer::from(value);
-                buffer.set_label(Some("npr_ao_settings"));
-                buffer.write_buffer(&render_device, &render_queue);
-                entity.insert(AoUniform(buffer));
-            }
-        }
+        let label = "npr_ao_settings";
+        AoUniform::write(
+            uniform,
+            &mut entity,
+            label,
+            value,
+            &render_device,
+            &render_queue,
+        );
     }
 }
 
@@ -237,17 +233,13 @@ fn prepare_ao_bind_groups(
 ) {
     let layout = ao_view_layout();
     for (entity, uniform, textures, prepass) in &views {
-        let Some(settings) = uniform.0.binding() else {
-            continue;
-        };
-        let Some(view) = view_bind_group(
+        let Some(view) = uniform.view_bind_group(
             "npr_ao_view_bind_group",
             &render_device,
             &pipeline_cache,
             &layout,
             &view_uniforms,
             prepass,
-            Some(settings),
         ) else {
             continue;
         };

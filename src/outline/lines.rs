@@ -25,7 +25,7 @@ use crate::fullscreen::{
     FullscreenPass, draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group,
     texture_layout,
 };
-use crate::prepass::{view_bind_group, view_layout};
+use crate::prepass::{StageUniform, view_layout};
 use crate::validation::{Sanitize, disable_msaa, msaa_on, warn_invalid};
 
 /// Edge flags (silhouette, ridge, valley): 8 bits are plenty for 0 or 1.
@@ -180,8 +180,7 @@ fn prepare_outline_pipelines(
 }
 
 /// The outline uniform buffer of one view.
-#[derive(Component)]
-pub struct OutlineUniform(UniformBuffer<OutlineSettingsUniform>);
+type OutlineUniform = StageUniform<OutlineSettingsUniform>;
 
 /// The outline textures of one view with `Outlines`, at the viewport's size.
 #[derive(Component)]
@@ -215,18 +214,15 @@ fn prepare_outline_resources(
         };
         let mut entity = commands.entity(entity);
         entity.insert(textures);
-        match uniform {
-            Some(mut uniform) => {
-                uniform.0.set(outlines.0);
-                uniform.0.write_buffer(&render_device, &render_queue);
-            }
-            None => {
-                let mut buffer = UniformBuffer::from(outlines.0);
-                buffer.set_label(Some("npr_outline_settings"));
-                buffer.write_buffer(&render_device, &render_queue);
-                entity.insert(OutlineUniform(buffer));
-            }
-        }
+        let label = "npr_outline_settings";
+        OutlineUniform::write(
+            uniform,
+            &mut entity,
+            label,
+            outlines.0,
+            &render_device,
+            &render_queue,
+        );
     }
 }
 
@@ -253,17 +249,13 @@ fn prepare_outline_bind_groups(
 ) {
     let layout = outline_view_layout();
     for (entity, uniform, textures, prepass) in &views {
-        let Some(settings) = uniform.0.binding() else {
-            continue;
-        };
-        let Some(view) = view_bind_group(
+        let Some(view) = uniform.view_bind_group(
             "npr_outline_view_bind_group",
             &render_device,
             &pipeline_cache,
             &layout,
             &view_uniforms,
             prepass,
-            Some(settings),
         ) else {
             continue;
         };

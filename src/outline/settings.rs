@@ -129,7 +129,7 @@ impl Sanitize for Outlines {
 /// Per-view constants of the outline passes. Field order and types match
 /// `OutlineSettings` in `outline.wgsl`.
 #[derive(ShaderType, Clone, Copy, Debug, PartialEq)]
-pub(crate) struct OutlineSettingsUniform {
+pub struct OutlineSettingsUniform {
     /// Linear RGB, alpha = opacity, of silhouette, ridge and valley lines.
     pub silhouette_color: Vec4,
     pub ridge_color: Vec4,

@@ -8,13 +8,15 @@
 
 use bevy::{
     core_pipeline::prepass::ViewPrepassTextures,
+    ecs::system::EntityCommands,
     prelude::*,
     render::{
         render_resource::{
             binding_types::{texture_2d, texture_depth_2d, uniform_buffer},
+            encase::internal::WriteInto,
             *,
         },
-        renderer::RenderDevice,
+        renderer::{RenderDevice, RenderQueue},
         view::{ViewUniform, ViewUniforms},
     },
     shader::ShaderDefVal,
@@ -126,6 +128,59 @@ pub(crate) fn view_bind_group(
             &BindGroupEntries::sequential((view, depth, normals)),
         ),
     })
+}
+
+/// A stage's settings uniform on one view: binding 3 of the stage's group 0.
+/// `pub` only because the stages' `SyncComponent::Target` names it; not API.
+#[doc(hidden)]
+#[derive(Component)]
+pub struct StageUniform<T: ShaderType + WriteInto + Send + Sync + 'static>(UniformBuffer<T>);
+
+impl<T: ShaderType + WriteInto + Send + Sync + 'static> StageUniform<T> {
+    /// Writes this frame's `value` into the view's buffer, creating it on first use.
+    pub(crate) fn write(
+        existing: Option<Mut<Self>>,
+        entity: &mut EntityCommands,
+        label: &'static str,
+        value: T,
+        render_device: &RenderDevice,
+        render_queue: &RenderQueue,
+    ) {
+        match existing {
+            Some(mut uniform) => {
+                uniform.0.set(value);
+                uniform.0.write_buffer(render_device, render_queue);
+            }
+            None => {
+                let mut buffer = UniformBuffer::from(value);
+                buffer.set_label(Some(label));
+                buffer.write_buffer(render_device, render_queue);
+                entity.insert(Self(buffer));
+            }
+        }
+    }
+
+    /// The stage's group 0 of one view ([`view_layout`] with this uniform), or `None`
+    /// while the buffer, the view uniform or the prepass textures are not ready.
+    pub(crate) fn view_bind_group(
+        &self,
+        label: &'static str,
+        render_device: &RenderDevice,
+        pipeline_cache: &PipelineCache,
+        layout: &BindGroupLayoutDescriptor,
+        view_uniforms: &ViewUniforms,
+        prepass: &ViewPrepassTextures,
+    ) -> Option<BindGroup> {
+        view_bind_group(
+            label,
+            render_device,
+            pipeline_cache,
+            layout,
+            view_uniforms,
+            prepass,
+            Some(self.0.binding()?),
+        )
+    }
 }
 
 #[cfg(test)]
