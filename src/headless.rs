@@ -34,7 +34,8 @@ use bevy::{
         RenderApp, RenderPlugin,
         pipelined_rendering::PipelinedRenderingPlugin,
         render_resource::{
-            CachedPipelineState, PipelineCache, PipelineDescriptor, TextureFormat, TextureUsages,
+            CachedPipeline, CachedPipelineState, PipelineCache, PipelineDescriptor, TextureFormat,
+            TextureUsages,
         },
         renderer::RenderDevice,
         view::screenshot::{Screenshot, ScreenshotCaptured},
@@ -55,6 +56,9 @@ pub enum HeadlessError {
     Timeout {
         /// Frames rendered before giving up.
         frames: u32,
+        /// The labels of the pipelines still waiting to compile, and why when the
+        /// cache knows (a shader or import that never arrived).
+        pending: Vec<String>,
     },
     /// Every pipeline had compiled, but consecutive captures kept differing: the scene
     /// is animated (use [`HeadlessRenderer::render_after`]) or the output is unstable.
@@ -72,9 +76,14 @@ impl core::fmt::Display for HeadlessError {
                 "no GPU adapter: install a Vulkan driver (on Debian: mesa-vulkan-drivers libvulkan1)"
             ),
             HeadlessError::PipelineFailed(why) => write!(f, "a render pipeline failed: {why}"),
-            HeadlessError::Timeout { frames } => {
+            HeadlessError::Timeout { frames, pending } if pending.is_empty() => {
                 write!(f, "the frame did not settle in {frames} frames")
             }
+            HeadlessError::Timeout { frames, pending } => write!(
+                f,
+                "the frame did not settle in {frames} frames; still waiting: {}",
+                pending.join("; ")
+            ),
             HeadlessError::Unstable { captures } => write!(
                 f,
                 "{captures} consecutive captures all differed: the scene moves or the output \
@@ -309,6 +318,28 @@ impl HeadlessRenderer {
         self.pending_pipelines().map(|_| ())
     }
 
+    fn timeout(&self, frames: u32) -> HeadlessError {
+        let pending = self
+            .app
+            .get_sub_app(RenderApp)
+            .and_then(|app| app.world().get_resource::<PipelineCache>())
+            .map(|cache| {
+                let pipelines: Vec<_> = cache.pipelines().collect();
+                cache
+                    .waiting_pipelines()
+                    .filter_map(|id| pipelines.get(id))
+                    .map(|pipeline| match &pipeline.state {
+                        CachedPipelineState::Err(error) => {
+                            format!("{} ({error})", pipeline_label(pipeline))
+                        }
+                        _ => pipeline_label(pipeline),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        HeadlessError::Timeout { frames, pending }
+    }
+
     /// Pipelines not yet compiled, or the first failure.
     fn pending_pipelines(&mut self) -> Result<usize, HeadlessError> {
         let Some(render_app) = self.app.get_sub_app(RenderApp) else {
@@ -333,16 +364,16 @@ impl HeadlessRenderer {
             ) {
                 continue;
             }
-            let label = match &pipeline.descriptor {
-                PipelineDescriptor::RenderPipelineDescriptor(d) => d.label.clone(),
-                PipelineDescriptor::ComputePipelineDescriptor(d) => d.label.clone(),
-            };
             return Err(HeadlessError::PipelineFailed(format!(
                 "{}: {error}",
-                label.unwrap_or_default()
+                pipeline_label(pipeline)
             )));
         }
-        Ok(cache.waiting_pipelines().count())
+        let pipelines: Vec<_> = cache.pipelines().collect();
+        Ok(cache
+            .waiting_pipelines()
+            .filter(|&id| !pipelines.get(id).is_some_and(|p| never_compiles(p)))
+            .count())
     }
 
     /// Captures the target once, running frames until the read-back arrives.
@@ -363,9 +394,7 @@ impl HeadlessRenderer {
                 return Ok(Frame::from_image(image));
             }
         }
-        Err(HeadlessError::Timeout {
-            frames: self.max_frames,
-        })
+        Err(self.timeout(self.max_frames))
     }
 
     /// Renders until every pipeline has compiled and two consecutive captures are
@@ -431,7 +460,7 @@ impl HeadlessRenderer {
         let mut waited = 0;
         while settled < 5 {
             if waited >= self.max_frames {
-                return Err(HeadlessError::Timeout { frames: waited });
+                return Err(self.timeout(waited));
             }
             self.app.update();
             waited += 1;
@@ -453,6 +482,25 @@ impl HeadlessRenderer {
         }
         self.capture()
     }
+}
+
+/// A pipeline Bevy queued with the default shader handle: it does so for features the
+/// device lacks (the compute "sparse buffer update pipeline" under WebGL2 limits), and
+/// such a pipeline waits forever without anything ever drawing with it.
+fn never_compiles(pipeline: &CachedPipeline) -> bool {
+    let unset = Handle::<Shader>::default();
+    match &pipeline.descriptor {
+        PipelineDescriptor::RenderPipelineDescriptor(d) => d.vertex.shader == unset,
+        PipelineDescriptor::ComputePipelineDescriptor(d) => d.shader == unset,
+    }
+}
+
+fn pipeline_label(pipeline: &CachedPipeline) -> String {
+    let label = match &pipeline.descriptor {
+        PipelineDescriptor::RenderPipelineDescriptor(d) => d.label.clone(),
+        PipelineDescriptor::ComputePipelineDescriptor(d) => d.label.clone(),
+    };
+    label.unwrap_or_default().into_owned()
 }
 
 /// The render time span a `DiagnosticsStore` path measures on the GPU:

@@ -2,18 +2,16 @@
 //! toon shader sees each light at.
 
 use bevy::{
-    asset::{RenderAssetUsages, uuid_handle},
     pbr::{
         ExtractedDirectionalLight, ExtractedPointLight, GlobalClusterableObjectMeta,
         MAX_DIRECTIONAL_LIGHTS,
     },
     prelude::*,
     render::{
-        Render, RenderApp, RenderSystems,
+        Render, RenderApp, RenderStartup, RenderSystems,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
-        render_asset::RenderAssets,
-        renderer::RenderQueue,
-        storage::{GpuShaderBuffer, ShaderBuffer},
+        render_resource::{Buffer, ShaderType, UniformBuffer},
+        renderer::{RenderDevice, RenderQueue},
     },
 };
 
@@ -60,51 +58,79 @@ impl ToonLight {
 
 /// Slots of directional lights, in the order Bevy uploads them.
 const DIRECTIONAL_SLOTS: usize = MAX_DIRECTIONAL_LIGHTS;
-
-/// `DIRECTIONAL_SLOTS` for `toon.wgsl`, where the clustered lights' slots begin.
-pub(crate) fn directional_slots_def() -> bevy::shader::ShaderDefVal {
-    bevy::shader::ShaderDefVal::UInt("TOON_DIRECTIONAL_SLOTS".into(), DIRECTIONAL_SLOTS as u32)
-}
 /// Slots of clustered (point and spot) lights, by their clusterable-object index;
-/// lights beyond this use the defaults.
+/// lights beyond this use the defaults. More than the 204 clustered lights Bevy binds
+/// on WebGL2-class devices, and small enough for their 16 KiB uniform limit.
 const CLUSTERED_SLOTS: usize = 256;
+const SLOTS: usize = DIRECTIONAL_SLOTS + CLUSTERED_SLOTS;
 
-/// The buffer every [`ToonMaterial`](super::ToonMaterial) reads light settings from:
-/// `DIRECTIONAL_SLOTS` entries by directional-light index, then clustered lights by
-/// their index in Bevy's clustered-light array.
-pub const TOON_LIGHTS_BUFFER: Handle<ShaderBuffer> =
-    uuid_handle!("5b1f3e0a-6c1d-4d0e-9a53-9c3f0f7d2b61");
+/// `toon.wgsl`'s view of the table's size: where the clustered lights' slots begin,
+/// and how many slots there are.
+pub(crate) fn shader_defs() -> [bevy::shader::ShaderDefVal; 2] {
+    use bevy::shader::ShaderDefVal::UInt;
+    [
+        UInt("TOON_DIRECTIONAL_SLOTS".into(), DIRECTIONAL_SLOTS as u32),
+        UInt("TOON_LIGHT_SLOTS".into(), SLOTS as u32),
+    ]
+}
+
+/// GPU layout of the table; matches `ToonLights` in `toon.wgsl`. Each slot is
+/// (banded, bands or 0 for the material's, shadow strength, 0): directional lights
+/// first, by index, then clustered lights by their index in Bevy's clustered-light
+/// array.
+#[derive(ShaderType)]
+pub struct ToonLightSlots {
+    slots: [Vec4; SLOTS],
+}
+
+/// The uniform buffer every [`ToonMaterial`](super::ToonMaterial) reads light settings
+/// from, rewritten every frame. One for all materials, so a light's settings are
+/// uploaded once, not once per material.
+#[derive(Resource)]
+pub struct ToonLightTable(UniformBuffer<ToonLightSlots>);
+
+impl ToonLightTable {
+    pub(crate) fn buffer(&self) -> &Buffer {
+        self.0.buffer().expect("written at startup")
+    }
+}
 
 pub(crate) struct ToonLightPlugin;
 
 impl Plugin for ToonLightPlugin {
     fn build(&self, app: &mut App) {
-        app.add_plugins(ExtractComponentPlugin::<ToonLight>::default());
-        let defaults = encode_all(&[ToonLight::encode(None); DIRECTIONAL_SLOTS + CLUSTERED_SLOTS]);
-        // Written in the render world every frame; the main world never reads it.
-        let buffer = ShaderBuffer::new(&defaults, RenderAssetUsages::RENDER_WORLD);
-        let _ = app
-            .world_mut()
-            .resource_mut::<Assets<ShaderBuffer>>()
-            .insert(&TOON_LIGHTS_BUFFER, buffer);
+        app.register_type::<ToonLight>()
+            .add_plugins(ExtractComponentPlugin::<ToonLight>::default());
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
-        render_app.add_systems(
-            Render,
-            write_toon_lights
-                .in_set(RenderSystems::PrepareResources)
-                .after(bevy::pbr::prepare_lights),
-        );
+        render_app
+            .add_systems(RenderStartup, init_toon_light_table)
+            .add_systems(
+                Render,
+                write_toon_lights
+                    .in_set(RenderSystems::PrepareResources)
+                    .after(bevy::pbr::prepare_lights),
+            );
     }
 }
 
-fn encode_all(entries: &[[f32; 4]]) -> Vec<u8> {
-    entries
-        .iter()
-        .flatten()
-        .flat_map(|v| v.to_le_bytes())
-        .collect()
+fn slots_with(entries: [[f32; 4]; SLOTS]) -> ToonLightSlots {
+    ToonLightSlots {
+        slots: entries.map(Vec4::from_array),
+    }
+}
+
+fn init_toon_light_table(
+    mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
+) {
+    let mut buffer = UniformBuffer::from(slots_with([ToonLight::encode(None); SLOTS]));
+    buffer.set_label(Some("toon_lights"));
+    // Written now so that materials prepared before the first frame's lights can bind it.
+    buffer.write_buffer(&render_device, &render_queue);
+    commands.insert_resource(ToonLightTable(buffer));
 }
 
 /// Builds the per-index settings. Directional lights are ordered as Bevy's
@@ -112,16 +138,14 @@ fn encode_all(entries: &[[f32; 4]]) -> Vec<u8> {
 /// clustered lights use Bevy's own entity -> index map, so the mapping stays right when
 /// lights are added, removed or reordered.
 fn write_toon_lights(
-    buffers: Res<RenderAssets<GpuShaderBuffer>>,
-    queue: Res<RenderQueue>,
+    mut table: ResMut<ToonLightTable>,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
     directional: Query<(Entity, &ExtractedDirectionalLight, Option<&ToonLight>)>,
     clustered: Query<(Entity, &ToonLight), With<ExtractedPointLight>>,
     meta: Res<GlobalClusterableObjectMeta>,
 ) {
-    let Some(gpu) = buffers.get(&TOON_LIGHTS_BUFFER) else {
-        return;
-    };
-    let mut entries = vec![ToonLight::encode(None); DIRECTIONAL_SLOTS + CLUSTERED_SLOTS];
+    let mut entries = [ToonLight::encode(None); SLOTS];
     let mut lights: Vec<_> = directional.iter().collect();
     lights.sort_by_key(|(entity, light, _)| (light.volumetric, light.shadow_maps_enabled, *entity));
     for (slot, (_, _, toon)) in entries.iter_mut().zip(lights) {
@@ -134,5 +158,7 @@ fn write_toon_lights(
             entries[DIRECTIONAL_SLOTS + index] = ToonLight::encode(Some(toon));
         }
     }
-    queue.write_buffer(&gpu.buffer, 0, &encode_all(&entries));
+    // The buffer keeps its size, so the materials' bind groups stay valid.
+    table.0.set(slots_with(entries));
+    table.0.write_buffer(&render_device, &render_queue);
 }

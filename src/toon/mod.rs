@@ -14,14 +14,21 @@ pub use light::ToonLight;
 
 use bevy::{
     asset::{embedded_asset, embedded_path},
+    ecs::system::{SystemParamItem, lifetimeless::SRes},
     mesh::MeshVertexBufferLayoutRef,
     pbr::{
         ExtendedMaterial, MaterialExtension, MaterialExtensionKey, MaterialExtensionPipeline,
         MaterialPlugin,
     },
     prelude::*,
-    render::render_resource::{
-        AsBindGroup, RenderPipelineDescriptor, ShaderType, SpecializedMeshPipelineError,
+    render::{
+        render_resource::{
+            AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry, BindingResources,
+            BufferInitDescriptor, BufferUsages, OwnedBindingResource, RenderPipelineDescriptor,
+            ShaderStages, ShaderType, SpecializedMeshPipelineError, UnpreparedBindGroup,
+            binding_types::uniform_buffer, encase,
+        },
+        renderer::RenderDevice,
     },
     shader::ShaderRef,
 };
@@ -49,9 +56,11 @@ pub type ToonMaterial = ExtendedMaterial<StandardMaterial, ToonShading>;
 /// # Cost
 /// One loop over the lights like `StandardMaterial`'s, with cheaper shading per light;
 /// `texture_levels > 0` adds an sRGB -> L*a*b* -> sRGB round trip per pixel.
-#[derive(Asset, AsBindGroup, Reflect, Debug, Clone, PartialEq)]
+///
+/// Bound as two uniform buffers (the material's settings and the plugin's table of
+/// [`ToonLight`] settings), no storage buffer, so it works on WebGL2-class devices.
+#[derive(Asset, Reflect, Debug, Clone, PartialEq)]
 #[reflect(Default, Debug, Clone, PartialEq)]
-#[uniform(100, ToonShadingUniform)]
 pub struct ToonShading {
     /// Number of discrete lit levels of each light's diffuse term, `1..=16`.
     pub bands: u32,
@@ -73,10 +82,6 @@ pub struct ToonShading {
     pub rim_color: Color,
     /// Width of the rim, `0..=1` of `1 - n.v`.
     pub rim_width: f32,
-    /// Where the shader finds each light's [`ToonLight`] settings. Leave it at its
-    /// default, [`light::TOON_LIGHTS_BUFFER`], which the plugin keeps up to date.
-    #[storage(101, read_only)]
-    pub light_settings: Handle<bevy::render::storage::ShaderBuffer>,
 }
 
 impl Default for ToonShading {
@@ -90,7 +95,6 @@ impl Default for ToonShading {
             specular_size: 0.1,
             rim_color: Color::BLACK,
             rim_width: 0.2,
-            light_settings: light::TOON_LIGHTS_BUFFER,
         }
     }
 }
@@ -147,6 +151,65 @@ impl From<&ToonShading> for ToonShadingUniform {
     }
 }
 
+/// Binding of the material's [`ToonShadingUniform`] in `toon.wgsl`.
+const SHADING_BINDING: u32 = 100;
+/// Binding of the plugin's [`light::ToonLightTable`] in `toon.wgsl`.
+const LIGHTS_BINDING: u32 = 101;
+
+/// By hand rather than derived: the derive binds a shared buffer only as storage,
+/// which WebGL2-class devices lack; the light table is a uniform here.
+impl AsBindGroup for ToonShading {
+    type Data = ();
+    type Param = Option<SRes<light::ToonLightTable>>;
+
+    fn label() -> &'static str {
+        "ToonShading"
+    }
+
+    fn bind_group_data(&self) -> Self::Data {}
+
+    fn unprepared_bind_group(
+        &self,
+        _layout: &BindGroupLayout,
+        render_device: &RenderDevice,
+        lights: &mut SystemParamItem<'_, '_, Self::Param>,
+        _force_no_bindless: bool,
+    ) -> Result<UnpreparedBindGroup, AsBindGroupError> {
+        let Some(lights) = lights else {
+            return Err(AsBindGroupError::RetryNextUpdate);
+        };
+        let mut shading = encase::UniformBuffer::new(Vec::new());
+        shading
+            .write(&ToonShadingUniform::from(self))
+            .expect("a ToonShadingUniform fits its buffer");
+        let shading = render_device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some("toon_shading"),
+            usage: BufferUsages::UNIFORM | BufferUsages::COPY_DST,
+            contents: shading.as_ref(),
+        });
+        Ok(UnpreparedBindGroup {
+            bindings: BindingResources(vec![
+                (SHADING_BINDING, OwnedBindingResource::Buffer(shading)),
+                (
+                    LIGHTS_BINDING,
+                    OwnedBindingResource::Buffer(lights.buffer().clone()),
+                ),
+            ]),
+        })
+    }
+
+    fn bind_group_layout_entries(
+        _render_device: &RenderDevice,
+        _force_no_bindless: bool,
+    ) -> Vec<BindGroupLayoutEntry> {
+        let visibility = ShaderStages::VERTEX | ShaderStages::FRAGMENT;
+        vec![
+            uniform_buffer::<ToonShadingUniform>(false).build(SHADING_BINDING, visibility),
+            uniform_buffer::<light::ToonLightSlots>(false).build(LIGHTS_BINDING, visibility),
+        ]
+    }
+}
+
 impl MaterialExtension for ToonShading {
     fn fragment_shader() -> ShaderRef {
         ShaderRef::Path(
@@ -162,7 +225,7 @@ impl MaterialExtension for ToonShading {
         _key: MaterialExtensionKey<Self>,
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
-            fragment.shader_defs.push(light::directional_slots_def());
+            fragment.shader_defs.extend(light::shader_defs());
         }
         Ok(())
     }

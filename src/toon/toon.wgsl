@@ -36,17 +36,24 @@ struct ToonShading {
     rim_width: f32,
 }
 
-@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
 // Per-light ToonLight settings (banded, bands or 0, shadow strength, 0): directional
-// lights first, by index, then clustered lights by id (see toon/light.rs).
-@group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> toon_lights: array<vec4<f32>>;
+// lights first, by index, then clustered lights by id; mirrors `ToonLightSlots` in
+// `light.rs`, whose sizes arrive as shader defs.
+struct ToonLights {
+    slots: array<vec4<f32>, #{TOON_LIGHT_SLOTS}>,
+}
 
-// Bevy's MAX_DIRECTIONAL_LIGHTS, from `light.rs` as a shader def.
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
+@group(#{MATERIAL_BIND_GROUP}) @binding(101) var<uniform> toon_lights: ToonLights;
+
+// Bevy's MAX_DIRECTIONAL_LIGHTS.
 const DIRECTIONAL_SLOTS: u32 = #{TOON_DIRECTIONAL_SLOTS}u;
 
+// Lights past the table take ToonLight's defaults: banded, the material's band count,
+// full shadows.
 fn light_settings(slot: u32) -> vec4<f32> {
-    if slot < arrayLength(&toon_lights) {
-        return toon_lights[slot];
+    if slot < #{TOON_LIGHT_SLOTS}u {
+        return toon_lights.slots[slot];
     }
     return vec4(1.0, 0.0, 1.0, 0.0);
 }
