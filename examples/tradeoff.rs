@@ -18,6 +18,8 @@
 mod ao_reference;
 #[path = "common/ao_scenes.rs"]
 mod ao_scenes;
+#[path = "common/size.rs"]
+mod size;
 #[path = "common/statue_scene.rs"]
 mod statue_scene;
 
@@ -43,7 +45,7 @@ const BEVY_RADIUS: f32 = ao_reference::BEVY_SSAO_RADIUS;
 #[derive(Parser, Debug)]
 struct Args {
     /// Image size, WIDTHxHEIGHT.
-    #[arg(long, default_value = "320x240", value_parser = parse_size)]
+    #[arg(long, default_value = "320x240", value_parser = size::parse_size)]
     size: UVec2,
     /// Frames timed per point, after warm-up.
     #[arg(long, default_value_t = 24)]
@@ -60,12 +62,6 @@ struct Args {
     /// Where the CSV, table and plot go.
     #[arg(long, default_value = "docs")]
     out: PathBuf,
-}
-
-fn parse_size(text: &str) -> Result<UVec2, String> {
-    let (w, h) = text.split_once('x').ok_or("expected WIDTHxHEIGHT")?;
-    let parse = |s: &str| s.parse::<u32>().map_err(|e| e.to_string());
-    Ok(UVec2::new(parse(w)?, parse(h)?))
 }
 
 /// What one measured point ran.

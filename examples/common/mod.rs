@@ -5,6 +5,8 @@ use bevy::{camera::RenderTarget, prelude::*};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use clap::Parser;
 
+mod size;
+
 /// Options every example takes.
 #[derive(Parser, Debug, Clone)]
 pub struct Options {
@@ -12,7 +14,7 @@ pub struct Options {
     #[arg(long)]
     pub screenshot: Option<std::path::PathBuf>,
     /// Window or image size, as WIDTHxHEIGHT.
-    #[arg(long, default_value = "1024x768", value_parser = parse_size)]
+    #[arg(long, default_value = "1024x768", value_parser = size::parse_size)]
     pub size: UVec2,
     /// Show an NPR buffer instead of the scene.
     #[arg(long, value_enum)]
@@ -62,14 +64,6 @@ impl From<DebugViewArg> for NprDebugView {
             DebugViewArg::Edges => NprDebugView::Edges,
         }
     }
-}
-
-fn parse_size(text: &str) -> Result<UVec2, String> {
-    let (w, h) = text
-        .split_once('x')
-        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got {text:?}"))?;
-    let parse = |s: &str| s.trim().parse::<u32>().map_err(|e| format!("{s:?}: {e}"));
-    Ok(UVec2::new(parse(w)?, parse(h)?).max(UVec2::ONE))
 }
 
 /// Builds the scene into `world`; `camera` is inserted on the camera the scene spawns.
