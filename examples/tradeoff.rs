@@ -14,6 +14,8 @@
 //! the tests' build serves (the full sweep takes about 13 minutes on 2 cores with
 //! Mesa's llvmpipe).
 
+#[path = "common/ao_error.rs"]
+mod ao_error;
 #[path = "common/ao_reference.rs"]
 mod ao_reference;
 #[path = "common/ao_scenes.rs"]
@@ -25,7 +27,8 @@ mod statue_scene;
 
 use std::{fmt::Write as _, path::PathBuf};
 
-use ao_reference::{AoError, RayScene, ReferenceAo, camera_rays, compare};
+use ao_error::{AoError, compare};
+use ao_reference::{RayScene, ReferenceAo, camera_rays};
 use ao_scenes::AoScene;
 use bevy::{
     pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel},
@@ -270,7 +273,7 @@ fn run_scene(
     // The GPU's view depth, to mask pixels where it and the reference see different
     // surfaces.
     let depth_ssao = Ssao {
-        radius: ao_reference::DEPTH_VIEW_RADIUS,
+        radius: ao_error::DEPTH_VIEW_RADIUS,
         ..Ssao::high()
     };
     let depth_frame = bench.show(
@@ -280,8 +283,8 @@ fn run_scene(
         },
         NprDebugView::Depth,
     );
-    let gpu_depths = ao_reference::depths_from_debug_view(&depth_frame.rgba);
-    let same_surface = ao_reference::same_surface(&gpu_depths);
+    let gpu_depths = ao_error::depths_from_debug_view(&depth_frame.rgba);
+    let same_surface = ao_error::same_surface(&gpu_depths);
 
     let camera = bench.camera;
     let world = bench.world();

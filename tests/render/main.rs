@@ -6,6 +6,8 @@
 //! on the machine's Vulkan adapter (Mesa's software driver without a GPU); a machine
 //! with no adapter fails them.
 
+#[path = "../../examples/common/ao_error.rs"]
+mod ao_error;
 #[path = "../../examples/common/ao_reference.rs"]
 mod ao_reference;
 #[path = "../../examples/common/ao_scenes.rs"]

@@ -1,13 +1,12 @@
 //! The ray-traced reference AO (examples/common/ao_reference.rs) and the metrics the
-//! `tradeoff` sweep compares with it; and our SSAO's error against it on the room.
+//! `tradeoff` sweep compares with it (examples/common/ao_error.rs); and our SSAO's
+//! error against it on the room.
 
 use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 
-use crate::ao_reference::{
-    BEVY_SSAO_RADIUS, DEPTH_VIEW_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays, compare,
-    depths_from_debug_view, same_surface,
-};
+use crate::ao_error::{DEPTH_VIEW_RADIUS, compare, depths_from_debug_view, same_surface};
+use crate::ao_reference::{BEVY_SSAO_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
 
