@@ -1,0 +1,123 @@
+//! The speed-for-accuracy trade, measured: on generated scenes, sweeps `Ssao`'s sample
+//! count, resolution, blur and radius, and Bevy's own SSAO at its four presets; for
+//! every point, the GPU time of the AO passes (from the render time spans) and the
+//! error of the AO buffer against a ray-traced reference. Writes a CSV of every point,
+//! a markdown table and a PNG plot of error against GPU time.
+//!
+//! ```sh
+//! cargo run --features inspector --example tradeoff        # the full sweep, to docs/
+//! cargo run --features inspector --example tradeoff -- --quick --out /tmp/tradeoff
+//! ```
+//!
+//! The GPU times do not depend on the build profile (they are the adapter's); the
+//! reference's ray casts run in `obvhs`, which the dev profile builds optimised, so
+//! the tests' build serves (the full sweep takes about 13 minutes on 2 cores with
+//! Mesa's llvmpipe).
+//!
+//! `sweep` measures the points, `report` writes (and reads back) the CSV and writes
+//! the table, `plot` draws the plot.
+
+#[path = "../common/ao_error.rs"]
+mod ao_error;
+#[path = "../common/ao_reference.rs"]
+mod ao_reference;
+#[path = "../common/ao_scenes.rs"]
+mod ao_scenes;
+mod plot;
+mod report;
+#[path = "../common/size.rs"]
+mod size;
+#[path = "../common/statue_scene.rs"]
+mod statue_scene;
+mod sweep;
+
+use std::path::PathBuf;
+
+use ao_scenes::AoScene;
+use bevy::prelude::*;
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Measures AO error against GPU time for our SSAO and Bevy's; writes a CSV, a
+/// markdown table and a plot.
+#[derive(Parser, Debug)]
+struct Args {
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x240", value_parser = size::parse_size)]
+    size: UVec2,
+    /// Frames timed per point, after warm-up.
+    #[arg(long, default_value_t = 24)]
+    frames: u32,
+    /// A small sweep (a few points per scene), to try the pipeline quickly.
+    #[arg(long)]
+    quick: bool,
+    /// Only these scenes (statue, room, branches).
+    #[arg(long, value_delimiter = ',')]
+    scenes: Vec<String>,
+    /// Redraw the table and plot from this CSV of an earlier run instead of measuring.
+    #[arg(long)]
+    from_csv: Option<PathBuf>,
+    /// Where the CSV, table and plot go.
+    #[arg(long, default_value = "docs")]
+    out: PathBuf,
+}
+
+fn main() {
+    let args = Args::parse();
+    std::fs::create_dir_all(&args.out).expect("create the output folder");
+    if let Some(csv) = &args.from_csv {
+        let points = report::read_csv(csv);
+        let mut names: Vec<&str> = Vec::new();
+        for p in &points {
+            if !names.contains(&p.scene.as_str()) {
+                names.push(&p.scene);
+            }
+        }
+        report::write_table(
+            &points,
+            &names,
+            args.size,
+            args.frames,
+            &args.out.join("tradeoff.md"),
+        );
+        plot::write_plot(&points, &names, &args.out.join("tradeoff.png"));
+        println!("redrew {}/tradeoff.{{md,png}}", args.out.display());
+        return;
+    }
+    let scenes: Vec<AoScene> = if args.scenes.is_empty() {
+        ao_scenes::SCENES.to_vec()
+    } else {
+        args.scenes
+            .iter()
+            .map(|name| ao_scenes::scene(name).unwrap_or_else(|| panic!("no scene {name:?}")))
+            .collect()
+    };
+    let methods = sweep::sweep(args.quick);
+    let progress = ProgressBar::new((methods.len() * scenes.len()) as u64).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} [{elapsed_precise}, ~{eta}] {msg}")
+            .unwrap(),
+    );
+    let mut points = Vec::new();
+    for scene in &scenes {
+        points.extend(sweep::run_scene(
+            scene,
+            args.size,
+            args.frames,
+            &methods,
+            &progress,
+            &args.out,
+        ));
+    }
+    progress.finish_and_clear();
+    let names: Vec<&str> = scenes.iter().map(|s| s.name).collect();
+    report::write_csv(&points, &args.out.join("tradeoff.csv"));
+    report::write_table(
+        &points,
+        &names,
+        args.size,
+        args.frames,
+        &args.out.join("tradeoff.md"),
+    );
+    plot::write_plot(&points, &names, &args.out.join("tradeoff.png"));
+    println!("wrote {}/tradeoff.{{csv,md,png}}", args.out.display());
+}

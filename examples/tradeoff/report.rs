@@ -1,0 +1,226 @@
+//! The results as text: the CSV of every point (written, and read back by its header
+//! row to redraw from an earlier run) and the markdown table.
+
+use std::{collections::HashMap, fmt::Write as _, path::Path, str::FromStr};
+
+use bevy::prelude::*;
+use bevy_npr_ssao::prelude::*;
+
+use crate::ao_error::AoError;
+use crate::sweep::{BEVY_QUALITIES, BEVY_RADIUS, Method, Point, blur_name};
+
+/// The CSV's columns, in the order [`write_csv`] writes them.
+const COLUMNS: [&str; 13] = [
+    "scene",
+    "method",
+    "label",
+    "samples",
+    "resolution",
+    "blur",
+    "radius",
+    "gpu_ms",
+    "rmse",
+    "bias",
+    "ssim",
+    "pixels",
+    "pareto",
+];
+
+/// Writes every point, one row each, after a header row of [`COLUMNS`].
+pub fn write_csv(points: &[Point], path: &Path) {
+    let mut csv = COLUMNS.join(",") + "\n";
+    for p in points {
+        let (method, samples, resolution, blur) = match &p.method {
+            Method::Ours { ssao, .. } => (
+                "ours",
+                ssao.samples.to_string(),
+                format!("{:?}", ssao.resolution),
+                blur_name(ssao.blur).to_string(),
+            ),
+            Method::Bevy(..) => ("bevy", String::new(), "Full".into(), "bevy denoise".into()),
+        };
+        writeln!(
+            csv,
+            "{},{method},{},{samples},{resolution},{blur},{:.4},{:.4},{:.5},{:.5},{:.5},{},{}",
+            p.scene,
+            p.method.label(),
+            p.method.radius(),
+            p.gpu_ms,
+            p.error.rmse,
+            p.error.bias,
+            p.error.ssim,
+            p.error.pixels,
+            p.on_front
+        )
+        .unwrap();
+    }
+    std::fs::write(path, csv).expect("write the CSV");
+}
+
+/// The points of a CSV written by [`write_csv`]. Fields are found by the header row's
+/// column names, so a CSV with its columns reordered or others added still reads.
+pub fn read_csv(path: &Path) -> Vec<Point> {
+    let text = std::fs::read_to_string(path).expect("read the CSV");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().expect("a header row").split(',').collect();
+    // Every column is looked up before any row is read, so a missing one is reported
+    // by name rather than as a failed parse further down.
+    let index: HashMap<&str, usize> = COLUMNS
+        .iter()
+        .map(|&name| {
+            let column = header.iter().position(|&h| h == name);
+            (
+                name,
+                column.unwrap_or_else(|| panic!("{}: no column {name:?}", path.display())),
+            )
+        })
+        .collect();
+    lines
+        .filter(|line| !line.is_empty())
+        .map(|line| {
+            let fields: Vec<&str> = line.split(',').collect();
+            let field = |name: &str| fields[index[name]];
+            let number = |name: &str| parse::<f64>(name, field(name));
+            let method = if field("method") == "bevy" {
+                let name = field("label").trim_start_matches("Bevy ");
+                let &(name, quality) = BEVY_QUALITIES
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .unwrap_or_else(|| panic!("no Bevy SSAO quality {name:?}"));
+                Method::Bevy(name, quality)
+            } else {
+                let ssao = Ssao {
+                    samples: parse("samples", field("samples")),
+                    resolution: match field("resolution") {
+                        "Full" => AoResolution::Full,
+                        "Half" => AoResolution::Half,
+                        other => panic!("no resolution {other:?}"),
+                    },
+                    blur: match field("blur") {
+                        "no blur" => AoBlur::None,
+                        "box" => AoBlur::Box,
+                        "bilateral" => AoBlur::bilateral(),
+                        other => panic!("no blur {other:?}"),
+                    },
+                    radius: number("radius") as f32,
+                    intensity: 1.0,
+                    ..Ssao::high()
+                };
+                let preset = field("label")
+                    .strip_prefix("Ssao::")
+                    .and_then(|p| p.strip_suffix("()"))
+                    .map(|label| {
+                        Ssao::PRESETS
+                            .iter()
+                            .find(|(name, _)| *name == label)
+                            .unwrap_or_else(|| panic!("no preset Ssao::{label}()"))
+                            .0
+                    });
+                Method::Ours { ssao, preset }
+            };
+            Point {
+                scene: field("scene").to_string(),
+                method,
+                gpu_ms: number("gpu_ms"),
+                error: AoError {
+                    rmse: number("rmse") as f32,
+                    bias: number("bias") as f32,
+                    ssim: number("ssim") as f32,
+                    pixels: parse("pixels", field("pixels")),
+                },
+                on_front: field("pareto") == "true",
+            }
+        })
+        .collect()
+}
+
+/// A CSV field as a `T`, or a panic naming the column.
+fn parse<T: FromStr>(column: &str, text: &str) -> T
+where
+    T::Err: std::fmt::Display,
+{
+    text.parse()
+        .unwrap_or_else(|e| panic!("{column} {text:?}: {e}"))
+}
+
+/// The cheapest of our grid points with an RMSE no higher than `rmse` and an SSIM no
+/// lower than `ssim`.
+fn cheapest_as_accurate<'a>(
+    points: &'a [Point],
+    scene: &str,
+    rmse: f32,
+    ssim: f32,
+) -> Option<&'a Point> {
+    points
+        .iter()
+        .filter(|p| {
+            p.scene == scene && p.is_grid_point() && p.error.rmse <= rmse && p.error.ssim >= ssim
+        })
+        .min_by(|a, b| a.gpu_ms.total_cmp(&b.gpu_ms))
+}
+
+/// The markdown table: per scene, every point off the grid at Bevy's radius beside the
+/// cheapest grid points as accurate, then the grid's Pareto front. `size` and
+/// `frames` are what the points were measured with, for the heading.
+pub fn write_table(points: &[Point], scenes: &[&str], size: UVec2, frames: u32, path: &Path) {
+    let mut md = format!(
+        "# Speed for accuracy\n\nGenerated by `cargo run --features inspector --example tradeoff` at \
+         {}x{} on the adapter it ran on; GPU time = mean of the AO passes' time spans over \
+         {} frames (ours: `npr/gbuffer` + `npr/ssao` + `npr/blur`; Bevy: `ssao`). Error \
+         against the ray-traced reference at radius {BEVY_RADIUS:.4} (Bevy's), intensity 1.\n\n",
+        size.x, size.y, frames
+    );
+    for &scene in scenes {
+        writeln!(md, "## {scene}\n").unwrap();
+        md.push_str("| method | GPU ms | RMSE | bias | SSIM | cheapest of our grid with RMSE as low | time ratio | ... and SSIM as high | time ratio |\n|---|---|---|---|---|---|---|---|---|\n");
+        for p in points
+            .iter()
+            .filter(|p| p.scene == scene && !p.is_grid_point() && p.method.radius() == BEVY_RADIUS)
+        {
+            let cheapest = |ssim: f32| match cheapest_as_accurate(points, scene, p.error.rmse, ssim)
+            {
+                Some(o) => format!(
+                    "{:?} {} {} spp, {:.3} ms | {:.2}",
+                    o.ours().resolution,
+                    blur_name(o.ours().blur),
+                    o.ours().samples,
+                    o.gpu_ms,
+                    o.gpu_ms / p.gpu_ms
+                ),
+                None => "none | -".into(),
+            };
+            writeln!(
+                md,
+                "| {} | {:.3} | {:.4} | {:+.4} | {:.3} | {} | {} |",
+                p.method.label(),
+                p.gpu_ms,
+                p.error.rmse,
+                p.error.bias,
+                p.error.ssim,
+                cheapest(f32::NEG_INFINITY),
+                cheapest(p.error.ssim)
+            )
+            .unwrap();
+        }
+        md.push_str("\nPareto front of our grid (time, RMSE):\n\n");
+        let mut front: Vec<&Point> = points
+            .iter()
+            .filter(|p| p.scene == scene && p.on_front)
+            .collect();
+        front.sort_by(|a, b| a.gpu_ms.total_cmp(&b.gpu_ms));
+        for p in front {
+            writeln!(
+                md,
+                "- {:?}, {}, {} spp: {:.3} ms, RMSE {:.4}",
+                p.ours().resolution,
+                blur_name(p.ours().blur),
+                p.ours().samples,
+                p.gpu_ms,
+                p.error.rmse
+            )
+            .unwrap();
+        }
+        md.push('\n');
+    }
+    std::fs::write(path, md).expect("write the table");
+}

@@ -1,0 +1,372 @@
+//! Measuring the points: what each point runs ([`Method`]), the list of them, and for
+//! every scene a headless renderer that times each point's AO passes and compares its
+//! AO buffer with the ray-traced reference.
+
+use bevy::{
+    pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel},
+    prelude::*,
+};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
+use indicatif::ProgressBar;
+
+use crate::ao_error::{self, AoError, compare};
+use crate::ao_reference::{RayScene, ReferenceAo, camera_rays};
+use crate::ao_scenes::AoScene;
+
+/// The main sweep runs at Bevy's fixed radius, so every point is compared with the
+/// same reference.
+pub const BEVY_RADIUS: f32 = crate::ao_reference::BEVY_SSAO_RADIUS;
+
+/// Bevy's SSAO quality levels by the names the CSV and the plot give them: one table,
+/// so that reading a CSV back yields the same `&'static str` the sweep wrote.
+pub const BEVY_QUALITIES: [(&str, ScreenSpaceAmbientOcclusionQualityLevel); 4] = [
+    ("Low", ScreenSpaceAmbientOcclusionQualityLevel::Low),
+    ("Medium", ScreenSpaceAmbientOcclusionQualityLevel::Medium),
+    ("High", ScreenSpaceAmbientOcclusionQualityLevel::High),
+    ("Ultra", ScreenSpaceAmbientOcclusionQualityLevel::Ultra),
+];
+
+/// What one measured point ran.
+#[derive(Clone, Debug)]
+pub enum Method {
+    /// Our SSAO; `preset` is the name in `Ssao::PRESETS` it was made from, if any.
+    Ours {
+        ssao: Ssao,
+        preset: Option<&'static str>,
+    },
+    /// Bevy's SSAO at one quality level, with its name from [`BEVY_QUALITIES`].
+    Bevy(&'static str, ScreenSpaceAmbientOcclusionQualityLevel),
+}
+
+impl Method {
+    /// The AO radius the point ran at (and its reference was cast with).
+    pub fn radius(&self) -> f32 {
+        match self {
+            Method::Ours { ssao, .. } => ssao.radius,
+            Method::Bevy(..) => BEVY_RADIUS,
+        }
+    }
+
+    /// The curve this point belongs to in the plot.
+    pub fn family(&self) -> String {
+        match self {
+            Method::Ours { ssao, .. } => family_name(ssao.resolution, ssao.blur),
+            Method::Bevy(..) => "Bevy".into(),
+        }
+    }
+
+    /// The name of the point in the CSV, the table and the progress bar.
+    pub fn label(&self) -> String {
+        match self {
+            Method::Ours { ssao, preset } => preset.map_or_else(
+                || format!("ours {} spp", ssao.samples),
+                |p| format!("Ssao::{p}()"),
+            ),
+            Method::Bevy(name, _) => format!("Bevy {name}"),
+        }
+    }
+}
+
+/// The plot's name for the curve of one resolution and blur.
+pub fn family_name(resolution: AoResolution, blur: AoBlur) -> String {
+    format!("{resolution:?}, {}", blur_name(blur))
+}
+
+/// The blur's name in the CSV, the table and the plot.
+pub fn blur_name(blur: AoBlur) -> &'static str {
+    match blur {
+        AoBlur::None => "no blur",
+        AoBlur::Box => "box",
+        AoBlur::Bilateral { .. } => "bilateral",
+    }
+}
+
+/// One row of the results.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The `AoScene` name.
+    pub scene: String,
+    pub method: Method,
+    /// Mean GPU milliseconds of the AO passes.
+    pub gpu_ms: f64,
+    pub error: AoError,
+    /// On the Pareto front of our grid in this scene (see [`mark_pareto_front`]).
+    pub on_front: bool,
+}
+
+impl Point {
+    /// Our settings of the point; only for our points.
+    pub fn ours(&self) -> Ssao {
+        match self.method {
+            Method::Ours { ssao, .. } => ssao,
+            Method::Bevy(..) => unreachable!("only our points"),
+        }
+    }
+
+    /// Whether the point is on our grid at Bevy's radius (not a preset, not the radius
+    /// sweep, not Bevy's): the points the front and the "cheapest as accurate" columns
+    /// choose from.
+    pub fn is_grid_point(&self) -> bool {
+        matches!(self.method, Method::Ours { preset: None, ssao } if ssao.radius == BEVY_RADIUS)
+    }
+}
+
+/// The points of the sweep: a grid at Bevy's radius, a radius sweep, our presets.
+pub fn sweep(quick: bool) -> Vec<Method> {
+    let samples: &[u32] = if quick {
+        &[4, 32]
+    } else {
+        &[1, 2, 4, 8, 16, 32, 64, 128]
+    };
+    let blurs: &[AoBlur] = if quick {
+        &[AoBlur::None, AoBlur::bilateral()]
+    } else {
+        &[AoBlur::None, AoBlur::Box, AoBlur::bilateral()]
+    };
+    // The estimator itself is measured: no artistic exponent.
+    let base = Ssao {
+        radius: BEVY_RADIUS,
+        intensity: 1.0,
+        ..Ssao::high()
+    };
+    let mut methods = Vec::new();
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        for &blur in blurs {
+            for &samples in samples {
+                let ssao = Ssao {
+                    samples,
+                    resolution,
+                    blur,
+                    ..base
+                };
+                methods.push(Method::Ours { ssao, preset: None });
+            }
+        }
+    }
+    if !quick {
+        for radius in [0.25, 0.5, 1.0] {
+            let ssao = Ssao { radius, ..base };
+            methods.push(Method::Ours { ssao, preset: None });
+        }
+    }
+    for (name, preset) in Ssao::PRESETS {
+        let ssao = Ssao {
+            radius: BEVY_RADIUS,
+            intensity: 1.0,
+            ..preset
+        };
+        methods.push(Method::Ours {
+            ssao,
+            preset: Some(name),
+        });
+    }
+    methods.extend(BEVY_QUALITIES.map(|(name, quality)| Method::Bevy(name, quality)));
+    methods
+}
+
+/// A headless renderer showing one scene through one camera.
+struct Bench {
+    renderer: HeadlessRenderer,
+    camera: Entity,
+    frames: u32,
+}
+
+impl Bench {
+    fn new(scene: &AoScene, size: UVec2, frames: u32) -> Self {
+        let mut renderer = HeadlessRenderer::with_plugins(size, |plugins| {
+            plugins.disable::<bevy::winit::WinitPlugin>()
+        });
+        renderer
+            .app_mut()
+            .add_plugins((NprPlugin, bevy::render::diagnostic::RenderDiagnosticsPlugin));
+        let target = renderer.target();
+        let camera = scene.spawn_with_camera(renderer.app_mut().world_mut(), target);
+        Self {
+            renderer,
+            camera,
+            frames,
+        }
+    }
+
+    fn world(&mut self) -> &mut World {
+        self.renderer.app_mut().world_mut()
+    }
+
+    /// Switches the camera to `method` showing `view`, renders a settled frame.
+    fn show(&mut self, method: &Method, view: NprDebugView) -> Frame {
+        let camera = self.camera;
+        let mut entity = self.world().entity_mut(camera);
+        match method {
+            Method::Ours { ssao, .. } => {
+                entity.remove::<ScreenSpaceAmbientOcclusion>();
+                entity.insert((*ssao, view));
+            }
+            Method::Bevy(_, quality) => {
+                entity.remove::<Ssao>();
+                entity.insert((
+                    ScreenSpaceAmbientOcclusion {
+                        quality_level: *quality,
+                        ..default()
+                    },
+                    NprDebugView::BevySsao,
+                ));
+            }
+        }
+        self.renderer
+            .render()
+            .unwrap_or_else(|e| panic!("render: {e}"))
+    }
+
+    /// Mean GPU milliseconds of the AO passes of `method` over the timed frames.
+    fn time(&mut self, method: &Method) -> f64 {
+        self.renderer.clear_timings();
+        for _ in 0..self.frames {
+            self.renderer.update().unwrap_or_else(|e| panic!("{e}"));
+        }
+        let spans: &[&str] = match method {
+            Method::Ours { .. } => &["npr/gbuffer", "npr/ssao", "npr/blur"],
+            Method::Bevy(..) => &["ssao"],
+        };
+        self.renderer
+            .gpu_timings()
+            .into_iter()
+            .filter(|(span, _)| spans.contains(&span.as_str()))
+            .map(|(_, ms)| ms)
+            .sum()
+    }
+}
+
+/// Measures every method on `scene` at `size`, timing `frames` frames each; writes
+/// the reference, `Ssao::high()` and Bevy High side by side to
+/// `out/tradeoff_<scene>.png`.
+pub fn run_scene(
+    scene: &AoScene,
+    size: UVec2,
+    frames: u32,
+    methods: &[Method],
+    progress: &ProgressBar,
+    out: &std::path::Path,
+) -> Vec<Point> {
+    let mut bench = Bench::new(scene, size, frames);
+    // The GPU's view depth, to mask pixels where it and the reference see different
+    // surfaces.
+    let depth_ssao = Ssao {
+        radius: ao_error::DEPTH_VIEW_RADIUS,
+        ..Ssao::high()
+    };
+    let depth_frame = bench.show(
+        &Method::Ours {
+            ssao: depth_ssao,
+            preset: None,
+        },
+        NprDebugView::Depth,
+    );
+    let gpu_depths = ao_error::depths_from_debug_view(&depth_frame.rgba);
+    let same_surface = ao_error::same_surface(&gpu_depths);
+
+    let camera = bench.camera;
+    let world = bench.world();
+    let ray_scene = RayScene::from_world(world);
+    let rays = camera_rays(world, camera, size);
+
+    let mut references: Vec<(f32, ReferenceAo, Vec<bool>)> = Vec::new();
+    let mut points = Vec::new();
+    // Reference, Ssao::high() and Bevy High side by side, to look at.
+    let mut strip: Vec<(&'static str, Vec<f32>)> = Vec::new();
+    for method in methods {
+        let radius = method.radius();
+        if !references.iter().any(|(r, ..)| *r == radius) {
+            progress.set_message(format!(
+                "{}: reference AO at radius {radius:.3}",
+                scene.name
+            ));
+            let reference = ReferenceAo::compute(&ray_scene, size, &rays, radius);
+            let mask = reference.mask(&same_surface);
+            let line = format!(
+                "{}: reference at radius {radius:.3}: {} triangles, {:.1} M rays, max standard error {:.4}, {} of {} pixels compared",
+                scene.name,
+                ray_scene.len(),
+                reference.rays as f64 / 1e6,
+                reference.max_std_error(),
+                mask.iter().filter(|&&m| m).count(),
+                mask.len()
+            );
+            progress.suspend(|| eprintln!("{line}"));
+            references.push((radius, reference, mask));
+        }
+        let (_, reference, mask) = references.iter().find(|(r, ..)| *r == radius).unwrap();
+        progress.set_message(format!("{}: {}", scene.name, method.label()));
+        let values = bench.show(method, NprDebugView::BlurredAo).values();
+        let gpu_ms = bench.time(method);
+        let error = compare(&reference.ao, &values, mask, size.x as usize);
+        if radius == BEVY_RADIUS && strip.is_empty() {
+            strip.push((
+                "reference",
+                reference
+                    .ao
+                    .iter()
+                    .map(|a| if a.is_nan() { 1.0 } else { *a })
+                    .collect(),
+            ));
+        }
+        match method {
+            Method::Ours {
+                preset: Some("high"),
+                ..
+            } => strip.push(("Ssao::high()", values.clone())),
+            Method::Bevy("High", _) => strip.push(("Bevy High", values.clone())),
+            _ => {}
+        }
+        points.push(Point {
+            scene: scene.name.to_string(),
+            method: method.clone(),
+            gpu_ms,
+            error,
+            on_front: false,
+        });
+        progress.inc(1);
+    }
+    mark_pareto_front(&mut points);
+    write_strip(
+        &strip,
+        size,
+        &out.join(format!("tradeoff_{}.png", scene.name)),
+    );
+    points
+}
+
+/// AO images side by side, grey levels = AO.
+fn write_strip(images: &[(&str, Vec<f32>)], size: UVec2, path: &std::path::Path) {
+    let mut strip = image::GrayImage::new(size.x * images.len() as u32, size.y);
+    for (i, (_, values)) in images.iter().enumerate() {
+        for (j, value) in values.iter().enumerate() {
+            let (x, y) = (j as u32 % size.x, j as u32 / size.x);
+            strip.put_pixel(
+                i as u32 * size.x + x,
+                y,
+                image::Luma([(value.clamp(0.0, 1.0) * 255.0).round() as u8]),
+            );
+        }
+    }
+    strip.save(path).expect("write the AO images");
+}
+
+/// Our grid points at Bevy's radius that no other such point beats on both time and
+/// error.
+fn mark_pareto_front(points: &mut [Point]) {
+    let candidates: Vec<(f64, f32)> = points
+        .iter()
+        .filter(|p| p.is_grid_point())
+        .map(|p| (p.gpu_ms, p.error.rmse))
+        .collect();
+    for point in points.iter_mut().filter(|p| p.is_grid_point()) {
+        point.on_front = !candidates.iter().any(|&(ms, rmse)| {
+            ms <= point.gpu_ms
+                && rmse <= point.error.rmse
+                && (ms < point.gpu_ms || rmse < point.error.rmse)
+        });
+    }
+}
