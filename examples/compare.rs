@@ -16,15 +16,32 @@ mod statue_scene;
 
 use bevy::{prelude::*, render::view::Msaa};
 use bevy_npr_ssao::prelude::*;
-use common::{CameraTarget, Options};
+use clap::Parser;
+use common::{CameraTarget, SceneOptions};
 use quadrants::Quadrant;
 
-fn main() {
-    common::run("compare", build_scene, quadrants::fit_quadrants);
+/// The statue through four cameras: toon only, + SSAO, + outlines, both.
+#[derive(Parser, Debug)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneOptions,
+    /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
+    #[arg(long)]
+    standard_material: bool,
 }
 
-fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
-    statue_scene::spawn_statue(world, options.standard_material);
+fn main() {
+    let args = Args::parse();
+    common::run(
+        "compare",
+        &args.scene,
+        |world, target| build_scene(world, &args, target),
+        quadrants::fit_quadrants,
+    );
+}
+
+fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
+    statue_scene::spawn_statue(world, args.standard_material);
     for quadrant in 0..4 {
         let mut camera = world.spawn((
             Camera3d::default(),
@@ -34,7 +51,7 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
             },
             Transform::from_xyz(5.5, 4.5, 7.5).looking_at(Vec3::new(0.0, 1.6, 0.0), Vec3::Y),
             Msaa::Off,
-            target.bundle(options),
+            target.bundle(),
             Quadrant(quadrant),
         ));
         if quadrant % 2 == 1 {

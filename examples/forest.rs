@@ -13,12 +13,31 @@ mod common;
 
 use bevy::{light::CascadeShadowConfigBuilder, prelude::*, render::view::Msaa};
 use bevy_npr_ssao::prelude::*;
-use common::{CameraTarget, Options, SceneClock};
+use clap::Parser;
+use common::{CameraTarget, SceneClock, SceneOptions};
+
+/// The demo: a procedural forest, toon-shaded, with SSAO, outlines and shadows.
+#[derive(Parser, Debug)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneOptions,
+    /// Turn SSAO, outlines and shadows off, to measure what they cost.
+    #[arg(long)]
+    effects_off: bool,
+    /// No shadow maps (SSAO and outlines stay): to see what the shadows draw.
+    #[arg(long)]
+    no_shadows: bool,
+    /// Keep the camera still while the scene animates.
+    #[arg(long)]
+    still_camera: bool,
+}
 
 fn main() {
+    let args = Args::parse();
     common::run(
         "forest",
-        build_forest,
+        &args.scene,
+        |world, target| build_forest(world, &args, target),
         (sway, walk, fall, roll, move_sun, orbit),
     );
 }
@@ -104,7 +123,7 @@ fn toon(world: &mut World, colour: Color) -> MeshMaterial3d<ToonMaterial> {
     )
 }
 
-fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
+fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
     let mut random = Random(7);
     let palette = Palette {
         bark: toon(world, Color::srgb(0.42, 0.29, 0.2)),
@@ -220,7 +239,7 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
     world.spawn((
         DirectionalLight {
             illuminance: 6_000.0,
-            shadow_maps_enabled: !options.effects_off && !options.no_shadows,
+            shadow_maps_enabled: !args.effects_off && !args.no_shadows,
             ..default()
         },
         CascadeShadowConfigBuilder {
@@ -241,12 +260,12 @@ fn build_forest(world: &mut World, options: &Options, target: CameraTarget) {
         },
         Transform::from_xyz(24.0, 14.0, 24.0).looking_at(Vec3::new(0.0, 2.0, 0.0), Vec3::Y),
         Msaa::Off,
-        target.bundle(options),
+        target.bundle(),
     ));
-    if !options.still_camera {
+    if !args.still_camera {
         camera.insert(OrbitCamera);
     }
-    if !options.effects_off {
+    if !args.effects_off {
         camera.insert((
             Ssao {
                 radius: 0.8,

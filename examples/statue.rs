@@ -21,13 +21,29 @@ mod statue_scene;
 
 use bevy::{prelude::*, render::view::Msaa};
 use bevy_npr_ssao::prelude::*;
-use common::{CameraTarget, Options};
+use clap::Parser;
+use common::{CameraTarget, SceneOptions};
 use quadrants::Quadrant;
 
+/// The statue with SSAO and outlines, or the paper's statue figure.
+#[derive(Parser, Debug)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneOptions,
+    /// Draw the paper's figure: raw AO, blurred AO, toon without and with SSAO.
+    #[arg(long)]
+    figure: bool,
+    /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
+    #[arg(long)]
+    standard_material: bool,
+}
+
 fn main() {
+    let args = Args::parse();
     common::run(
         "statue",
-        build_scene,
+        &args.scene,
+        |world, target| build_scene(world, &args, target),
         (orbit_camera, quadrants::fit_quadrants),
     );
 }
@@ -35,17 +51,17 @@ fn main() {
 #[derive(Component)]
 struct Orbit;
 
-fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
-    statue_scene::spawn_statue(world, options.standard_material);
+fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
+    statue_scene::spawn_statue(world, args.standard_material);
     let camera = || {
         (
             Transform::from_xyz(5.5, 4.5, 7.5).looking_at(Vec3::new(0.0, 1.6, 0.0), Vec3::Y),
             Msaa::Off,
-            target.bundle(options),
+            target.bundle(),
             Orbit,
         )
     };
-    if !options.figure {
+    if !args.figure {
         world.spawn((
             Camera3d::default(),
             camera(),

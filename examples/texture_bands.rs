@@ -11,16 +11,25 @@ mod common;
 
 use bevy::prelude::*;
 use bevy_npr_ssao::{headless::hue_lightness_chart, prelude::*};
-use common::{CameraTarget, Options};
+use clap::Parser;
+use common::{CameraTarget, SceneOptions};
 
 /// Levels of both thresholdings.
 const LEVELS: u32 = 4;
 
-fn main() {
-    common::run("texture_bands", build_scene, || {});
+/// A gradient thresholded per RGB channel beside thresholded on L*.
+#[derive(Parser, Debug)]
+struct Args {
+    #[command(flatten)]
+    scene: SceneOptions,
 }
 
-fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
+fn main() {
+    let args = Args::parse();
+    common::run("texture_bands", &args.scene, build_scene, || {});
+}
+
+fn build_scene(world: &mut World, target: CameraTarget) {
     let chart = hue_lightness_chart(128);
     // The RGB thresholding the paper argues against: each channel on its own.
     let mut rgb_banded = chart.clone();
@@ -87,6 +96,6 @@ fn build_scene(world: &mut World, options: &Options, target: CameraTarget) {
         }),
         bevy::core_pipeline::tonemapping::Tonemapping::None,
         Transform::from_xyz(0.0, 0.0, 5.0).looking_at(Vec3::ZERO, Vec3::Y),
-        target.bundle(options),
+        target.bundle(),
     ));
 }

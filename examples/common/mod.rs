@@ -1,15 +1,16 @@
-//! What every example shares: command-line options and running either in a window or
-//! headless for `--screenshot`.
+//! What every scene example shares: the command-line options they all take and
+//! running either in a window or headless for `--screenshot` and `--bench`.
 
 use bevy::{camera::RenderTarget, prelude::*};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
-use clap::Parser;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 
 mod size;
 
-/// Options every example takes.
-#[derive(Parser, Debug, Clone)]
-pub struct Options {
+/// Options every scene example takes; each example flattens them into its own
+/// `Parser`, beside the flags only it understands.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneOptions {
     /// Render headless, save a PNG here and exit.
     #[arg(long)]
     pub screenshot: Option<std::path::PathBuf>,
@@ -17,8 +18,8 @@ pub struct Options {
     #[arg(long, default_value = "1024x768", value_parser = size::parse_size)]
     pub size: UVec2,
     /// Show an NPR buffer instead of the scene.
-    #[arg(long, value_enum)]
-    pub debug_view: Option<DebugViewArg>,
+    #[arg(long, value_parser = debug_view_parser())]
+    pub debug_view: Option<NprDebugView>,
     /// Render headless for this many frames after warm-up and print the mean frame time
     /// and per-pass GPU times (milliseconds) as one line of JSON.
     #[arg(long, num_args = 0..=1, default_missing_value = "100")]
@@ -27,62 +28,57 @@ pub struct Options {
     /// the capture, to show the scene moves. 0 captures the still scene.
     #[arg(long, default_value_t = 0)]
     pub frames: u32,
-    /// (forest) Turn SSAO, outlines and shadows off, to measure what they cost.
-    #[arg(long)]
-    pub effects_off: bool,
-    /// (forest) No shadow maps (SSAO and outlines stay): to see what the shadows draw.
-    #[arg(long)]
-    pub no_shadows: bool,
-    /// (forest) Keep the camera still while the scene animates.
-    #[arg(long)]
-    pub still_camera: bool,
-    /// (statue) Draw the paper's figure: raw AO, blurred AO, toon without and with SSAO.
-    #[arg(long)]
-    pub figure: bool,
-    /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
-    #[arg(long)]
-    pub standard_material: bool,
 }
 
-/// `--debug-view` values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug)]
-pub enum DebugViewArg {
-    RawAo,
-    BlurredAo,
-    Normals,
-    Depth,
-    Edges,
+/// The `--debug-view` name of a view. The match is exhaustive so that a new view
+/// cannot be added to the library without a name here.
+fn debug_view_name(view: NprDebugView) -> &'static str {
+    match view {
+        NprDebugView::Off => "off",
+        NprDebugView::Depth => "depth",
+        NprDebugView::Normals => "normals",
+        NprDebugView::RawAo => "raw-ao",
+        NprDebugView::BlurredAo => "blurred-ao",
+        NprDebugView::Edges => "edges",
+        NprDebugView::BevySsao => "bevy-ssao",
+    }
 }
 
-impl From<DebugViewArg> for NprDebugView {
-    fn from(arg: DebugViewArg) -> Self {
-        match arg {
-            DebugViewArg::RawAo => NprDebugView::RawAo,
-            DebugViewArg::BlurredAo => NprDebugView::BlurredAo,
-            DebugViewArg::Normals => NprDebugView::Normals,
-            DebugViewArg::Depth => NprDebugView::Depth,
-            DebugViewArg::Edges => NprDebugView::Edges,
+/// The views `--debug-view` offers: every one but `BevySsao`, which shows Bevy's own
+/// SSAO and no scene example's camera has it (the scene would be drawn instead).
+fn debug_view_parser() -> impl TypedValueParser<Value = NprDebugView> {
+    let offered = || {
+        NprDebugView::ALL
+            .into_iter()
+            .filter(|&view| view != NprDebugView::BevySsao)
+    };
+    PossibleValuesParser::new(offered().map(debug_view_name)).map(move |name| {
+        offered()
+            .find(|&view| debug_view_name(view) == name)
+            .expect("clap only passes the possible values")
+    })
+}
+
+/// Where the scene's camera renders, and the debug view it shows.
+#[derive(Clone)]
+pub struct CameraTarget {
+    target: Option<RenderTarget>,
+    debug_view: NprDebugView,
+}
+
+impl SceneOptions {
+    fn camera_target(&self, target: Option<RenderTarget>) -> CameraTarget {
+        CameraTarget {
+            target,
+            debug_view: self.debug_view.unwrap_or_default(),
         }
     }
 }
 
-/// Builds the scene into `world`; `camera` is inserted on the camera the scene spawns.
-pub type SceneBuilder = fn(&mut World, &Options, CameraTarget);
-
-/// Where the scene's camera renders.
-#[derive(Clone)]
-pub struct CameraTarget(pub Option<RenderTarget>);
-
 impl CameraTarget {
     /// Components every example camera gets: its target and the debug view.
-    pub fn bundle(&self, options: &Options) -> impl Bundle {
-        (
-            self.0.clone().unwrap_or_default(),
-            options
-                .debug_view
-                .map(NprDebugView::from)
-                .unwrap_or_default(),
-        )
+    pub fn bundle(&self) -> impl Bundle {
+        (self.target.clone().unwrap_or_default(), self.debug_view)
     }
 }
 
@@ -108,8 +104,8 @@ fn advance_clock(time: Res<Time>, mut clock: ResMut<SceneClock>) {
 /// A headless renderer with the plugin, the scene and its animation, for
 /// `--screenshot` and `--bench`.
 fn headless<M>(
-    options: &Options,
-    scene: SceneBuilder,
+    options: &SceneOptions,
+    scene: impl FnOnce(&mut World, CameraTarget),
     update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) -> HeadlessRenderer {
     let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
@@ -123,8 +119,8 @@ fn headless<M>(
             ..default()
         })
         .add_systems(Update, (advance_clock, update).chain());
-    let target = CameraTarget(Some(RenderTarget::Image(renderer.target().into())));
-    scene(renderer.app_mut().world_mut(), options, target);
+    let target = options.camera_target(Some(RenderTarget::Image(renderer.target().into())));
+    scene(renderer.app_mut().world_mut(), target);
     renderer
 }
 
@@ -136,15 +132,18 @@ fn start_clock(renderer: &mut HeadlessRenderer) {
         .running = true;
 }
 
-/// Parses the options and runs the example: in a window, or headless to a PNG.
+/// Runs the example with its parsed options: in a window, headless to a PNG
+/// (`--screenshot`), or headless for timings (`--bench`). `scene` builds the scene
+/// into the world, inserting [`CameraTarget::bundle`] on every camera it spawns;
+/// `update` animates it.
 pub fn run<M>(
     title: &str,
-    scene: SceneBuilder,
+    options: &SceneOptions,
+    scene: impl FnOnce(&mut World, CameraTarget),
     update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) {
-    let options = Options::parse();
     if let Some(frames) = options.bench {
-        let mut renderer = headless(&options, scene, update);
+        let mut renderer = headless(options, scene, update);
         renderer.app_mut().add_plugins((
             bevy::render::diagnostic::RenderDiagnosticsPlugin,
             bevy::diagnostic::FrameTimeDiagnosticsPlugin::default(),
@@ -179,7 +178,7 @@ pub fn run<M>(
     }
     match options.screenshot.clone() {
         Some(path) => {
-            let mut renderer = headless(&options, scene, update);
+            let mut renderer = headless(options, scene, update);
             let frame = if options.frames == 0 {
                 renderer.render()
             } else {
@@ -218,7 +217,7 @@ pub fn run<M>(
                 ..default()
             })
             .add_systems(Update, (advance_clock, update).chain());
-            scene(app.world_mut(), &options, CameraTarget(None));
+            scene(app.world_mut(), options.camera_target(None));
             app.run();
         }
     }
