@@ -5,7 +5,7 @@
 //! cosine-distributed, lengths `0.1 + 0.9 sqrt(t)` with `t` from a van der Corput
 //! sequence. Per unit volume that is denser near the shaded point than a uniform
 //! spread (density falling as `1/r`), but far less so than the common `t^2`: measured
-//! against a ray-traced reference (`examples/tradeoff.rs`), `t^2` starves the outer
+//! against a ray-traced reference (`examples/tradeoff`), `t^2` starves the outer
 //! half ball and reads wide corners too light (RMSE 0.135 on the room at
 //! `Ssao::high()`, bias +0.08); `sqrt(t)` gives 0.094 (bias +0.06) there and 0.099 ->
 //! 0.077 on the statue, at the same cost.
