@@ -14,7 +14,7 @@ mod quadrants;
 #[path = "common/statue_scene.rs"]
 mod statue_scene;
 
-use bevy::{prelude::*, render::view::Msaa};
+use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 use clap::Parser;
 use common::{CameraTarget, SceneOptions};
@@ -50,7 +50,6 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
                 ..default()
             },
             Transform::from_xyz(5.5, 4.5, 7.5).looking_at(Vec3::new(0.0, 1.6, 0.0), Vec3::Y),
-            Msaa::Off,
             target.bundle(),
             Quadrant(quadrant),
         ));

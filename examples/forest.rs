@@ -11,7 +11,7 @@
 #[path = "common/mod.rs"]
 mod common;
 
-use bevy::{light::CascadeShadowConfigBuilder, prelude::*, render::view::Msaa};
+use bevy::{light::CascadeShadowConfigBuilder, prelude::*};
 use bevy_npr_ssao::prelude::*;
 use clap::Parser;
 use common::{CameraTarget, SceneClock, SceneOptions};
@@ -259,7 +259,6 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
             ..default()
         },
         Transform::from_xyz(24.0, 14.0, 24.0).looking_at(Vec3::new(0.0, 2.0, 0.0), Vec3::Y),
-        Msaa::Off,
         target.bundle(),
     ));
     if !args.still_camera {

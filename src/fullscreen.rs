@@ -15,42 +15,40 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
-/// What every fullscreen pipeline of a stage shares: its bind group layouts, its
-/// fragment shader and Bevy's fullscreen-triangle vertex shader. A stage's pipeline
-/// resource holds one and asks it for descriptors, specialised with shader defs.
+use crate::prepass::PrepassKey;
+
+/// What every fullscreen pipeline of a stage shares: its fragment shader and Bevy's
+/// fullscreen-triangle vertex shader. A stage's pipeline resource holds one and asks
+/// it for descriptors, specialised with layouts and shader defs.
 #[derive(Clone)]
 pub(crate) struct FullscreenPass {
-    pub layouts: Vec<BindGroupLayoutDescriptor>,
     pub shader: Handle<Shader>,
     pub fullscreen: FullscreenShader,
 }
 
 impl FullscreenPass {
-    pub fn new(
-        layouts: Vec<BindGroupLayoutDescriptor>,
-        shader: Handle<Shader>,
-        fullscreen: &FullscreenShader,
-    ) -> Self {
+    pub fn new(shader: Handle<Shader>, fullscreen: &FullscreenShader) -> Self {
         Self {
-            layouts,
             shader,
             fullscreen: fullscreen.clone(),
         }
     }
 
     /// A pipeline of this pass writing `target`. `entry_point` `None` is `fragment`.
-    /// The crate-wide defs (see [`crate::prepass::shader_defs`]) are always added.
+    /// The prepass key's defs (shared constants, how the prepass is bound) are added.
     pub fn descriptor(
         &self,
         label: &'static str,
         entry_point: Option<&'static str>,
+        layout: Vec<BindGroupLayoutDescriptor>,
+        key: PrepassKey,
         mut shader_defs: Vec<ShaderDefVal>,
         target: ColorTargetState,
     ) -> RenderPipelineDescriptor {
-        shader_defs.extend(crate::prepass::shader_defs());
+        shader_defs.extend(key.shader_defs());
         RenderPipelineDescriptor {
             label: Some(label.into()),
-            layout: self.layouts.clone(),
+            layout,
             vertex: self.fullscreen.to_vertex_state(),
             fragment: Some(FragmentState {
                 shader: self.shader.clone(),

@@ -14,7 +14,7 @@ pub trait Sanitize: Component + Sized {
 }
 
 /// One warning per camera and field when `C` is added or changed out of range.
-pub(crate) fn warn_invalid<C: Sanitize>(
+fn warn_invalid<C: Sanitize>(
     components: Query<(Entity, &C), Changed<C>>,
     mut warned: Local<HashMap<&'static str, EntityHashSet>>,
 ) {
@@ -30,27 +30,33 @@ pub(crate) fn warn_invalid<C: Sanitize>(
     }
 }
 
-/// The NPR stages read the single-sampled prepass, so, as Bevy does for deferred
-/// rendering, MSAA is switched off (with one warning) on cameras with a stage's
-/// component `C`.
-pub(crate) fn disable_msaa<C: Component>(mut cameras: Query<(Entity, &mut Msaa), With<C>>) {
+/// Registers what a stage's component `C` needs checked in the main world: its
+/// settings warned about once, and, where multisampled textures cannot be read, MSAA.
+pub(crate) fn validate<C: Sanitize>(app: &mut App) {
+    app.add_systems(PostUpdate, warn_invalid::<C>);
+    // WebGL2 (GLSL ES 3.0) cannot read multisampled textures, which the stages read
+    // Bevy's prepass from when MSAA is on. A wasm build may also run on WebGPU, which
+    // could; the backend is not known here, so wasm builds play safe.
+    if cfg!(target_arch = "wasm32") {
+        app.add_systems(PostUpdate, disable_msaa::<C>);
+    }
+}
+
+/// Where the prepass cannot be read multisampled, MSAA is switched off on cameras
+/// with a stage's component `C`, with one warning.
+fn disable_msaa<C: Component>(mut cameras: Query<(Entity, &mut Msaa), With<C>>) {
     for (entity, mut msaa) in &mut cameras {
         if *msaa != Msaa::Off {
             warn!(
-                "camera {entity}: {} is incompatible with MSAA ({:?}); MSAA has been \
-                 disabled on this camera (spawn it with Msaa::Off to silence this)",
+                "camera {entity}: {} cannot read a multisampled prepass on WebGL2; MSAA \
+                 ({:?}) has been disabled on this camera (spawn it with Msaa::Off to \
+                 silence this)",
                 short_type_name::<C>(),
                 *msaa
             );
             *msaa = Msaa::Off;
         }
     }
-}
-
-/// Whether extraction must skip a camera: one whose MSAA was turned back on after
-/// [`disable_msaa`] ran would give our pipelines a multisampled target.
-pub(crate) fn msaa_on(msaa: Option<&Msaa>) -> bool {
-    msaa.is_some_and(|m| *m != Msaa::Off)
 }
 
 /// `Ssao` for `bevy_npr_ssao::ao::Ssao`: the name users wrote.

@@ -1,7 +1,7 @@
 //! What every scene example shares: the command-line options they all take and
 //! running either in a window or headless for `--screenshot` and `--bench`.
 
-use bevy::{camera::RenderTarget, prelude::*};
+use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 
@@ -28,6 +28,19 @@ pub struct SceneOptions {
     /// the capture, to show the scene moves. 0 captures the still scene.
     #[arg(long, default_value_t = 0)]
     pub frames: u32,
+    /// Samples per pixel of the camera's MSAA: 1 (off), 2, 4 or 8.
+    #[arg(long, default_value = "1", value_parser = msaa_parser())]
+    pub msaa: Msaa,
+}
+
+/// `--msaa`: the sample counts Bevy's `Msaa` has.
+fn msaa_parser() -> impl TypedValueParser<Value = Msaa> {
+    PossibleValuesParser::new(["1", "2", "4", "8"]).map(|samples| match samples.as_str() {
+        "2" => Msaa::Sample2,
+        "4" => Msaa::Sample4,
+        "8" => Msaa::Sample8,
+        _ => Msaa::Off,
+    })
 }
 
 /// The `--debug-view` name of a view. The match is exhaustive so that a new view
@@ -59,11 +72,12 @@ fn debug_view_parser() -> impl TypedValueParser<Value = NprDebugView> {
     })
 }
 
-/// Where the scene's camera renders, and the debug view it shows.
+/// Where the scene's camera renders, the debug view it shows and its MSAA.
 #[derive(Clone)]
 pub struct CameraTarget {
     target: Option<RenderTarget>,
     debug_view: NprDebugView,
+    msaa: Msaa,
 }
 
 impl SceneOptions {
@@ -71,14 +85,19 @@ impl SceneOptions {
         CameraTarget {
             target,
             debug_view: self.debug_view.unwrap_or_default(),
+            msaa: self.msaa,
         }
     }
 }
 
 impl CameraTarget {
-    /// Components every example camera gets: its target and the debug view.
+    /// Components every example camera gets: its target, the debug view and MSAA.
     pub fn bundle(&self) -> impl Bundle {
-        (self.target.clone().unwrap_or_default(), self.debug_view)
+        (
+            self.target.clone().unwrap_or_default(),
+            self.debug_view,
+            self.msaa,
+        )
     }
 }
 

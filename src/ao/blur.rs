@@ -6,18 +6,21 @@ use bevy::{
     core_pipeline::{FullscreenShader, schedule::Core3d},
     prelude::*,
     render::{
-        RenderApp, RenderStartup,
+        Render, RenderApp, RenderStartup, RenderSystems,
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
-        view::ViewUniformOffset,
+        view::{Msaa, ViewUniformOffset},
     },
 };
 
-use super::resources::{AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout};
+use super::resources::{
+    AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout, gbuffer_layout,
+};
 use super::settings::{AoBlur, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_fullscreen, texture_layout};
+use crate::prepass::PrepassKey;
 
 pub(crate) struct BlurPlugin;
 
@@ -28,69 +31,125 @@ impl Plugin for BlurPlugin {
             return;
         };
         render_app
-            .add_systems(RenderStartup, init_blur_pipelines)
+            .init_resource::<SpecializedRenderPipelines<BlurPipeline>>()
+            .add_systems(RenderStartup, init_blur_pipeline)
+            .add_systems(
+                Render,
+                prepare_blur_pipelines.in_set(RenderSystems::Prepare),
+            )
             .add_systems(Core3d, blur_node.in_set(NprSystems::Blur));
     }
 }
 
-#[derive(Resource)]
-struct BlurPipelines {
-    box_blur: CachedRenderPipelineId,
-    horizontal: CachedRenderPipelineId,
-    vertical: CachedRenderPipelineId,
+/// One fullscreen pass of a blur.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum BlurPass {
+    Box,
+    Horizontal,
+    Vertical,
 }
 
-fn init_blur_pipelines(
+impl BlurPass {
+    /// The passes `blur` runs, in order.
+    fn of(blur: AoBlur) -> &'static [BlurPass] {
+        match blur {
+            AoBlur::None => &[],
+            AoBlur::Box => &[BlurPass::Box],
+            AoBlur::Bilateral { .. } => &[BlurPass::Horizontal, BlurPass::Vertical],
+        }
+    }
+}
+
+#[derive(Resource)]
+struct BlurPipeline(FullscreenPass);
+
+fn init_blur_pipeline(
     mut commands: Commands,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
-    pipeline_cache: Res<PipelineCache>,
 ) {
-    // (view, G-buffer, AO input)
-    let pass = FullscreenPass::new(
-        vec![ao_view_layout(), texture_layout(), texture_layout()],
+    commands.insert_resource(BlurPipeline(FullscreenPass::new(
         load_embedded_asset!(asset_server.as_ref(), "blur.wgsl"),
         &fullscreen,
-    );
-    let queue = |label, def: &str| {
+    )));
+}
+
+impl SpecializedRenderPipeline for BlurPipeline {
+    type Key = (BlurPass, PrepassKey);
+
+    fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
+        let (label, def) = match pass {
+            BlurPass::Box => ("npr_box_blur_pipeline", "BOX"),
+            BlurPass::Horizontal => ("npr_bilateral_h_pipeline", "HORIZONTAL"),
+            BlurPass::Vertical => ("npr_bilateral_v_pipeline", "VERTICAL"),
+        };
         let mut defs = ao_shader_defs();
         defs.push(def.into());
-        pipeline_cache.queue_render_pipeline(pass.descriptor(
+        self.0.descriptor(
             label,
             None,
+            // (view, G-buffer, AO input)
+            vec![ao_view_layout(key), gbuffer_layout(), texture_layout()],
+            key,
             defs,
             ColorTargetState::from(AO_FORMAT),
-        ))
-    };
-    commands.insert_resource(BlurPipelines {
-        box_blur: queue("npr_box_blur_pipeline", "BOX"),
-        horizontal: queue("npr_bilateral_h_pipeline", "HORIZONTAL"),
-        vertical: queue("npr_bilateral_v_pipeline", "VERTICAL"),
-    });
+        )
+    }
+}
+
+/// The pipelines of one view's blur passes, in order (none without a blur).
+#[derive(Component)]
+struct BlurPipelineIds(Vec<CachedRenderPipelineId>);
+
+fn prepare_blur_pipelines(
+    mut commands: Commands,
+    pipeline_cache: Res<PipelineCache>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<BlurPipeline>>,
+    pipeline: Res<BlurPipeline>,
+    views: Query<(Entity, &Ssao, Option<&Msaa>)>,
+    stale: Query<Entity, (With<BlurPipelineIds>, Without<Ssao>)>,
+) {
+    for entity in &stale {
+        commands.entity(entity).remove::<BlurPipelineIds>();
+    }
+    for (entity, ssao, msaa) in &views {
+        let key = PrepassKey::of(msaa);
+        let ids = BlurPass::of(ssao.blur)
+            .iter()
+            .map(|&pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key)))
+            .collect();
+        commands.entity(entity).insert(BlurPipelineIds(ids));
+    }
 }
 
 fn blur_node(
-    view: ViewQuery<(&Ssao, &AoTextures, &AoBindGroups, &ViewUniformOffset)>,
-    pipelines: Res<BlurPipelines>,
+    view: ViewQuery<(
+        &BlurPipelineIds,
+        &AoTextures,
+        &AoBindGroups,
+        &ViewUniformOffset,
+    )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (ssao, textures, bind_groups, view_offset) = view.into_inner();
+    let (ids, textures, bind_groups, view_offset) = view.into_inner();
     let Some(blurred) = &textures.blurred_ao else {
         return;
     };
-    // (pipeline, input, output) per pass.
-    let passes = match (ssao.blur, &textures.blur_scratch, &bind_groups.blur_scratch) {
-        (AoBlur::Box, _, _) => vec![(pipelines.box_blur, &bind_groups.raw_ao, blurred)],
-        (AoBlur::Bilateral { .. }, Some(scratch), Some(scratch_group)) => vec![
-            (pipelines.horizontal, &bind_groups.raw_ao, scratch),
-            (pipelines.vertical, scratch_group, blurred),
-        ],
-        _ => return,
+    // (input, output) per pass: box raw -> blurred; bilateral raw -> scratch -> blurred.
+    let stages = match (&textures.blur_scratch, &bind_groups.blur_scratch) {
+        (Some(scratch), Some(scratch_group)) => {
+            vec![(&bind_groups.raw_ao, scratch), (scratch_group, blurred)]
+        }
+        _ => vec![(&bind_groups.raw_ao, blurred)],
     };
-    let Some(passes) = passes
-        .into_iter()
-        .map(|(id, input, output)| Some((pipeline_cache.get_render_pipeline(id)?, input, output)))
+    if ids.0.len() != stages.len() {
+        return;
+    }
+    let Some(pipelines) = ids
+        .0
+        .iter()
+        .map(|&id| pipeline_cache.get_render_pipeline(id))
         .collect::<Option<Vec<_>>>()
     else {
         return;
@@ -98,7 +157,7 @@ fn blur_node(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/blur");
-    for (pipeline, input, output) in passes {
+    for (pipeline, (input, output)) in pipelines.into_iter().zip(stages) {
         draw_fullscreen(
             ctx.command_encoder(),
             "npr_blur",

@@ -1,17 +1,15 @@
 // Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
 #import bevy_npr_ssao::prepass::is_sky
-#import bevy_npr_ssao::ao::ao
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
 
-// World normal in xyz, linear depth in w.
-@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
     let last = vec2<i32>(ao.ao_size) - 1;
-    let centre = textureLoad(gbuffer, pixel, 0);
+    let centre = gbuffer_texel(pixel);
     let depth = centre.w;
     if is_sky(depth) {
         return vec4(1.0);
@@ -23,7 +21,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     for (var y = -2; y < 2; y++) {
         for (var x = -2; x < 2; x++) {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
-            if !is_sky(textureLoad(gbuffer, p, 0).w) {
+            if !is_sky(gbuffer_texel(p).w) {
                 sum += textureLoad(ao_input, p, 0).r;
                 count += 1.0;
             }
@@ -42,7 +40,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     var weight_sum = 0.0;
     for (var i = -radius; i <= radius; i++) {
         let p = clamp(pixel + step * i, vec2(0), last);
-        let neighbour = textureLoad(gbuffer, p, 0);
+        let neighbour = gbuffer_texel(p);
         let d = neighbour.w;
         if is_sky(d) {
             continue;

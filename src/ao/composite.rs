@@ -14,14 +14,15 @@ use bevy::{
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
-        view::{ViewTarget, ViewUniformOffset},
+        view::{Msaa, ViewTarget, ViewUniformOffset},
     },
 };
 
-use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout};
+use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
 use super::settings::{AoResolution, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_layout};
+use crate::prepass::PrepassKey;
 
 pub(crate) struct CompositePlugin;
 
@@ -50,9 +51,7 @@ fn init_composite_pipeline(
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
 ) {
-    // (view, G-buffer, final AO)
     commands.insert_resource(CompositePipeline(FullscreenPass::new(
-        vec![ao_view_layout(), texture_layout(), texture_layout()],
         load_embedded_asset!(asset_server.as_ref(), "composite.wgsl"),
         &fullscreen,
     )));
@@ -76,6 +75,9 @@ const MULTIPLY: BlendState = BlendState {
 struct CompositeKey {
     format: TextureFormat,
     resolution: AoResolution,
+    /// The main texture's samples: with MSAA the AO is multiplied into every sample,
+    /// so edges keep their coverage when the main texture is resolved.
+    samples: u32,
 }
 
 impl SpecializedRenderPipeline for CompositePipeline {
@@ -86,16 +88,26 @@ impl SpecializedRenderPipeline for CompositePipeline {
         if key.resolution == AoResolution::Half {
             defs.push("HALF_RESOLUTION".into());
         }
-        self.0.descriptor(
+        let prepass = PrepassKey {
+            multisampled: key.samples > 1,
+        };
+        let mut descriptor = self.0.descriptor(
             "npr_composite_pipeline",
             None,
+            // (view, G-buffer, final AO)
+            vec![ao_view_layout(prepass), gbuffer_layout(), texture_layout()],
+            prepass,
             defs,
             ColorTargetState {
                 format: key.format,
                 blend: Some(MULTIPLY),
                 write_mask: ColorWrites::ALL,
             },
-        )
+        );
+        // The fragment shader runs once per pixel and its result is blended into every
+        // covered sample.
+        descriptor.multisample.count = key.samples;
+        descriptor
     }
 }
 
@@ -107,16 +119,17 @@ fn prepare_composite_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<CompositePipeline>>,
     pipeline: Res<CompositePipeline>,
-    views: Query<(Entity, &Ssao, &ViewTarget)>,
+    views: Query<(Entity, &Ssao, &ViewTarget, Option<&Msaa>)>,
     stale: Query<Entity, (With<CompositePipelineId>, Without<Ssao>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<CompositePipelineId>();
     }
-    for (entity, ssao, target) in &views {
+    for (entity, ssao, target, msaa) in &views {
         let key = CompositeKey {
             format: target.main_texture_format(),
             resolution: ssao.resolution,
+            samples: msaa.map_or(1, Msaa::samples),
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(CompositePipelineId(id));

@@ -2,10 +2,8 @@
 // colour = destination * source, so this writes straight onto the main texture with
 // no copy of it. Half-resolution AO is upsampled depth-aware.
 #import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, linear_depth_from_device, prepass_depth}
-#import bevy_npr_ssao::ao::ao
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
 
-// World normal in xyz, linear depth in w.
-@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 @group(2) @binding(0) var ao_texture: texture_2d<f32>;
 
 // Upsampling weights fall as 1 / (floor + relative depth difference / scale): a texel
@@ -37,7 +35,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     for (var i = 0; i < 4; i++) {
         let offset = vec2(i & 1, i >> 1u);
         let p = clamp(base + offset, vec2(0), last);
-        let d = textureLoad(gbuffer, p, 0).w;
+        let d = gbuffer_texel(p).w;
         let value = textureLoad(ao_texture, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
         let difference = select(abs(d - depth) / max(depth, 1e-20), sky_depth(), is_sky(d));

@@ -1,6 +1,6 @@
 //! The paper's stage 1: normals and depth as textures. Bevy's `DepthPrepass` and
 //! `NormalPrepass` render them; this pass gathers them at the AO resolution into one
-//! `Rgba32Float` texture (world normal, linear view depth) that the later passes read
+//! 128-bit texture (world normal, linear view depth, 32-bit floats) that the later passes read
 //! with one fetch per tap.
 
 use bevy::{
@@ -8,17 +8,19 @@ use bevy::{
     core_pipeline::{FullscreenShader, schedule::Core3d},
     prelude::*,
     render::{
-        RenderApp, RenderStartup,
+        Render, RenderApp, RenderStartup, RenderSystems,
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
-        view::ViewUniformOffset,
+        view::{Msaa, ViewUniformOffset},
     },
 };
 
 use super::resources::{AoBindGroups, AoTextures, GBUFFER_FORMAT, ao_shader_defs, ao_view_layout};
+use super::settings::Ssao;
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_fullscreen};
+use crate::prepass::PrepassKey;
 
 pub(crate) struct GBufferPlugin;
 
@@ -29,44 +31,77 @@ impl Plugin for GBufferPlugin {
             return;
         };
         render_app
+            .init_resource::<SpecializedRenderPipelines<GBufferPipeline>>()
             .add_systems(RenderStartup, init_gbuffer_pipeline)
+            .add_systems(
+                Render,
+                prepare_gbuffer_pipelines.in_set(RenderSystems::Prepare),
+            )
             .add_systems(Core3d, gbuffer_node.in_set(NprSystems::GBuffer));
     }
 }
 
 #[derive(Resource)]
-struct GBufferPipeline(CachedRenderPipelineId);
+struct GBufferPipeline(FullscreenPass);
 
 fn init_gbuffer_pipeline(
     mut commands: Commands,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
-    pipeline_cache: Res<PipelineCache>,
 ) {
-    let pass = FullscreenPass::new(
-        vec![ao_view_layout()],
+    commands.insert_resource(GBufferPipeline(FullscreenPass::new(
         load_embedded_asset!(asset_server.as_ref(), "gbuffer.wgsl"),
         &fullscreen,
-    );
-    let descriptor = pass.descriptor(
-        "npr_gbuffer_pipeline",
-        None,
-        ao_shader_defs(),
-        ColorTargetState::from(GBUFFER_FORMAT),
-    );
-    commands.insert_resource(GBufferPipeline(
-        pipeline_cache.queue_render_pipeline(descriptor),
-    ));
+    )));
+}
+
+impl SpecializedRenderPipeline for GBufferPipeline {
+    type Key = PrepassKey;
+
+    fn specialize(&self, key: PrepassKey) -> RenderPipelineDescriptor {
+        self.0.descriptor(
+            "npr_gbuffer_pipeline",
+            None,
+            vec![ao_view_layout(key)],
+            key,
+            ao_shader_defs(),
+            ColorTargetState::from(GBUFFER_FORMAT),
+        )
+    }
+}
+
+#[derive(Component)]
+struct GBufferPipelineId(CachedRenderPipelineId);
+
+fn prepare_gbuffer_pipelines(
+    mut commands: Commands,
+    pipeline_cache: Res<PipelineCache>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<GBufferPipeline>>,
+    pipeline: Res<GBufferPipeline>,
+    views: Query<(Entity, Option<&Msaa>), With<Ssao>>,
+    stale: Query<Entity, (With<GBufferPipelineId>, Without<Ssao>)>,
+) {
+    for entity in &stale {
+        commands.entity(entity).remove::<GBufferPipelineId>();
+    }
+    for (entity, msaa) in &views {
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, PrepassKey::of(msaa));
+        commands.entity(entity).insert(GBufferPipelineId(id));
+    }
 }
 
 fn gbuffer_node(
-    view: ViewQuery<(&AoTextures, &AoBindGroups, &ViewUniformOffset)>,
-    pipeline: Res<GBufferPipeline>,
+    view: ViewQuery<(
+        &GBufferPipelineId,
+        &AoTextures,
+        &AoBindGroups,
+        &ViewUniformOffset,
+    )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (textures, bind_groups, view_offset) = view.into_inner();
-    let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline.0) else {
+    let (pipeline_id, textures, bind_groups, view_offset) = view.into_inner();
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
         return;
     };
     let diagnostics = ctx.diagnostic_recorder();

@@ -12,7 +12,10 @@ use bevy::{
         Render, RenderApp, RenderSystems,
         camera::ExtractedCamera,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
-        render_resource::{binding_types::uniform_buffer, *},
+        render_resource::{
+            binding_types::{texture_2d, uniform_buffer},
+            *,
+        },
         renderer::{RenderDevice, RenderQueue},
         sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
@@ -24,13 +27,16 @@ use bevy::{
 use super::kernel;
 use super::settings::{AoBlur, Ssao};
 use crate::fullscreen::{render_target_texture, texture_bind_group};
-use crate::prepass::{StageUniform, view_layout};
-use crate::validation::{Sanitize, disable_msaa, msaa_on, warn_invalid};
+use crate::prepass::{PrepassKey, StageUniform, view_layout};
+use crate::validation::{Sanitize, validate};
 
 /// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
 /// (distance in front of the camera, world units) in `w`. One texture so every blur
-/// tap is one read; 32-bit floats so kilometre scenes keep centimetre depth precision.
-pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Float;
+/// tap is one read; 32-bit floats so kilometre scenes keep centimetre depth precision
+/// (16-bit floats keep 11 bits: half a metre at a kilometre). Stored as their bits in
+/// an unsigned-integer texture: WebGL2 can render into `Rgba32Uint` without
+/// extensions, while `Rgba32Float` needs `EXT_color_buffer_float`.
+pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Uint;
 /// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
 pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 
@@ -39,8 +45,8 @@ pub(crate) struct AoResourcesPlugin;
 impl Plugin for AoResourcesPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "resources.wgsl");
-        app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
-            .add_systems(PostUpdate, (disable_msaa::<Ssao>, warn_invalid::<Ssao>));
+        app.add_plugins(ExtractComponentPlugin::<Ssao>::default());
+        validate::<Ssao>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -62,14 +68,13 @@ impl SyncComponent for Ssao {
 }
 
 impl ExtractComponent for Ssao {
-    type QueryData = (&'static Ssao, Option<&'static Msaa>);
+    type QueryData = &'static Ssao;
     type QueryFilter = With<Camera>;
     type Out = Ssao;
 
-    /// The validated settings (warned about in the main world), or nothing on a camera
-    /// whose MSAA was turned back on after `disable_msaa` ran.
-    fn extract_component((ssao, msaa): QueryItem<'_, '_, Self::QueryData>) -> Option<Ssao> {
-        (!msaa_on(msaa)).then(|| ssao.sanitized().0)
+    /// The validated settings (warned about in the main world).
+    fn extract_component(ssao: QueryItem<'_, '_, Self::QueryData>) -> Option<Ssao> {
+        Some(ssao.sanitized().0)
     }
 }
 
@@ -205,11 +210,23 @@ fn prepare_ao_resources(
     }
 }
 
+/// The layout of the G-buffer as an input of the later passes (group 1).
+pub(crate) fn gbuffer_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_gbuffer_layout",
+        &BindGroupLayoutEntries::single(
+            ShaderStages::FRAGMENT,
+            texture_2d(TextureSampleType::Uint),
+        ),
+    )
+}
+
 /// Group 0 of every AO pass: the view, the prepass and the AO settings.
-pub(crate) fn ao_view_layout() -> BindGroupLayoutDescriptor {
+pub(crate) fn ao_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
     view_layout(
         "npr_ao_view_layout",
         Some(uniform_buffer::<AoSettingsUniform>(false)),
+        key,
     )
 }
 
@@ -229,15 +246,20 @@ fn prepare_ao_bind_groups(
     render_device: Res<RenderDevice>,
     pipeline_cache: Res<PipelineCache>,
     view_uniforms: Res<ViewUniforms>,
-    views: Query<(Entity, &AoUniform, &AoTextures, &ViewPrepassTextures)>,
+    views: Query<(
+        Entity,
+        &AoUniform,
+        &AoTextures,
+        &ViewPrepassTextures,
+        Option<&Msaa>,
+    )>,
 ) {
-    let layout = ao_view_layout();
-    for (entity, uniform, textures, prepass) in &views {
+    for (entity, uniform, textures, prepass, msaa) in &views {
         let Some(view) = uniform.view_bind_group(
             "npr_ao_view_bind_group",
             &render_device,
             &pipeline_cache,
-            &layout,
+            &ao_view_layout(PrepassKey::of(msaa)),
             &view_uniforms,
             prepass,
         ) else {
@@ -253,7 +275,11 @@ fn prepare_ao_bind_groups(
         };
         commands.entity(entity).insert(AoBindGroups {
             view,
-            gbuffer: single("npr_gbuffer_bind_group", &textures.gbuffer),
+            gbuffer: render_device.create_bind_group(
+                "npr_gbuffer_bind_group",
+                &pipeline_cache.get_bind_group_layout(&gbuffer_layout()),
+                &BindGroupEntries::single(&textures.gbuffer.default_view),
+            ),
             raw_ao: single("npr_raw_ao_bind_group", &textures.raw_ao),
             blur_scratch: textures
                 .blur_scratch

@@ -21,6 +21,15 @@ struct AoSettings {
 
 @group(0) @binding(3) var<uniform> ao: AoSettings;
 
+// The G-buffer as the passes after it read it (group 1): world normal and linear depth
+// as the bits of four floats (`GBUFFER_FORMAT` in `resources.rs` says why).
+@group(1) @binding(0) var gbuffer: texture_2d<u32>;
+
+// World normal in xyz, linear depth in w.
+fn gbuffer_texel(pixel: vec2<i32>) -> vec4<f32> {
+    return bitcast<vec4<f32>>(textureLoad(gbuffer, pixel, 0));
+}
+
 // Top-left full-resolution prepass texel of an AO-resolution pixel.
 fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
     let full = vec2<i32>(view.viewport.xy) + ao_pixel * i32(ao.ao_divisor);

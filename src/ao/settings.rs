@@ -16,17 +16,17 @@ use crate::validation::Sanitize;
 /// in front of it. The noisy result is blurred (see [`AoBlur`]) and applied after the
 /// opaque main pass, before transparent geometry, so glass is not darkened.
 ///
-/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). MSAA is
-/// incompatible (the prepass would be multisampled): like Bevy does for deferred
-/// rendering, the plugin sets `Msaa::Off` on cameras with `Ssao`, with one warning.
-/// Spawn the camera with `Msaa::Off` to silence it. Out-of-range fields are clamped
-/// when the settings are extracted, with one warning per field.
+/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). Works with
+/// MSAA: the AO is computed from sample 0 of the multisampled prepass and multiplied
+/// into every sample, so edges stay anti-aliased (on wasm, where WebGL2 cannot read
+/// multisampled textures, MSAA is switched off with one warning). Out-of-range fields
+/// are clamped when the settings are extracted, with one warning per field.
 ///
 /// # Cost
 /// Per frame: one G-buffer pass, one SSAO pass of `samples` depth reads per pixel,
 /// one or two blur passes, and one blended fullscreen pass over the colour target.
 /// At [`AoResolution::Half`] the first three run on a quarter of the pixels.
-/// Textures at the AO resolution: one `Rgba32Float` G-buffer (normal + linear depth)
+/// Textures at the AO resolution: one 128-bit G-buffer (normal + linear depth)
 /// and two or three `R8Unorm` AO textures. Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]

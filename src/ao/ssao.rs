@@ -10,15 +10,18 @@ use bevy::{
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
-        view::ViewUniformOffset,
+        view::{Msaa, ViewUniformOffset},
     },
     shader::ShaderDefVal,
 };
 
-use super::resources::{AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout};
+use super::resources::{
+    AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout, gbuffer_layout,
+};
 use super::settings::Ssao;
 use crate::NprSystems;
-use crate::fullscreen::{FullscreenPass, draw_fullscreen, texture_layout};
+use crate::fullscreen::{FullscreenPass, draw_fullscreen};
+use crate::prepass::PrepassKey;
 
 pub(crate) struct SsaoPlugin;
 
@@ -48,7 +51,6 @@ fn init_ssao_pipeline(
     asset_server: Res<AssetServer>,
 ) {
     commands.insert_resource(SsaoPipeline(FullscreenPass::new(
-        vec![ao_view_layout(), texture_layout()],
         load_embedded_asset!(asset_server.as_ref(), "ssao.wgsl"),
         &fullscreen,
     )));
@@ -56,14 +58,16 @@ fn init_ssao_pipeline(
 
 impl SpecializedRenderPipeline for SsaoPipeline {
     /// The sample count, baked into the shader so the loop has a constant trip count.
-    type Key = u32;
+    type Key = (u32, PrepassKey);
 
-    fn specialize(&self, samples: u32) -> RenderPipelineDescriptor {
+    fn specialize(&self, (samples, key): Self::Key) -> RenderPipelineDescriptor {
         let mut defs = ao_shader_defs();
         defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples));
         self.0.descriptor(
             "npr_ssao_pipeline",
             None,
+            vec![ao_view_layout(key), gbuffer_layout()],
+            key,
             defs,
             ColorTargetState::from(AO_FORMAT),
         )
@@ -79,14 +83,15 @@ fn prepare_ssao_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<SsaoPipeline>>,
     pipeline: Res<SsaoPipeline>,
-    views: Query<(Entity, &Ssao)>,
+    views: Query<(Entity, &Ssao, Option<&Msaa>)>,
     stale: Query<Entity, (With<SsaoPipelineId>, Without<Ssao>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<SsaoPipelineId>();
     }
-    for (entity, ssao) in &views {
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, ssao.samples);
+    for (entity, ssao, msaa) in &views {
+        let key = (ssao.samples, PrepassKey::of(msaa));
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(SsaoPipelineId(id));
     }
 }

@@ -1,9 +1,7 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
 #import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_position, ndc_of_pixel, view_normal}
-#import bevy_npr_ssao::ao::ao
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
 
-// World normal in xyz, linear depth in w.
-@group(1) @binding(0) var gbuffer: texture_2d<f32>;
 
 // Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
 // of a far surface's distance, so no sample may count as occluded by less.
@@ -12,8 +10,8 @@ const DEPTH_PRECISION: f32 = 1e-5;
 // Smaller one-sided change of linear depth from `pixel` along `axis`; a sky
 // neighbour gives no step on its side, and sky on both sides counts as no change.
 fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) -> f32 {
-    let forward = textureLoad(gbuffer, clamp(pixel + axis, vec2(0), size - 1), 0).w;
-    let backward = textureLoad(gbuffer, clamp(pixel - axis, vec2(0), size - 1), 0).w;
+    let forward = gbuffer_texel(clamp(pixel + axis, vec2(0), size - 1)).w;
+    let backward = gbuffer_texel(clamp(pixel - axis, vec2(0), size - 1)).w;
     let f = select(abs(forward - depth), sky_depth(), is_sky(forward));
     let b = select(abs(backward - depth), sky_depth(), is_sky(backward));
     return select(min(f, b), 0.0, is_sky(min(f, b)));
@@ -23,7 +21,7 @@ fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) ->
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
     let size = vec2<i32>(ao.ao_size);
-    let centre = textureLoad(gbuffer, pixel, 0);
+    let centre = gbuffer_texel(pixel);
     let depth = centre.w;
     if is_sky(depth) {
         return vec4(1.0);
@@ -65,7 +63,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
             continue;
         }
         let sample_pixel = clamp(vec2<i32>(uv * ao.ao_size), vec2(0), size - 1);
-        let scene_depth = textureLoad(gbuffer, sample_pixel, 0).w;
+        let scene_depth = gbuffer_texel(sample_pixel).w;
         if is_sky(scene_depth) {
             continue;
         }

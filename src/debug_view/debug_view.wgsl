@@ -11,9 +11,7 @@
 // Bevy's own SSAO result, at the viewport's resolution.
 @group(1) @binding(0) var bevy_ssao: texture_2d<f32>;
 #else
-#import bevy_npr_ssao::ao::ao
-// World normal in xyz, linear depth in w.
-@group(1) @binding(0) var gbuffer: texture_2d<f32>;
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
 @group(2) @binding(0) var ao_texture: texture_2d<f32>;
 #endif
 
@@ -39,7 +37,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     return output(vec3(textureLoad(bevy_ssao, vec2<i32>(floor(local)), 0).r));
 #else
     let pixel = clamp(vec2<i32>(floor(local / ao.ao_divisor)), vec2(0), vec2<i32>(ao.ao_size) - 1);
-    let texel = textureLoad(gbuffer, pixel, 0);
+    let texel = gbuffer_texel(pixel);
     let depth = texel.w;
 #ifdef DEPTH
 #ifdef RAW_VALUES

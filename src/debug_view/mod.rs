@@ -13,19 +13,18 @@ use bevy::{
         render_resource::*,
         renderer::{RenderContext, RenderDevice, ViewQuery},
         sync_component::SyncComponent,
-        view::{ViewTarget, ViewUniformOffset, ViewUniforms},
+        view::{Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
     },
 };
 
 use crate::NprSystems;
 use crate::ao::{
     Ssao,
-    resources::{AoBindGroups, ao_shader_defs, ao_view_layout},
+    resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout},
 };
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_bind_group, texture_layout};
 use crate::outline::{Outlines, lines::OutlineBindGroups};
-use crate::prepass::{view_bind_group, view_layout};
-use crate::validation::msaa_on;
+use crate::prepass::{PrepassKey, view_bind_group, view_layout};
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
 /// tonemapping and upscaling, straight into the camera's output, so the values are
@@ -123,7 +122,6 @@ type DebugViewSources = (
     Has<Ssao>,
     Has<Outlines>,
     Has<ScreenSpaceAmbientOcclusion>,
-    Option<&'static Msaa>,
 );
 
 impl SyncComponent for NprDebugView {
@@ -137,16 +135,16 @@ impl ExtractComponent for NprDebugView {
 
     /// `Off`, and views of buffers the camera does not have, extract as nothing.
     fn extract_component(
-        (view, ssao, outlines, bevy_ssao, msaa): QueryItem<'_, '_, Self::QueryData>,
+        (view, ssao, outlines, bevy_ssao): QueryItem<'_, '_, Self::QueryData>,
     ) -> Option<NprDebugView> {
-        (view.has_source(ssao, outlines, bevy_ssao) && !msaa_on(msaa)).then_some(*view)
+        view.has_source(ssao, outlines, bevy_ssao).then_some(*view)
     }
 }
 
 fn warn_debug_view_without_source(
     cameras: Query<(Entity, DebugViewSources), Changed<NprDebugView>>,
 ) {
-    for (entity, (view, ssao, outlines, bevy_ssao, _)) in &cameras {
+    for (entity, (view, ssao, outlines, bevy_ssao)) in &cameras {
         if *view != NprDebugView::Off && !view.has_source(ssao, outlines, bevy_ssao) {
             warn!(
                 "camera {entity}: NprDebugView::{view:?} shows a buffer of a stage this \
@@ -159,42 +157,29 @@ fn warn_debug_view_without_source(
 }
 
 #[derive(Resource)]
-struct DebugViewPipeline {
-    /// (AO view, G-buffer, AO): the AO chain's views.
-    ao: FullscreenPass,
-    /// (view, one texture): edges and Bevy's AO.
-    single: FullscreenPass,
-}
+struct DebugViewPipeline(FullscreenPass);
 
 fn init_debug_view_pipeline(
     mut commands: Commands,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
 ) {
-    let shader = load_embedded_asset!(asset_server.as_ref(), "debug_view.wgsl");
-    commands.insert_resource(DebugViewPipeline {
-        ao: FullscreenPass::new(
-            vec![ao_view_layout(), texture_layout(), texture_layout()],
-            shader.clone(),
-            &fullscreen,
-        ),
-        single: FullscreenPass::new(
-            vec![plain_view_layout(), texture_layout()],
-            shader,
-            &fullscreen,
-        ),
-    });
+    commands.insert_resource(DebugViewPipeline(FullscreenPass::new(
+        load_embedded_asset!(asset_server.as_ref(), "debug_view.wgsl"),
+        &fullscreen,
+    )));
 }
 
-fn plain_view_layout() -> BindGroupLayoutDescriptor {
-    view_layout("npr_debug_view_layout", None)
+fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
+    view_layout("npr_debug_view_layout", None, key)
 }
 
 impl SpecializedRenderPipeline for DebugViewPipeline {
-    /// The view, and the format of the camera's output texture.
-    type Key = (NprDebugView, TextureFormat);
+    /// The view, the format of the camera's output texture, and how the prepass is
+    /// bound.
+    type Key = (NprDebugView, TextureFormat, PrepassKey);
 
-    fn specialize(&self, (mode, format): Self::Key) -> RenderPipelineDescriptor {
+    fn specialize(&self, (mode, format, key): Self::Key) -> RenderPipelineDescriptor {
         let mut defs = match mode {
             NprDebugView::Depth => vec!["DEPTH".into()],
             NprDebugView::Normals => vec!["NORMALS".into()],
@@ -211,15 +196,19 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
         ) {
             defs.push("RAW_VALUES".into());
         }
-        let pass = if mode.reads_ao() {
+        let layout = if mode.reads_ao() {
             defs.extend(ao_shader_defs());
-            &self.ao
+            // (AO view, G-buffer, AO)
+            vec![ao_view_layout(key), gbuffer_layout(), texture_layout()]
         } else {
-            &self.single
+            // (view, edges or Bevy's AO)
+            vec![plain_view_layout(key), texture_layout()]
         };
-        pass.descriptor(
+        self.0.descriptor(
             "npr_debug_view_pipeline",
             None,
+            layout,
+            key,
             defs,
             ColorTargetState::from(format),
         )
@@ -234,17 +223,18 @@ fn prepare_debug_view_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
     pipeline: Res<DebugViewPipeline>,
-    views: Query<(Entity, &NprDebugView, &ViewTarget)>,
+    views: Query<(Entity, &NprDebugView, &ViewTarget, Option<&Msaa>)>,
     stale: Query<Entity, (With<DebugViewPipelineId>, Without<NprDebugView>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<DebugViewPipelineId>();
     }
-    for (entity, mode, target) in &views {
+    for (entity, mode, target, msaa) in &views {
         let Some(format) = target.out_texture_view_format() else {
             continue;
         };
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, (*mode, format));
+        let key = (*mode, format, PrepassKey::of(msaa));
+        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(DebugViewPipelineId(id));
     }
 }
@@ -263,6 +253,7 @@ type DebugViewQuery<'w, 's> = ViewQuery<
         Option<&'static OutlineBindGroups>,
         Option<&'static ScreenSpaceAmbientOcclusionResources>,
         &'static ViewUniformOffset,
+        Option<&'static Msaa>,
     ),
 >;
 
@@ -273,7 +264,7 @@ fn debug_view_node(
     view_uniforms: Res<ViewUniforms>,
     mut ctx: RenderContext,
 ) {
-    let (camera, mode, target, pipeline_id, prepass, ao, outlines, bevy_ssao, view_offset) =
+    let (camera, mode, target, pipeline_id, prepass, ao, outlines, bevy_ssao, view_offset, msaa) =
         view.into_inner();
     let (Some(pipeline), Some(attachment)) = (
         pipeline_cache.get_render_pipeline(pipeline_id.0),
@@ -289,7 +280,7 @@ fn debug_view_node(
             "npr_debug_view_bind_group",
             &render_device,
             &pipeline_cache,
-            &plain_view_layout(),
+            &plain_view_layout(PrepassKey::of(msaa)),
             &view_uniforms,
             prepass,
             None,

@@ -25,30 +25,29 @@ use crate::fullscreen::{
     FullscreenPass, draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group,
     texture_layout,
 };
-use crate::prepass::{StageUniform, view_layout};
-use crate::validation::{Sanitize, disable_msaa, msaa_on, warn_invalid};
+use crate::prepass::{PrepassKey, StageUniform, view_layout};
+use crate::validation::{Sanitize, validate};
 
 /// Edge flags (silhouette, ridge, valley): 8 bits are plenty for 0 or 1.
 const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
-/// Per-class horizontal distances in pixels, up to 33: exact in 16-bit floats.
-const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba16Float;
+/// Per-class horizontal distances in whole pixels (at most 32, 255 for none), as
+/// `distance / 255`: exact in 8 bits, and WebGL2 renders into `Rgba8Unorm` without
+/// extensions (a 16-bit float target needs `EXT_color_buffer_float`).
+const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 
 pub(crate) struct OutlineLinesPlugin;
 
 impl Plugin for OutlineLinesPlugin {
     fn build(&self, app: &mut App) {
         embedded_asset!(app, "outline.wgsl");
-        app.add_plugins(ExtractComponentPlugin::<Outlines>::default())
-            .add_systems(
-                PostUpdate,
-                (disable_msaa::<Outlines>, warn_invalid::<Outlines>),
-            );
+        app.add_plugins(ExtractComponentPlugin::<Outlines>::default());
+        validate::<Outlines>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
         render_app
-            .init_resource::<SpecializedRenderPipelines<OutlinePipelines>>()
-            .add_systems(RenderStartup, init_outline_pipelines)
+            .init_resource::<SpecializedRenderPipelines<OutlinePipeline>>()
+            .add_systems(RenderStartup, init_outline_pipeline)
             .add_systems(
                 Render,
                 (
@@ -74,22 +73,18 @@ impl SyncComponent for Outlines {
         OutlineUniform,
         OutlineTextures,
         OutlineBindGroups,
-        OutlineLinesPipelineId,
+        OutlinePipelineIds,
     );
 }
 
 impl ExtractComponent for Outlines {
-    type QueryData = (&'static Outlines, &'static Camera, Option<&'static Msaa>);
+    type QueryData = (&'static Outlines, &'static Camera);
     type QueryFilter = ();
     type Out = ExtractedOutlines;
 
-    /// Nothing on a camera whose MSAA was turned back on after `disable_msaa` ran.
     fn extract_component(
-        (outlines, camera, msaa): QueryItem<'_, '_, Self::QueryData>,
+        (outlines, camera): QueryItem<'_, '_, Self::QueryData>,
     ) -> Option<ExtractedOutlines> {
-        if msaa_on(msaa) {
-            return None;
-        }
         let scale_factor = camera.target_scaling_factor().unwrap_or(1.0);
         Some(ExtractedOutlines(OutlineSettingsUniform::new(
             &outlines.sanitized().0,
@@ -98,84 +93,91 @@ impl ExtractComponent for Outlines {
     }
 }
 
-fn outline_view_layout() -> BindGroupLayoutDescriptor {
+fn outline_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
     view_layout(
         "npr_outline_view_layout",
         Some(uniform_buffer::<OutlineSettingsUniform>(false)),
+        key,
     )
 }
 
 #[derive(Resource)]
-struct OutlinePipelines {
-    /// (view, input texture): the edge pass reads no texture of ours.
-    pass: FullscreenPass,
-    edges: CachedRenderPipelineId,
-    horizontal: CachedRenderPipelineId,
-}
+struct OutlinePipeline(FullscreenPass);
 
-fn init_outline_pipelines(
+fn init_outline_pipeline(
     mut commands: Commands,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
-    pipeline_cache: Res<PipelineCache>,
 ) {
-    let shader = load_embedded_asset!(asset_server.as_ref(), "outline.wgsl");
-    let edge_pass = FullscreenPass::new(vec![outline_view_layout()], shader.clone(), &fullscreen);
-    let pass = FullscreenPass::new(
-        vec![outline_view_layout(), texture_layout()],
-        shader,
+    commands.insert_resource(OutlinePipeline(FullscreenPass::new(
+        load_embedded_asset!(asset_server.as_ref(), "outline.wgsl"),
         &fullscreen,
-    );
-    let edges = edge_pass.descriptor(
-        "npr_outline_edges_pipeline",
-        Some("detect_edges"),
-        vec![],
-        ColorTargetState::from(EDGES_FORMAT),
-    );
-    let horizontal = pass.descriptor(
-        "npr_outline_distance_pipeline",
-        Some("horizontal_distance"),
-        vec![],
-        ColorTargetState::from(DISTANCE_FORMAT),
-    );
-    commands.insert_resource(OutlinePipelines {
-        edges: pipeline_cache.queue_render_pipeline(edges),
-        horizontal: pipeline_cache.queue_render_pipeline(horizontal),
-        pass,
-    });
+    )));
 }
 
-/// The line pass draws onto the main texture, whose format varies (HDR or not).
-impl SpecializedRenderPipeline for OutlinePipelines {
-    type Key = TextureFormat;
+/// One of the three outline passes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum OutlinePass {
+    Edges,
+    Distance,
+    /// Onto the main texture, whose format varies (HDR or not).
+    Lines(TextureFormat),
+}
 
-    fn specialize(&self, format: TextureFormat) -> RenderPipelineDescriptor {
-        self.pass.descriptor(
-            "npr_outline_lines_pipeline",
-            Some("draw_lines"),
-            vec![],
-            ColorTargetState {
-                format,
-                blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                write_mask: ColorWrites::ALL,
-            },
-        )
+impl SpecializedRenderPipeline for OutlinePipeline {
+    type Key = (OutlinePass, PrepassKey);
+
+    fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
+        let view = outline_view_layout(key);
+        let (label, entry, layout, target) = match pass {
+            OutlinePass::Edges => (
+                "npr_outline_edges_pipeline",
+                "detect_edges",
+                vec![view],
+                ColorTargetState::from(EDGES_FORMAT),
+            ),
+            OutlinePass::Distance => (
+                "npr_outline_distance_pipeline",
+                "horizontal_distance",
+                vec![view, texture_layout()],
+                ColorTargetState::from(DISTANCE_FORMAT),
+            ),
+            OutlinePass::Lines(format) => (
+                "npr_outline_lines_pipeline",
+                "draw_lines",
+                vec![view, texture_layout()],
+                ColorTargetState {
+                    format,
+                    blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: ColorWrites::ALL,
+                },
+            ),
+        };
+        self.0
+            .descriptor(label, Some(entry), layout, key, vec![], target)
     }
 }
 
+/// The pipelines of one view's three outline passes.
 #[derive(Component)]
-pub struct OutlineLinesPipelineId(CachedRenderPipelineId);
+pub struct OutlinePipelineIds([CachedRenderPipelineId; 3]);
 
 fn prepare_outline_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
-    mut pipelines: ResMut<SpecializedRenderPipelines<OutlinePipelines>>,
-    pipeline: Res<OutlinePipelines>,
-    views: Query<(Entity, &ViewTarget), With<ExtractedOutlines>>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<OutlinePipeline>>,
+    pipeline: Res<OutlinePipeline>,
+    views: Query<(Entity, &ViewTarget, Option<&Msaa>), With<ExtractedOutlines>>,
 ) {
-    for (entity, target) in &views {
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, target.main_texture_format());
-        commands.entity(entity).insert(OutlineLinesPipelineId(id));
+    for (entity, target, msaa) in &views {
+        let key = PrepassKey::of(msaa);
+        let passes = [
+            OutlinePass::Edges,
+            OutlinePass::Distance,
+            OutlinePass::Lines(target.main_texture_format()),
+        ];
+        let ids = passes.map(|pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key)));
+        commands.entity(entity).insert(OutlinePipelineIds(ids));
     }
 }
 
@@ -245,15 +247,15 @@ fn prepare_outline_bind_groups(
         &OutlineUniform,
         &OutlineTextures,
         &ViewPrepassTextures,
+        Option<&Msaa>,
     )>,
 ) {
-    let layout = outline_view_layout();
-    for (entity, uniform, textures, prepass) in &views {
+    for (entity, uniform, textures, prepass, msaa) in &views {
         let Some(view) = uniform.view_bind_group(
             "npr_outline_view_bind_group",
             &render_device,
             &pipeline_cache,
-            &layout,
+            &outline_view_layout(PrepassKey::of(msaa)),
             &view_uniforms,
             prepass,
         ) else {
@@ -281,19 +283,16 @@ fn outline_node(
         &ViewTarget,
         &OutlineTextures,
         &OutlineBindGroups,
-        &OutlineLinesPipelineId,
+        &OutlinePipelineIds,
         &ViewUniformOffset,
     )>,
-    pipelines: Res<OutlinePipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, target, textures, bind_groups, lines_id, view_offset) = view.into_inner();
-    let (Some(edges), Some(horizontal), Some(lines)) = (
-        pipeline_cache.get_render_pipeline(pipelines.edges),
-        pipeline_cache.get_render_pipeline(pipelines.horizontal),
-        pipeline_cache.get_render_pipeline(lines_id.0),
-    ) else {
+    let (camera, target, textures, bind_groups, ids, view_offset) = view.into_inner();
+    let [Some(edges), Some(horizontal), Some(lines)] =
+        ids.0.map(|id| pipeline_cache.get_render_pipeline(id))
+    else {
         return;
     };
     let view_group = (&bind_groups.view, &[view_offset.offset][..]);
@@ -314,10 +313,12 @@ fn outline_node(
         horizontal,
         &[view_group, (&bind_groups.edges, &[])],
     );
+    // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
+    // anti-aliased by their coverage ramp.
     draw_over_view(
         &mut ctx,
         "npr_outline_lines",
-        target.get_color_attachment(),
+        target.get_unsampled_color_attachment(),
         camera.viewport.as_ref(),
         lines,
         &[view_group, (&bind_groups.distance, &[])],

@@ -20,8 +20,11 @@ struct OutlineSettings {
 // Pass 2 reads the edge flags, pass 3 the horizontal distances.
 @group(1) @binding(0) var input: texture_2d<f32>;
 
-// Distance reported when no edge is within the search radius.
-const NO_EDGE: f32 = 1.0e4;
+// A relative depth jump that stands for "the next surface is the sky".
+const SKY_JUMP: f32 = 1.0e4;
+// Horizontal distance stored when no edge is within the search radius: the largest
+// an 8-bit texel holds (distances are whole pixels, at most 32).
+const NO_EDGE: f32 = 255.0;
 
 fn viewport_size() -> vec2<i32> {
     return max(vec2<i32>(view.viewport.zw), vec2(1));
@@ -61,7 +64,7 @@ fn farther_jump(local: vec2<i32>, step: vec2<i32>, depth: f32) -> f32 {
     }
     let next = depth_at(next_pixel);
     if is_sky(next) {
-        return NO_EDGE;
+        return SKY_JUMP;
     }
     let s0 = screen_linear(depth);
     var predicted = s0;
@@ -74,7 +77,7 @@ fn farther_jump(local: vec2<i32>, step: vec2<i32>, depth: f32) -> f32 {
     }
     let jump = (predicted - screen_linear(next)) / max(abs(s0), 1e-30);
     // 1/d falls with distance, d grows.
-    return clamp(select(-jump, jump, is_perspective()), -NO_EDGE, NO_EDGE);
+    return clamp(select(-jump, jump, is_perspective()), -SKY_JUMP, SKY_JUMP);
 }
 
 // (ridge, valley) flags of the crease between `local` and `local + axis`.
@@ -148,7 +151,8 @@ fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) v
         let flags = textureLoad(input, vec2(x, local.y), 0).rgb;
         nearest = select(nearest, min(nearest, vec3(f32(abs(dx)))), flags > vec3(0.5));
     }
-    return vec4(nearest, 1.0);
+    // In whole pixels over 255: exact in the 8-bit texture.
+    return vec4(nearest / NO_EDGE, 1.0);
 }
 
 // `colour` (premultiplied) under a layer of `tint` with coverage `coverage`.
@@ -170,7 +174,7 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
         if y < 0 || y >= height {
             continue;
         }
-        let row = textureLoad(input, vec2(local.x, y), 0).rgb;
+        let row = round(textureLoad(input, vec2(local.x, y), 0).rgb * NO_EDGE);
         nearest_squared = min(nearest_squared, row * row + f32(dy * dy));
     }
     let widths = settings.line_widths.xyz;

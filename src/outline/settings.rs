@@ -12,14 +12,14 @@ use crate::validation::Sanitize;
 /// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
 /// each styled on its own. A camera component; `Default` draws black lines.
 ///
-/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically); MSAA is
-/// switched off on the camera (with one warning), as for
-/// [`Ssao`](crate::ao::Ssao).
+/// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). With MSAA,
+/// edges are found from sample 0 of the prepass and the lines drawn on the resolved
+/// image, as anti-aliased as without it.
 ///
 /// # Cost
 /// Three fullscreen passes: edge detection (9 depth and 5 normal reads per pixel), then
 /// a separable distance search of `2 * ceil(widest / 2) + 1` reads per pixel in each
-/// direction. Textures at the viewport's size: one `Rgba8Unorm` and one `Rgba16Float`.
+/// direction. Textures at the viewport's size: two `Rgba8Unorm`.
 /// Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]

@@ -12,12 +12,15 @@ use bevy::{
     prelude::*,
     render::{
         render_resource::{
-            binding_types::{texture_2d, texture_depth_2d, uniform_buffer},
+            binding_types::{
+                texture_2d, texture_2d_multisampled, texture_depth_2d,
+                texture_depth_2d_multisampled, uniform_buffer,
+            },
             encase::internal::WriteInto,
             *,
         },
         renderer::{RenderDevice, RenderQueue},
-        view::{ViewUniform, ViewUniforms},
+        view::{Msaa, ViewUniform, ViewUniforms},
     },
     shader::ShaderDefVal,
 };
@@ -63,12 +66,31 @@ pub fn view_position(ndc: Vec2, linear_depth: f32, clip_from_view: Mat4) -> Vec3
     Vec3::new(x, y, z)
 }
 
-/// Constants shared by Rust and every NPR shader, as shader defs.
-pub(crate) fn shader_defs() -> [ShaderDefVal; 1] {
-    [ShaderDefVal::UInt(
-        "SKY_DEPTH_BITS".into(),
-        SKY_DEPTH.to_bits(),
-    )]
+/// How a view's prepass textures are bound, which every NPR pipeline is specialised
+/// on: with MSAA on, Bevy's prepass is multisampled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct PrepassKey {
+    pub multisampled: bool,
+}
+
+impl PrepassKey {
+    pub fn of(msaa: Option<&Msaa>) -> Self {
+        Self {
+            multisampled: msaa.is_some_and(|m| m.samples() > 1),
+        }
+    }
+
+    /// Constants shared by Rust and every NPR shader, and how the prepass is bound.
+    pub fn shader_defs(self) -> Vec<ShaderDefVal> {
+        let mut defs = vec![ShaderDefVal::UInt(
+            "SKY_DEPTH_BITS".into(),
+            SKY_DEPTH.to_bits(),
+        )];
+        if self.multisampled {
+            defs.push("MULTISAMPLED".into());
+        }
+        defs
+    }
 }
 
 pub(crate) struct PrepassPlugin;
@@ -85,13 +107,23 @@ impl Plugin for PrepassPlugin {
 pub(crate) fn view_layout(
     label: &'static str,
     settings: Option<BindGroupLayoutEntryBuilder>,
+    key: PrepassKey,
 ) -> BindGroupLayoutDescriptor {
     let stages = ShaderStages::FRAGMENT;
-    let view = (
-        uniform_buffer::<ViewUniform>(true),
-        texture_depth_2d(),
-        texture_2d(TextureSampleType::Float { filterable: false }),
-    );
+    let normals = TextureSampleType::Float { filterable: false };
+    let view = if key.multisampled {
+        (
+            uniform_buffer::<ViewUniform>(true),
+            texture_depth_2d_multisampled(),
+            texture_2d_multisampled(normals),
+        )
+    } else {
+        (
+            uniform_buffer::<ViewUniform>(true),
+            texture_depth_2d(),
+            texture_2d(normals),
+        )
+    };
     let entries = match settings {
         Some(settings) => {
             BindGroupLayoutEntries::sequential(stages, (view.0, view.1, view.2, settings)).to_vec()

@@ -6,8 +6,16 @@
 #import bevy_render::view::View
 
 @group(0) @binding(0) var<uniform> view: View;
+// With MSAA the prepass is multisampled; `textureLoad(t, p, 0)` then reads sample 0,
+// a surface the pixel really covers (a mean of the samples across a silhouette would
+// be a depth and a normal no surface has).
+#ifdef MULTISAMPLED
+@group(0) @binding(1) var prepass_depth: texture_depth_multisampled_2d;
+@group(0) @binding(2) var prepass_normals: texture_multisampled_2d<f32>;
+#else
 @group(0) @binding(1) var prepass_depth: texture_depth_2d;
 @group(0) @binding(2) var prepass_normals: texture_2d<f32>;
+#endif
 
 // Linear depth of pixels that hit nothing: `SKY_DEPTH` of `prepass/mod.rs`, bit for
 // bit (a function, not a const: naga cannot bitcast in constant expressions; the

@@ -3,7 +3,7 @@
 
 use std::sync::Mutex;
 
-use bevy::{camera::RenderTarget, prelude::*};
+use bevy::{camera::RenderTarget, log::tracing_subscriber::Layer, prelude::*};
 use bevy_npr_ssao::{
     headless::{Frame, HeadlessRenderer},
     prelude::*,
@@ -22,7 +22,13 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
 /// stay off here.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
     HeadlessRenderer::with_plugins(size, |plugins| {
-        plugins.disable::<bevy::winit::WinitPlugin>()
+        plugins
+            .disable::<bevy::winit::WinitPlugin>()
+            .set(bevy::log::LogPlugin {
+                level: bevy::log::Level::WARN,
+                custom_layer: |_| Some(Box::new(WarningCapture)),
+                ..default()
+            })
     })
 }
 
@@ -191,4 +197,53 @@ pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
 /// Linear value of an sRGB-encoded byte.
 pub fn srgb_to_linear(byte: u8) -> f32 {
     bevy_npr_ssao::toon::lab::srgb_to_linear_channel(byte as f32 / 255.0)
+}
+
+/// Every warning and error logged while a test held the GPU (see [`gpu_lock`]):
+/// renders are serialised by that lock, so what a test finds here is its own.
+static WARNINGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// Records warnings and errors into [`WARNINGS`], beside the usual output.
+struct WarningCapture;
+
+impl<S: bevy::log::tracing::Subscriber> Layer<S> for WarningCapture {
+    fn on_event(
+        &self,
+        event: &bevy::log::tracing::Event<'_>,
+        _context: bevy::log::tracing_subscriber::layer::Context<'_, S>,
+    ) {
+        let metadata = event.metadata();
+        // More severe levels compare smaller.
+        if *metadata.level() > bevy::log::Level::WARN {
+            return;
+        }
+        struct Message(String);
+        impl bevy::log::tracing::field::Visit for Message {
+            fn record_debug(
+                &mut self,
+                field: &bevy::log::tracing::field::Field,
+                value: &dyn std::fmt::Debug,
+            ) {
+                if field.name() == "message" {
+                    self.0 = format!("{value:?}");
+                }
+            }
+        }
+        let mut message = Message(String::new());
+        event.record(&mut message);
+        let line = format!("{} {}: {}", metadata.level(), metadata.target(), message.0);
+        WARNINGS
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(line);
+    }
+}
+
+/// The warnings and errors logged since the last call, except the software driver's
+/// notice that it is slow.
+pub fn take_warnings() -> Vec<String> {
+    std::mem::take(&mut *WARNINGS.lock().unwrap_or_else(|e| e.into_inner()))
+        .into_iter()
+        .filter(|line| !line.contains("only supports software rendering"))
+        .collect()
 }

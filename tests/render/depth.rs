@@ -6,6 +6,7 @@
 use bevy::{
     camera::{RenderTarget, ScalingMode},
     prelude::*,
+    render::view::Msaa,
 };
 use bevy_npr_ssao::{
     prelude::*,
@@ -95,6 +96,8 @@ fn gpu_depths(camera: Transform, projection: Projection, floor_size: f32) -> Vec
         projection,
         Ssao::default(),
         NprDebugView::Depth,
+        // With MSAA the G-buffer holds sample 0, a fraction of a pixel off its centre.
+        Msaa::Off,
     ));
     let frame = renderer
         .render()

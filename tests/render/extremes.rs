@@ -198,7 +198,7 @@ fn hdr_camera() {
 }
 
 #[test]
-fn msaa_is_switched_off_and_ao_still_works() {
+fn msaa_4x_keeps_the_ao() {
     let (open, corner) = check("msaa", view(1.0), 1.0, Ssao::high(), |c| {
         c.insert(Msaa::Sample4);
     });

@@ -1,5 +1,6 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
+//! `msaa` (MSAA kept),
 //! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
 //! `extremes` (settings and scenes at their limits), `reference` (our AO against the
 //! ray-traced reference), `examples` (the example binaries) and `inspector`. They run
@@ -20,6 +21,7 @@ mod examples;
 mod extremes;
 #[cfg(feature = "inspector")]
 mod inspector;
+mod msaa;
 mod outline;
 mod plain;
 mod reference;

@@ -314,7 +314,7 @@ fn classification_is_scale_invariant() {
 }
 
 #[test]
-fn works_orthographic_hdr_and_with_msaa_requested() {
+fn works_orthographic_hdr_and_with_msaa() {
     let ortho = View {
         orthographic: Some(3.0),
         ..cube_view(1.0)
@@ -323,7 +323,6 @@ fn works_orthographic_hdr_and_with_msaa_requested() {
         c.insert(bevy::camera::Hdr);
     }
     fn msaa(c: &mut EntityWorldMut) {
-        // Switched off for Outlines, with one warning.
         c.insert(Msaa::Sample4);
     }
     type Extra = Option<fn(&mut EntityWorldMut)>;

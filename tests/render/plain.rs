@@ -42,11 +42,16 @@ fn ssao_multiplies_the_lit_colour() {
         c.insert(bevy::render::view::Msaa::Off);
     };
     let plain = render_scene(SIZE, view(), true, scene, msaa_off);
+    // Without MSAA, so that every pixel shows one surface and its AO.
     let lit = render_scene(SIZE, view(), true, scene, |c| {
-        c.insert(Ssao::high());
+        c.insert((Ssao::high(), bevy::render::view::Msaa::Off));
     });
     let ao = render_scene(SIZE, view(), true, scene, |c| {
-        c.insert((Ssao::high(), NprDebugView::BlurredAo));
+        c.insert((
+            Ssao::high(),
+            NprDebugView::BlurredAo,
+            bevy::render::view::Msaa::Off,
+        ));
     });
     lit.save_png(out_path("lit_with_ssao")).unwrap();
     // Every pixel: colour with AO = colour without AO * AO, in linear light, up to the
