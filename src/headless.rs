@@ -32,6 +32,7 @@ use bevy::{
     prelude::*,
     render::{
         RenderApp, RenderPlugin,
+        error_handler::{RenderError, RenderErrorHandler, RenderErrorPolicy},
         pipelined_rendering::PipelinedRenderingPlugin,
         render_resource::{
             CachedPipeline, CachedPipelineState, PipelineCache, PipelineDescriptor, TextureFormat,
@@ -60,6 +61,9 @@ pub enum HeadlessError {
         /// cache knows (a shader or import that never arrived).
         pending: Vec<String>,
     },
+    /// wgpu reported an error (a validation error, out of memory, a lost device); the
+    /// harness stops rendering at the first one instead of quitting the app.
+    RenderError(String),
     /// Every pipeline had compiled, but consecutive captures kept differing: the scene
     /// is animated (use [`HeadlessRenderer::render_after`]) or the output is unstable.
     Unstable {
@@ -76,6 +80,7 @@ impl core::fmt::Display for HeadlessError {
                 "no GPU adapter: install a Vulkan driver (on Debian: mesa-vulkan-drivers libvulkan1)"
             ),
             HeadlessError::PipelineFailed(why) => write!(f, "a render pipeline failed: {why}"),
+            HeadlessError::RenderError(why) => write!(f, "wgpu reported an error: {why}"),
             HeadlessError::Timeout { frames, pending } if pending.is_empty() => {
                 write!(f, "the frame did not settle in {frames} frames")
             }
@@ -217,7 +222,9 @@ static LOGGER_INSTALLED: AtomicBool = AtomicBool::new(false);
 
 impl HeadlessRenderer {
     /// A headless app with Bevy's default plugins (no window) and an 8-bit sRGB render
-    /// target of `size` pixels (each side at least 1).
+    /// target of `size` pixels (each side at least 1). It logs warnings and errors
+    /// only (set `RUST_LOG` for more), and a wgpu error makes the next frame fail with
+    /// [`HeadlessError::RenderError`] instead of quitting the app.
     pub fn new(size: UVec2) -> Self {
         Self::with_plugins(size, |plugins| plugins)
     }
@@ -243,6 +250,12 @@ impl HeadlessRenderer {
                 synchronous_pipeline_compilation: true,
                 ..default()
             })
+            // Warnings and errors only, so a failing test's message is not buried under
+            // Bevy's INFO lines; `RUST_LOG` still overrides it.
+            .set(LogPlugin {
+                level: bevy::log::Level::WARN,
+                ..default()
+            })
             // Rendering on the main thread lets us inspect the render world between frames.
             .disable::<PipelinedRenderingPlugin>();
         let plugins = adjust(plugins);
@@ -251,7 +264,9 @@ impl HeadlessRenderer {
         } else {
             app.add_plugins(plugins);
         }
-        app.add_plugins(ScheduleRunnerPlugin::default());
+        app.add_plugins(ScheduleRunnerPlugin::default())
+            .init_resource::<RenderErrors>()
+            .insert_resource(RenderErrorHandler(record_render_error));
 
         let image = Self::target_image(size, TextureFormat::Rgba8UnormSrgb);
         let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
@@ -342,6 +357,9 @@ impl HeadlessRenderer {
 
     /// Pipelines not yet compiled, or the first failure.
     fn pending_pipelines(&mut self) -> Result<usize, HeadlessError> {
+        if let Some(error) = self.app.world().resource::<RenderErrors>().0.first() {
+            return Err(HeadlessError::RenderError(error.clone()));
+        }
         let Some(render_app) = self.app.get_sub_app(RenderApp) else {
             return Err(HeadlessError::NoAdapter);
         };
@@ -482,6 +500,23 @@ impl HeadlessRenderer {
         }
         self.capture()
     }
+}
+
+/// The errors wgpu reported, in the main world, for the harness to fail on.
+#[derive(Resource, Default)]
+struct RenderErrors(Vec<String>);
+
+/// Bevy's default handler quits the app; a test wants the error itself.
+fn record_render_error(
+    error: &RenderError,
+    main_world: &mut World,
+    _render_world: &mut World,
+) -> RenderErrorPolicy {
+    main_world
+        .resource_mut::<RenderErrors>()
+        .0
+        .push(format!("{:?}: {}", error.ty, error.description));
+    RenderErrorPolicy::StopRendering
 }
 
 /// A pipeline Bevy queued with the default shader handle: it does so for features the

@@ -33,6 +33,16 @@ impl Plugin for NprInspectorPlugin {
         app.init_resource::<NprInspector>()
             .add_systems(EguiPrimaryContextPass, inspector_panel);
     }
+
+    /// In `finish`, when every plugin has been added, whatever the order.
+    fn finish(&self, app: &mut App) {
+        if !app.is_plugin_added::<crate::NprPlugin>() {
+            warn!(
+                "NprInspectorPlugin without NprPlugin: the panel edits settings that \
+                 nothing renders; add NprPlugin too"
+            );
+        }
+    }
 }
 
 /// State of the panel.

@@ -87,6 +87,9 @@ pub struct NprPlugin;
 
 impl Plugin for NprPlugin {
     fn build(&self, app: &mut App) {
+        if !validation::first_npr_plugin(app) {
+            return;
+        }
         app.add_plugins((
             prepass::PrepassPlugin,
             ao::AoPlugin,
@@ -112,6 +115,11 @@ impl Plugin for NprPlugin {
                 DebugView.after(upscaling),
             ),
         );
+    }
+
+    /// Added twice, the second copy warns and does nothing (instead of Bevy's panic).
+    fn is_unique(&self) -> bool {
+        false
     }
 }
 

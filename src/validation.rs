@@ -7,6 +7,27 @@ use std::collections::HashMap;
 
 use bevy::{ecs::entity::EntityHashSet, prelude::*, render::view::Msaa};
 
+/// Checks the app `NprPlugin` is being added to; `false` when this copy must do
+/// nothing. Panics, naming the fix, where nothing sane can be done.
+pub(crate) fn first_npr_plugin(app: &App) -> bool {
+    if app.is_plugin_added::<crate::NprPlugin>() {
+        warn!("NprPlugin was added twice; the second one is ignored");
+        return false;
+    }
+    assert!(
+        app.is_plugin_added::<bevy::asset::AssetPlugin>(),
+        "NprPlugin needs Bevy's AssetPlugin and RenderPlugin: add NprPlugin after \
+         DefaultPlugins, e.g. `app.add_plugins((DefaultPlugins, NprPlugin))`"
+    );
+    if app.get_sub_app(bevy::render::RenderApp).is_none() {
+        warn!(
+            "NprPlugin was added to an app without Bevy's RenderPlugin: nothing will be \
+             rendered (add NprPlugin after DefaultPlugins)"
+        );
+    }
+    true
+}
+
 /// A component whose fields can be brought into their valid ranges.
 pub trait Sanitize: Component + Sized {
     /// The value with every field in range, and the names of the fields that changed.

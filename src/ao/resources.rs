@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use bevy::{
     core_pipeline::prepass::ViewPrepassTextures,
     ecs::query::QueryItem,
+    pbr::ScreenSpaceAmbientOcclusion,
     prelude::*,
     render::{
         Render, RenderApp, RenderSystems,
@@ -45,7 +46,8 @@ pub(crate) struct AoResourcesPlugin;
 impl Plugin for AoResourcesPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "resources.wgsl");
-        app.add_plugins(ExtractComponentPlugin::<Ssao>::default());
+        app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
+            .add_systems(PostUpdate, one_ssao_per_camera);
         validate::<Ssao>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
@@ -75,6 +77,25 @@ impl ExtractComponent for Ssao {
     /// The validated settings (warned about in the main world).
     fn extract_component(ssao: QueryItem<'_, '_, Self::QueryData>) -> Option<Ssao> {
         Some(ssao.sanitized().0)
+    }
+}
+
+/// Bevy's `ScreenSpaceAmbientOcclusion` and our `Ssao` on one camera would darken
+/// twice (Bevy's in the ambient term of `StandardMaterial`, ours over everything
+/// opaque): ours is kept, Bevy's removed, with one warning.
+fn one_ssao_per_camera(
+    mut commands: Commands,
+    cameras: Query<Entity, (With<Ssao>, With<ScreenSpaceAmbientOcclusion>)>,
+) {
+    for entity in &cameras {
+        warn!(
+            "camera {entity} has both Bevy's ScreenSpaceAmbientOcclusion and Ssao, which \
+             would darken it twice; ScreenSpaceAmbientOcclusion has been removed (to \
+             compare the two, put each on its own camera)"
+        );
+        commands
+            .entity(entity)
+            .remove::<ScreenSpaceAmbientOcclusion>();
     }
 }
 

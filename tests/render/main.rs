@@ -1,6 +1,6 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
-//! `msaa` (MSAA kept),
+//! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
 //! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
 //! `extremes` (settings and scenes at their limits), `reference` (our AO against the
 //! ray-traced reference), `examples` (the example binaries) and `inspector`. They run
@@ -19,6 +19,7 @@ mod cost;
 mod depth;
 mod examples;
 mod extremes;
+mod first_contact;
 #[cfg(feature = "inspector")]
 mod inspector;
 mod msaa;
