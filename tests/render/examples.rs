@@ -18,15 +18,32 @@ fn example(name: &str) -> PathBuf {
 }
 
 /// Runs `name` headless and reads back its PNG.
-fn run(name: &str, args: &[&str], png: &str) -> Frame {
+pub fn run(name: &str, args: &[&str], png: &str) -> Frame {
+    run_with(name, args, png, &[])
+}
+
+/// Runs `name` headless with environment variables `env`, checks that it exited 0 and
+/// logged no error (wgpu validation errors included), and reads back its PNG.
+pub fn run_with(name: &str, args: &[&str], png: &str, env: &[(&str, &str)]) -> Frame {
     let _gpu = gpu_lock();
     let path = out_path(png);
-    let status = Command::new(example(name))
+    let output = Command::new(example(name))
         .args(["--screenshot", path.to_str().unwrap(), "--size", "192x144"])
         .args(args)
-        .status()
+        .envs(env.iter().copied())
+        .output()
         .unwrap_or_else(|e| panic!("{name} did not start: {e} (built at {:?}?)", example(name)));
-    assert!(status.success(), "{name} {args:?} exited with {status}");
+    let log = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "{name} {args:?} {env:?} exited with {}: {log}",
+        output.status
+    );
+    let errors: Vec<&str> = log.lines().filter(|l| l.contains("ERROR")).collect();
+    assert!(
+        errors.is_empty(),
+        "{name} {args:?} {env:?} logged errors: {errors:#?}"
+    );
     let image = image::open(&path).unwrap().to_rgba8();
     Frame {
         size: bevy::math::UVec2::new(image.width(), image.height()),
@@ -39,7 +56,7 @@ fn luminance(p: &[u8]) -> f32 {
     (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
 }
 
-fn assert_not_blank(name: &str, frame: &Frame) {
+pub fn assert_not_blank(name: &str, frame: &Frame) {
     let values: Vec<f32> = frame.rgba.chunks_exact(4).map(luminance).collect();
     let (mean, variance) = mean_variance(&values);
     assert!(
@@ -48,13 +65,15 @@ fn assert_not_blank(name: &str, frame: &Frame) {
     );
 }
 
-/// Fraction of pixels of the `Edges` debug view that are edges, and of the
-/// `BlurredAo` view that are darker than 0.7.
-fn check_npr_buffers(name: &str) {
-    let edges = run(
+/// Pixels of the `Edges` debug view that are edges, and pixels of the `BlurredAo`
+/// view darker than 0.7 (creases) and brighter than 0.95 (open ground).
+pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
+    let tag = env.first().map_or(String::new(), |(_, v)| format!("_{v}"));
+    let edges = run_with(
         name,
         &["--frames", "30", "--debug-view", "edges"],
-        &format!("example_{name}_edges"),
+        &format!("example_{name}_edges{tag}"),
+        env,
     );
     let edge_pixels = edges
         .rgba
@@ -62,13 +81,16 @@ fn check_npr_buffers(name: &str) {
         .filter(|p| p[..3] != [0, 0, 0])
         .count();
     assert!(edge_pixels > 100, "{name}: only {edge_pixels} edge pixels");
-    let ao = run(
+    let ao = run_with(
         name,
         &["--frames", "30", "--debug-view", "blurred-ao"],
-        &format!("example_{name}_ao"),
+        &format!("example_{name}_ao{tag}"),
+        env,
     );
     let dark = ao.values().iter().filter(|&&v| v < 0.7).count();
     assert!(dark > 50, "{name}: only {dark} AO-darkened pixels");
+    let open = ao.values().iter().filter(|&&v| v > 0.95).count();
+    assert!(open > 1000, "{name}: only {open} unoccluded pixels");
 }
 
 #[test]
@@ -85,7 +107,7 @@ fn statue_runs_and_draws() {
             "example_statue_figure",
         ),
     );
-    check_npr_buffers("statue");
+    check_npr_buffers("statue", &[]);
 }
 
 #[test]
@@ -123,7 +145,7 @@ fn forest_runs_draws_and_moves() {
         "forest: only {:.1} % of pixels changed between frames 10 and 60",
         100.0 * fraction
     );
-    check_npr_buffers("forest");
+    check_npr_buffers("forest", &[]);
 }
 
 /// Pixels darker with shadow maps than without, at the same moment.

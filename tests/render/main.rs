@@ -3,7 +3,8 @@
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
 //! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
 //! `extremes` (settings and scenes at their limits), `reference` (our AO against the
-//! ray-traced reference), `examples` (the example binaries) and `inspector`. They run
+//! ray-traced reference), `examples` (the example binaries), `webgl2` (the examples
+//! and the main properties under WebGL2-class limits) and `inspector`. They run
 //! on the machine's Vulkan adapter (Mesa's software driver without a GPU); a machine
 //! with no adapter fails them.
 
@@ -30,3 +31,4 @@ mod ssao;
 #[path = "../../examples/common/statue_scene.rs"]
 mod statue_scene;
 mod toon;
+mod webgl2;

@@ -1,0 +1,66 @@
+//! Under WebGL2-class limits (`WGPU_SETTINGS_PRIO=webgl2`: no storage buffers or
+//! storage textures in shaders, no compute), every stage still renders and the main
+//! tests' properties still hold. The setting is read once per process, so this runs
+//! the examples, and this very test binary, as child processes with it set.
+
+use std::process::Command;
+
+use crate::common::*;
+use crate::examples::{assert_not_blank, check_npr_buffers, run_with};
+
+const WEBGL2: &[(&str, &str)] = &[("WGPU_SETTINGS_PRIO", "webgl2")];
+
+#[test]
+fn examples_render_under_webgl2_limits() {
+    for name in ["statue", "compare", "forest"] {
+        let frame = run_with(
+            name,
+            &["--frames", "30"],
+            &format!("example_{name}_webgl2"),
+            WEBGL2,
+        );
+        assert_not_blank(name, &frame);
+    }
+    check_npr_buffers("statue", WEBGL2);
+    check_npr_buffers("forest", WEBGL2);
+}
+
+/// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
+/// floors, band counts, edge classes, line widths, MSAA, the depth twin.
+const PROPERTY_TESTS: [&str; 8] = [
+    "ssao::crease_is_dark_and_open_floor_is_not",
+    "ssao::half_resolution_still_finds_the_crease",
+    "blur::blur_lowers_variance_on_the_floor",
+    "toon::lit_sphere_shows_one_level_per_band",
+    "toon::box_casts_a_shadow_on_a_toon_floor_per_light",
+    "outline::cube_on_floor_edges_are_classified",
+    "msaa::silhouettes_keep_their_msaa_coverage_with_ssao",
+    "depth::gpu_depth_matches_the_cpu_twin_at_near_plane_extremes",
+];
+
+#[test]
+fn main_properties_hold_under_webgl2_limits() {
+    let output = {
+        // The child renders; nothing else may meanwhile.
+        let _gpu = gpu_lock();
+        Command::new(std::env::current_exe().unwrap())
+            .args(["--exact", "--test-threads", "1"])
+            .args(PROPERTY_TESTS)
+            .envs(WEBGL2.iter().copied())
+            .output()
+            .expect("the test binary runs itself")
+    };
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "under WebGL2 limits:\n{stdout}\n{stderr}"
+    );
+    let passed = format!("{} passed; 0 failed", PROPERTY_TESTS.len());
+    assert!(stdout.contains(&passed), "not every test ran: {stdout}");
+    // Bevy says which of its plugins the limits switched off: proof they applied.
+    assert!(
+        stderr.contains("max_storage_buffers_per_shader_stage"),
+        "the child did not run under WebGL2 limits: {stderr}"
+    );
+}
