@@ -45,6 +45,15 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
     for quadrant in 0..4 {
         let mut camera = world.spawn((
             Camera3d::default(),
+            // The inspector lists cameras by name.
+            Name::new(
+                [
+                    "toon only",
+                    "toon + SSAO",
+                    "toon + outlines",
+                    "toon + SSAO + outlines",
+                ][quadrant],
+            ),
             Camera {
                 order: quadrant as isize,
                 ..default()

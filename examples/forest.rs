@@ -254,6 +254,7 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
     ));
     let mut camera = world.spawn((
         Camera3d::default(),
+        Name::new("forest camera"),
         Camera {
             clear_color: ClearColorConfig::Custom(Color::srgb(0.62, 0.78, 0.92)),
             ..default()

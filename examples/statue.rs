@@ -63,6 +63,7 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
     if !args.figure {
         world.spawn((
             Camera3d::default(),
+            Name::new("statue camera"),
             camera(),
             Ssao::high(),
             Outlines::default(),

@@ -6,11 +6,14 @@
 //! cargo run --example texture_bands -- --screenshot bands.png --size 960x320
 //! ```
 
+#[path = "common/chart.rs"]
+mod chart;
 #[path = "common/mod.rs"]
 mod common;
 
 use bevy::prelude::*;
-use bevy_npr_ssao::{headless::hue_lightness_chart, prelude::*};
+use bevy_npr_ssao::prelude::*;
+use chart::hue_lightness_chart;
 use clap::Parser;
 use common::{CameraTarget, SceneOptions};
 

@@ -449,7 +449,7 @@ impl HeadlessRenderer {
         let mut timings: Vec<(String, f64)> = store
             .iter()
             .filter_map(|diagnostic| {
-                let span = gpu_span(diagnostic.path().as_str())?;
+                let span = crate::diagnostics::gpu_span(diagnostic.path().as_str())?;
                 Some((span.to_string(), diagnostic.average()?))
             })
             .collect();
@@ -536,38 +536,4 @@ fn pipeline_label(pipeline: &CachedPipeline) -> String {
         PipelineDescriptor::ComputePipelineDescriptor(d) => d.label.clone(),
     };
     label.unwrap_or_default().into_owned()
-}
-
-/// The render time span a `DiagnosticsStore` path measures on the GPU:
-/// `render/<span>/elapsed_gpu` gives `<span>` (e.g. `npr/ssao`).
-pub(crate) fn gpu_span(path: &str) -> Option<&str> {
-    path.strip_prefix("render/")?.strip_suffix("/elapsed_gpu")
-}
-
-/// A `size` x `size` sRGB test chart: hue around the x axis, lightness from light (top)
-/// to dark (bottom), nearest-sampled so each texel can land on one pixel. It covers
-/// many hues at every L*, which is what L* quantisation tests and figures need.
-pub fn hue_lightness_chart(size: u32) -> Image {
-    let size = size.max(2);
-    let mut data = Vec::with_capacity((size * size * 4) as usize);
-    for y in 0..size {
-        for x in 0..size {
-            let hue = x as f32 / size as f32 * 360.0;
-            let lightness = 0.1 + 0.8 * (1.0 - y as f32 / (size - 1) as f32);
-            data.extend_from_slice(&Color::hsl(hue, 0.8, lightness).to_srgba().to_u8_array());
-        }
-    }
-    let mut image = Image::new(
-        bevy::render::render_resource::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: 1,
-        },
-        bevy::render::render_resource::TextureDimension::D2,
-        data,
-        TextureFormat::Rgba8UnormSrgb,
-        RenderAssetUsages::RENDER_WORLD | RenderAssetUsages::MAIN_WORLD,
-    );
-    image.sampler = bevy::image::ImageSampler::nearest();
-    image
 }

@@ -168,15 +168,16 @@ fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
     let mut spans: Vec<(&str, f64)> = diagnostics
         .iter()
         .filter_map(|diagnostic| {
-            let span =
-                crate::headless::gpu_span(diagnostic.path().as_str())?.strip_prefix("npr/")?;
+            let span = crate::diagnostics::gpu_span(diagnostic.path().as_str())?;
             Some((span, diagnostic.smoothed()?))
         })
+        .filter(|(span, _)| span.starts_with("npr/"))
         .collect();
     // In the order the passes run.
-    let order = ["gbuffer", "ssao", "blur", "composite", "outline"];
+    let order = crate::diagnostics::NPR_SPANS;
     spans.sort_by_key(|(span, _)| order.iter().position(|o| o == span).unwrap_or(order.len()));
     for (span, ms) in spans {
+        let span = span.trim_start_matches("npr/");
         ui.label(format!("{span}: {ms:.3} ms GPU"));
     }
 }

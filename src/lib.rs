@@ -30,7 +30,9 @@
 
 pub mod ao;
 pub mod debug_view;
+pub mod diagnostics;
 mod fullscreen;
+#[cfg(feature = "headless")]
 pub mod headless;
 #[cfg(feature = "inspector")]
 pub mod inspector;

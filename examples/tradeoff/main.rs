@@ -5,8 +5,8 @@
 //! a markdown table and a PNG plot of error against GPU time.
 //!
 //! ```sh
-//! cargo run --features inspector --example tradeoff        # the full sweep, to docs/
-//! cargo run --features inspector --example tradeoff -- --quick --out /tmp/tradeoff
+//! cargo run --features inspector,headless --example tradeoff        # the full sweep, to docs/
+//! cargo run --features inspector,headless --example tradeoff -- --quick --out /tmp/tradeoff
 //! ```
 //!
 //! The GPU times do not depend on the build profile (they are the adapter's); the

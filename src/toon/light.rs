@@ -144,6 +144,7 @@ fn write_toon_lights(
     directional: Query<(Entity, &ExtractedDirectionalLight, Option<&ToonLight>)>,
     clustered: Query<(Entity, &ToonLight), With<ExtractedPointLight>>,
     meta: Res<GlobalClusterableObjectMeta>,
+    mut written: Local<Option<Box<[[f32; 4]; SLOTS]>>>,
 ) {
     let mut entries = [ToonLight::encode(None); SLOTS];
     let mut lights: Vec<_> = directional.iter().collect();
@@ -158,7 +159,13 @@ fn write_toon_lights(
             entries[DIRECTIONAL_SLOTS + index] = ToonLight::encode(Some(toon));
         }
     }
-    // The buffer keeps its size, so the materials' bind groups stay valid.
+    // Uploaded only when a light's settings or order changed: a scene without toon
+    // lights, or with still ones, pays nothing per frame. The buffer keeps its size,
+    // so the materials' bind groups stay valid.
+    if written.as_deref() == Some(&entries) {
+        return;
+    }
     table.0.set(slots_with(entries));
     table.0.write_buffer(&render_device, &render_queue);
+    *written = Some(Box::new(entries));
 }

@@ -8,6 +8,11 @@
 //! on the machine's Vulkan adapter (Mesa's software driver without a GPU); a machine
 //! with no adapter fails them.
 
+#[cfg(not(feature = "headless"))]
+compile_error!(
+    "the rendering tests need the `headless` feature: cargo test --features inspector,headless"
+);
+
 #[path = "../../examples/common/ao_error.rs"]
 mod ao_error;
 #[path = "../../examples/common/ao_reference.rs"]
@@ -15,6 +20,8 @@ mod ao_reference;
 #[path = "../../examples/common/ao_scenes.rs"]
 mod ao_scenes;
 mod blur;
+#[path = "../../examples/common/chart.rs"]
+mod chart;
 mod common;
 mod cost;
 mod depth;

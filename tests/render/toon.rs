@@ -356,7 +356,7 @@ fn texture_quantisation_matches_the_cpu_reference() {
 fn check_quantisation(levels: u32) {
     use bevy_npr_ssao::toon::lab;
     const N: u32 = 64;
-    let texture = bevy_npr_ssao::headless::hue_lightness_chart(N);
+    let texture = crate::chart::hue_lightness_chart(N);
     let texels = texture.data.clone().unwrap();
     // A quad filling an orthographic view exactly, one texel per pixel; no light and a
     // white shadow colour, so the output is the quantised texture itself.
