@@ -42,7 +42,7 @@ fn main() {
 
 fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
     statue_scene::spawn_statue(world, args.standard_material);
-    for quadrant in 0..4 {
+    for quadrant in 0..4u32 {
         let mut camera = world.spawn((
             Camera3d::default(),
             // The inspector lists cameras by name.
@@ -52,7 +52,7 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
                     "toon + SSAO",
                     "toon + outlines",
                     "toon + SSAO + outlines",
-                ][quadrant],
+                ][quadrant as usize],
             ),
             Camera {
                 order: quadrant as isize,
