@@ -129,7 +129,11 @@ fn ao_with_msaa_matches_ao_without_and_nothing_is_switched_off() {
         (floor_4 - floor_off).abs() <= 0.03,
         "floor {floor_4} vs {floor_off}"
     );
-    let warnings = take_warnings();
+    // Ours, and any error: other tests' apps may log their own warnings meanwhile.
+    let warnings: Vec<String> = take_warnings()
+        .into_iter()
+        .filter(|w| w.contains("bevy_npr_ssao") || w.starts_with("ERROR"))
+        .collect();
     assert!(warnings.is_empty(), "warnings with MSAA on: {warnings:#?}");
 }
 
