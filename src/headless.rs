@@ -158,6 +158,18 @@ impl Frame {
 }
 
 impl Frame {
+    /// Bit-for-bit equality: unlike `==`, a frame with a NaN equals itself.
+    pub fn same_bits(&self, other: &Frame) -> bool {
+        let bits = |f: &Frame| {
+            f.floats.as_ref().map(|v| {
+                v.iter()
+                    .flat_map(|p| p.to_array().map(f32::to_bits))
+                    .collect::<Vec<_>>()
+            })
+        };
+        self.size == other.size && self.rgba == other.rgba && bits(self) == bits(other)
+    }
+
     fn from_image(image: Image) -> Self {
         let size = image.size();
         let pixels = (size.x * size.y) as usize;
@@ -424,7 +436,7 @@ impl HeadlessRenderer {
         let mut previous = self.capture()?;
         for _ in 0..CAPTURES {
             let next = self.capture()?;
-            if next == previous {
+            if next.same_bits(&previous) {
                 return Ok(next);
             }
             previous = next;

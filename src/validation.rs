@@ -28,14 +28,60 @@ pub(crate) fn first_npr_plugin(app: &App) -> bool {
     true
 }
 
-/// A component whose fields can be brought into their valid ranges.
-pub trait Sanitize: Component + Sized {
+/// Settings whose fields can be brought into their valid ranges. The rule for every
+/// float: a non-finite value (NaN, infinity) falls back to the field's default, a
+/// finite one out of range clamps to the nearest bound; a colour with a non-finite
+/// component falls back to its default, and its alpha is clamped to `0..=1`.
+pub trait Sanitize: Sized {
     /// The value with every field in range, and the names of the fields that changed.
     fn sanitized(&self) -> (Self, Vec<&'static str>);
 }
 
-/// One warning per camera and field when `C` is added or changed out of range.
-fn warn_invalid<C: Sanitize>(
+/// The fields a [`Sanitize::sanitized`] changed, collected while it checks them.
+#[derive(Default)]
+pub(crate) struct Fixes(pub Vec<&'static str>);
+
+impl Fixes {
+    /// `value` in `lo..=hi`, by the rule of [`Sanitize`].
+    pub fn float(&mut self, name: &'static str, value: &mut f32, lo: f32, hi: f32, default: f32) {
+        let fixed = if value.is_finite() {
+            value.clamp(lo, hi)
+        } else {
+            default
+        };
+        if fixed.to_bits() != value.to_bits() {
+            *value = fixed;
+            self.0.push(name);
+        }
+    }
+
+    /// A count in `lo..=hi`.
+    pub fn count(&mut self, name: &'static str, value: &mut u32, lo: u32, hi: u32) {
+        if !(lo..=hi).contains(value) {
+            *value = (*value).clamp(lo, hi);
+            self.0.push(name);
+        }
+    }
+
+    /// A colour by the rule of [`Sanitize`]; colour channels may exceed 1 (HDR).
+    pub fn color(&mut self, name: &'static str, value: &mut Color, default: Color) {
+        let linear = value.to_linear();
+        let channels = linear.to_f32_array();
+        let fixed = if channels.iter().all(|c| c.is_finite()) {
+            let [r, g, b, a] = channels;
+            LinearRgba::new(r.max(0.0), g.max(0.0), b.max(0.0), a.clamp(0.0, 1.0))
+        } else {
+            default.to_linear()
+        };
+        if fixed != linear {
+            *value = fixed.into();
+            self.0.push(name);
+        }
+    }
+}
+
+/// One warning per entity and field when `C` is added or changed out of range.
+fn warn_invalid<C: Sanitize + Component>(
     components: Query<(Entity, &C), Changed<C>>,
     mut warned: Local<HashMap<&'static str, EntityHashSet>>,
 ) {
@@ -43,7 +89,8 @@ fn warn_invalid<C: Sanitize>(
         for field in component.sanitized().1 {
             if warned.entry(field).or_default().insert(entity) {
                 warn!(
-                    "camera {entity}: {}::{field} is out of range; clamped",
+                    "entity {entity}: {}::{field} is out of range or not a number; clamped \
+                     (see its documentation for the range)",
                     short_type_name::<C>()
                 );
             }
@@ -51,10 +98,47 @@ fn warn_invalid<C: Sanitize>(
     }
 }
 
-/// Registers what a stage's component `C` needs checked in the main world: its
-/// settings warned about once, and, where multisampled textures cannot be read, MSAA.
-pub(crate) fn validate<C: Sanitize>(app: &mut App) {
+/// Registers the warning for a component `C` that is not a camera stage's (a light's).
+pub(crate) fn warn_when_invalid<C: Sanitize + Component>(app: &mut App) {
     app.add_systems(PostUpdate, warn_invalid::<C>);
+}
+
+/// Cameras already warned about their projection, by any stage: one warning each.
+#[derive(Resource, Default)]
+struct WarnedProjections(EntityHashSet);
+
+/// A perspective near plane at or below zero: Bevy's reversed-Z depth is then 0
+/// everywhere, which every stage reads as sky, so they silently do nothing.
+type NewProjections<C> = (With<C>, Or<(Changed<Projection>, Added<C>)>);
+
+fn warn_degenerate_projection<C: Component>(
+    cameras: Query<(Entity, &Projection), NewProjections<C>>,
+    mut warned: ResMut<WarnedProjections>,
+) {
+    for (entity, projection) in &cameras {
+        let Projection::Perspective(perspective) = projection else {
+            continue;
+        };
+        if (perspective.near.is_nan() || perspective.near <= 0.0) && warned.0.insert(entity) {
+            warn!(
+                "camera {entity}: its perspective near plane is {}; with near <= 0 the \
+                 depth buffer holds no distance and {} does nothing (use near > 0, e.g. \
+                 0.1 for a metre-scale scene)",
+                perspective.near,
+                short_type_name::<C>()
+            );
+        }
+    }
+}
+
+/// Registers what a stage's component `C` needs checked in the main world: its
+/// settings warned about once, the camera's projection, and, where multisampled
+/// textures cannot be read, MSAA.
+pub(crate) fn validate<C: Sanitize + Component>(app: &mut App) {
+    app.init_resource::<WarnedProjections>().add_systems(
+        PostUpdate,
+        (warn_invalid::<C>, warn_degenerate_projection::<C>),
+    );
     // WebGL2 (GLSL ES 3.0) cannot read multisampled textures, which the stages read
     // Bevy's prepass from when MSAA is on. A wasm build may also run on WebGPU, which
     // could; the backend is not known here, so wasm builds play safe.

@@ -15,7 +15,8 @@ use bevy::{
 };
 
 use super::resources::{
-    AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout, gbuffer_layout,
+    AoBindGroups, AoFloatPrecision, AoTextures, ao_format, ao_shader_defs, ao_view_layout,
+    gbuffer_layout,
 };
 use super::settings::{AoBlur, Ssao};
 use crate::NprSystems;
@@ -75,9 +76,10 @@ fn init_blur_pipeline(
 }
 
 impl SpecializedRenderPipeline for BlurPipeline {
-    type Key = (BlurPass, PrepassKey);
+    /// The pass, how the prepass is bound, and the AO textures' format.
+    type Key = (BlurPass, PrepassKey, TextureFormat);
 
-    fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
+    fn specialize(&self, (pass, key, format): Self::Key) -> RenderPipelineDescriptor {
         let (label, def) = match pass {
             BlurPass::Box => ("npr_box_blur_pipeline", "BOX"),
             BlurPass::Horizontal => ("npr_bilateral_h_pipeline", "HORIZONTAL"),
@@ -92,7 +94,7 @@ impl SpecializedRenderPipeline for BlurPipeline {
             vec![ao_view_layout(key), gbuffer_layout(), texture_layout()],
             key,
             defs,
-            ColorTargetState::from(AO_FORMAT),
+            ColorTargetState::from(format),
         )
     }
 }
@@ -106,17 +108,17 @@ fn prepare_blur_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<BlurPipeline>>,
     pipeline: Res<BlurPipeline>,
-    views: Query<(Entity, &Ssao, Option<&Msaa>)>,
+    views: Query<(Entity, &Ssao, Option<&Msaa>, Has<AoFloatPrecision>)>,
     stale: Query<Entity, (With<BlurPipelineIds>, Without<Ssao>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<BlurPipelineIds>();
     }
-    for (entity, ssao, msaa) in &views {
-        let key = PrepassKey::of(msaa);
+    for (entity, ssao, msaa, float_precision) in &views {
+        let (key, format) = (PrepassKey::of(msaa), ao_format(float_precision));
         let ids = BlurPass::of(ssao.blur)
             .iter()
-            .map(|&pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key)))
+            .map(|&pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key, format)))
             .collect();
         commands.entity(entity).insert(BlurPipelineIds(ids));
     }

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use bevy::{
     core_pipeline::prepass::ViewPrepassTextures,
-    ecs::query::QueryItem,
+    ecs::{entity::EntityHashSet, query::QueryItem},
     pbr::ScreenSpaceAmbientOcclusion,
     prelude::*,
     render::{
@@ -40,6 +40,23 @@ use crate::validation::{Sanitize, validate};
 pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Uint;
 /// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
 pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+/// The AO of a view marked [`AoFloatPrecision`]: 32-bit floats keep a NaN a NaN.
+pub(crate) const AO_FLOAT_FORMAT: TextureFormat = TextureFormat::R32Float;
+
+/// On a view whose debug view reads the AO back as floats: its AO textures are
+/// [`AO_FLOAT_FORMAT`] instead of [`AO_FORMAT`], so that a NaN or an out-of-range value
+/// the passes produce reaches the read-back (an 8-bit texture would store 0 or 1).
+#[derive(Component)]
+pub struct AoFloatPrecision;
+
+/// The format of a view's AO textures.
+pub(crate) fn ao_format(float_precision: bool) -> TextureFormat {
+    if float_precision {
+        AO_FLOAT_FORMAT
+    } else {
+        AO_FORMAT
+    }
+}
 
 pub(crate) struct AoResourcesPlugin;
 
@@ -47,7 +64,7 @@ impl Plugin for AoResourcesPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "resources.wgsl");
         app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
-            .add_systems(PostUpdate, one_ssao_per_camera);
+            .add_systems(PostUpdate, (one_ssao_per_camera, warn_radius_below_a_pixel));
         validate::<Ssao>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
@@ -66,7 +83,7 @@ impl Plugin for AoResourcesPlugin {
 // them, but this module is private to the crate: they are not part of the API.
 impl SyncComponent for Ssao {
     /// Everything the AO chain keeps on a view goes when `Ssao` does.
-    type Target = (Ssao, AoUniform, AoTextures, AoBindGroups);
+    type Target = (Ssao, AoUniform, AoTextures, AoBindGroups, AoFloatPrecision);
 }
 
 impl ExtractComponent for Ssao {
@@ -96,6 +113,42 @@ fn one_ssao_per_camera(
         commands
             .entity(entity)
             .remove::<ScreenSpaceAmbientOcclusion>();
+    }
+}
+
+/// Pixels the radius `r` spans at linear depth `depth`, on a target `height` pixels high.
+fn radius_in_pixels(r: f32, depth: f32, projection: &Projection, height: f32) -> f32 {
+    match projection {
+        Projection::Perspective(p) => r / depth * 0.5 * height / (0.5 * p.fov).tan(),
+        Projection::Orthographic(o) => r / o.area.height() * height,
+        Projection::Custom(_) => f32::INFINITY,
+    }
+}
+
+/// A radius under half a pixel even at the near plane, where it looks largest: every
+/// sample then lands in the shaded pixel itself and the AO is 1 everywhere.
+fn warn_radius_below_a_pixel(
+    cameras: Query<(Entity, &Ssao, &Projection, &Camera)>,
+    mut warned: Local<EntityHashSet>,
+) {
+    for (entity, ssao, projection, camera) in &cameras {
+        let Some(size) = camera.physical_viewport_size() else {
+            continue;
+        };
+        let near = match projection {
+            Projection::Perspective(p) if p.near > 0.0 => p.near,
+            Projection::Perspective(_) => continue, // warned about as a projection
+            _ => 1.0,
+        };
+        let radius = ssao.sanitized().0.radius;
+        let pixels = radius_in_pixels(radius, near, projection, size.y as f32);
+        if pixels < 0.5 && warned.insert(entity) {
+            warn!(
+                "camera {entity}: Ssao::radius {radius} spans {pixels:.2e} pixels even at \
+                 the near plane, so the AO is 1 everywhere; the radius is in world units \
+                 (0.5 suits a metre-scale scene)"
+            );
+        }
     }
 }
 
@@ -190,6 +243,15 @@ fn padded_kernel(cache: &mut KernelCache, samples: u32) -> [Vec4; Ssao::MAX_SAMP
     })
 }
 
+/// What `prepare_ao_resources` reads and writes of a view.
+type AoViewItem = (
+    Entity,
+    &'static ExtractedCamera,
+    &'static Ssao,
+    Option<&'static mut AoUniform>,
+    Has<AoFloatPrecision>,
+);
+
 /// Textures and uniform in one system, so the uniform describes the textures of the
 /// same frame (the AO size changes with the viewport and the resolution setting).
 fn prepare_ao_resources(
@@ -197,10 +259,10 @@ fn prepare_ao_resources(
     mut texture_cache: ResMut<TextureCache>,
     render_device: Res<RenderDevice>,
     render_queue: Res<RenderQueue>,
-    mut views: Query<(Entity, &ExtractedCamera, &Ssao, Option<&mut AoUniform>)>,
+    mut views: Query<AoViewItem>,
     mut kernels: Local<KernelCache>,
 ) {
-    for (entity, camera, ssao, uniform) in &mut views {
+    for (entity, camera, ssao, uniform, float_precision) in &mut views {
         let Some(viewport) = camera.physical_viewport_size else {
             continue;
         };
@@ -208,12 +270,13 @@ fn prepare_ao_resources(
         let mut texture = |label: &'static str, format: TextureFormat| {
             render_target_texture(&mut texture_cache, &render_device, label, ao_size, format)
         };
+        let format = ao_format(float_precision);
         let textures = AoTextures {
             gbuffer: texture("npr_gbuffer", GBUFFER_FORMAT),
-            raw_ao: texture("npr_raw_ao", AO_FORMAT),
+            raw_ao: texture("npr_raw_ao", format),
             blur_scratch: matches!(ssao.blur, AoBlur::Bilateral { .. })
-                .then(|| texture("npr_blur_scratch", AO_FORMAT)),
-            blurred_ao: (ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", AO_FORMAT)),
+                .then(|| texture("npr_blur_scratch", format)),
+            blurred_ao: (ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", format)),
         };
         let value =
             AoSettingsUniform::new(ssao, ao_size, padded_kernel(&mut kernels, ssao.samples));

@@ -6,7 +6,7 @@ use bevy::{
     prelude::*,
 };
 
-use crate::validation::Sanitize;
+use crate::validation::{Fixes, Sanitize};
 
 /// Screen-space ambient occlusion for a 3D camera, multiplied into the lit colour of
 /// opaque geometry (the paper multiplies AO, it does not add it).
@@ -126,51 +126,41 @@ impl AoBlur {
         }
     }
 
-    /// These settings within their valid ranges, and the names of fields that changed.
-    /// A radius out of range is clamped to it; a sigma that is not a positive number
-    /// falls back to [`AoBlur::bilateral`]'s.
-    pub fn sanitized(self) -> (Self, Vec<&'static str>) {
+    /// Smallest bilateral sigma: a finite sigma at or below zero clamps to it.
+    pub const MIN_SIGMA: f32 = 1e-3;
+
+    fn sanitize_into(&mut self, fixes: &mut Fixes) {
         let AoBlur::Bilateral {
             radius,
             depth_sigma,
             normal_sigma,
         } = self
         else {
-            return (self, Vec::new());
+            return;
         };
         let AoBlur::Bilateral {
-            depth_sigma: default_depth_sigma,
-            normal_sigma: default_normal_sigma,
+            depth_sigma: default_depth,
+            normal_sigma: default_normal,
             ..
         } = Self::bilateral()
         else {
             unreachable!("bilateral() is Bilateral")
         };
-        let mut fixed = Vec::new();
-        let radius = if (1..=Self::MAX_RADIUS).contains(&radius) {
-            radius
-        } else {
-            fixed.push("blur.radius");
-            radius.clamp(1, Self::MAX_RADIUS)
-        };
-        let mut positive = |value: f32, default: f32, name| {
-            if value.is_finite() && value > 0.0 {
-                value
-            } else {
-                fixed.push(name);
-                default
-            }
-        };
-        let depth_sigma = positive(depth_sigma, default_depth_sigma, "blur.depth_sigma");
-        let normal_sigma = positive(normal_sigma, default_normal_sigma, "blur.normal_sigma");
-        (
-            AoBlur::Bilateral {
-                radius,
-                depth_sigma,
-                normal_sigma,
-            },
-            fixed,
-        )
+        fixes.count("blur.radius", radius, 1, Self::MAX_RADIUS);
+        let (lo, hi) = (Self::MIN_SIGMA, f32::MAX);
+        fixes.float("blur.depth_sigma", depth_sigma, lo, hi, default_depth);
+        fixes.float("blur.normal_sigma", normal_sigma, lo, 2.0, default_normal);
+    }
+}
+
+/// The radius clamps to `1..=16`; a sigma that is not a number falls back to
+/// [`AoBlur::bilateral`]'s, one at or below zero clamps to [`AoBlur::MIN_SIGMA`], a
+/// normal sigma above 2 (the largest difference of unit normals) to 2.
+impl Sanitize for AoBlur {
+    fn sanitized(&self) -> (Self, Vec<&'static str>) {
+        let (mut out, mut fixes) = (*self, Fixes::default());
+        out.sanitize_into(&mut fixes);
+        (out, fixes.0)
     }
 }
 
@@ -181,6 +171,10 @@ impl Default for Ssao {
 }
 
 impl Ssao {
+    /// Smallest radius: a finite radius at or below zero clamps to it (a micron in a
+    /// metre-scale scene).
+    pub const MIN_RADIUS: f32 = 1e-6;
+
     /// Largest supported sample count: the length of the kernel array in the AO
     /// uniform, which reaches WGSL as the shader def `MAX_SAMPLES`.
     pub const MAX_SAMPLES: u32 = 256;
@@ -242,33 +236,32 @@ impl Ssao {
     }
 }
 
-/// A radius, intensity or bias that is not a number of its range falls back to
-/// [`Ssao::high`]'s; the sample count is clamped to `1..=256`.
+/// A radius, intensity or bias that is not a number falls back to [`Ssao::high`]'s;
+/// out of range, it clamps: the radius to at least [`Ssao::MIN_RADIUS`], the
+/// intensity to at least 0, the bias to `0..=1`; the sample count to `1..=256`.
 impl Sanitize for Ssao {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
         let defaults = Self::high();
-        let mut fixed = Vec::new();
-        let mut out = *self;
-        if !out.radius.is_finite() || out.radius <= 0.0 {
-            out.radius = defaults.radius;
-            fixed.push("radius");
-        }
-        if !out.intensity.is_finite() || out.intensity < 0.0 {
-            out.intensity = defaults.intensity;
-            fixed.push("intensity");
-        }
-        if !out.bias.is_finite() || out.bias < 0.0 {
-            out.bias = defaults.bias;
-            fixed.push("bias");
-        }
-        if !(1..=Self::MAX_SAMPLES).contains(&out.samples) {
-            out.samples = out.samples.clamp(1, Self::MAX_SAMPLES);
-            fixed.push("samples");
-        }
-        let (blur, blur_fixed) = out.blur.sanitized();
-        out.blur = blur;
-        fixed.extend(blur_fixed);
-        (out, fixed)
+        let (mut out, mut fixes) = (*self, Fixes::default());
+        let max = f32::MAX;
+        fixes.float(
+            "radius",
+            &mut out.radius,
+            Self::MIN_RADIUS,
+            max,
+            defaults.radius,
+        );
+        fixes.float(
+            "intensity",
+            &mut out.intensity,
+            0.0,
+            max,
+            defaults.intensity,
+        );
+        fixes.float("bias", &mut out.bias, 0.0, 1.0, defaults.bias);
+        fixes.count("samples", &mut out.samples, 1, Self::MAX_SAMPLES);
+        out.blur.sanitize_into(&mut fixes);
+        (out, fixes.0)
     }
 }
 
@@ -315,19 +308,28 @@ mod tests {
                 "blur.normal_sigma"
             ]
         );
+        // Not a number: the default.
         assert_eq!(fixed.radius, 0.5);
-        assert_eq!(fixed.intensity, 1.5);
         assert_eq!(fixed.bias, 0.05);
+        // Finite and out of range: the nearest bound.
+        assert_eq!(fixed.intensity, 0.0);
         assert_eq!(fixed.samples, 1);
         assert_eq!(fixed.resolution, AoResolution::Half);
         assert_eq!(
             fixed.blur,
             AoBlur::Bilateral {
                 radius: AoBlur::MAX_RADIUS,
-                depth_sigma: 0.05,
+                depth_sigma: AoBlur::MIN_SIGMA,
                 normal_sigma: 0.4
             }
         );
+        let negative = Ssao {
+            radius: -2.0,
+            bias: 7.0,
+            ..default()
+        };
+        let (fixed, _) = negative.sanitized();
+        assert_eq!((fixed.radius, fixed.bias), (Ssao::MIN_RADIUS, 1.0));
         let many = Ssao {
             samples: 10_000,
             ..default()

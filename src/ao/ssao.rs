@@ -16,7 +16,8 @@ use bevy::{
 };
 
 use super::resources::{
-    AO_FORMAT, AoBindGroups, AoTextures, ao_shader_defs, ao_view_layout, gbuffer_layout,
+    AoBindGroups, AoFloatPrecision, AoTextures, ao_format, ao_shader_defs, ao_view_layout,
+    gbuffer_layout,
 };
 use super::settings::Ssao;
 use crate::NprSystems;
@@ -57,10 +58,11 @@ fn init_ssao_pipeline(
 }
 
 impl SpecializedRenderPipeline for SsaoPipeline {
-    /// The sample count, baked into the shader so the loop has a constant trip count.
-    type Key = (u32, PrepassKey);
+    /// The sample count, baked into the shader so the loop has a constant trip count,
+    /// how the prepass is bound, and the AO texture's format.
+    type Key = (u32, PrepassKey, TextureFormat);
 
-    fn specialize(&self, (samples, key): Self::Key) -> RenderPipelineDescriptor {
+    fn specialize(&self, (samples, key, format): Self::Key) -> RenderPipelineDescriptor {
         let mut defs = ao_shader_defs();
         defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples));
         self.0.descriptor(
@@ -69,7 +71,7 @@ impl SpecializedRenderPipeline for SsaoPipeline {
             vec![ao_view_layout(key), gbuffer_layout()],
             key,
             defs,
-            ColorTargetState::from(AO_FORMAT),
+            ColorTargetState::from(format),
         )
     }
 }
@@ -83,14 +85,18 @@ fn prepare_ssao_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<SsaoPipeline>>,
     pipeline: Res<SsaoPipeline>,
-    views: Query<(Entity, &Ssao, Option<&Msaa>)>,
+    views: Query<(Entity, &Ssao, Option<&Msaa>, Has<AoFloatPrecision>)>,
     stale: Query<Entity, (With<SsaoPipelineId>, Without<Ssao>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<SsaoPipelineId>();
     }
-    for (entity, ssao, msaa) in &views {
-        let key = (ssao.samples, PrepassKey::of(msaa));
+    for (entity, ssao, msaa, float_precision) in &views {
+        let key = (
+            ssao.samples,
+            PrepassKey::of(msaa),
+            ao_format(float_precision),
+        );
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(SsaoPipelineId(id));
     }

@@ -20,7 +20,7 @@ use bevy::{
 use crate::NprSystems;
 use crate::ao::{
     Ssao,
-    resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout},
+    resources::{AoBindGroups, AoFloatPrecision, ao_shader_defs, ao_view_layout, gbuffer_layout},
 };
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_bind_group, texture_layout};
 use crate::outline::{Outlines, lines::OutlineBindGroups};
@@ -110,7 +110,10 @@ impl Plugin for DebugViewPlugin {
             .add_systems(RenderStartup, init_debug_view_pipeline)
             .add_systems(
                 Render,
-                prepare_debug_view_pipelines.in_set(RenderSystems::Prepare),
+                (
+                    ask_for_float_ao.in_set(RenderSystems::Queue),
+                    prepare_debug_view_pipelines.in_set(RenderSystems::Prepare),
+                ),
             )
             .add_systems(Core3d, debug_view_node.in_set(NprSystems::DebugView));
     }
@@ -190,10 +193,7 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
         if format.is_srgb() {
             defs.push("SRGB_TARGET".into());
         }
-        if matches!(
-            format,
-            TextureFormat::Rgba32Float | TextureFormat::Rgba16Float
-        ) {
+        if is_float_target(format) {
             defs.push("RAW_VALUES".into());
         }
         let layout = if mode.reads_ao() {
@@ -212,6 +212,43 @@ impl SpecializedRenderPipeline for DebugViewPipeline {
             defs,
             ColorTargetState::from(format),
         )
+    }
+}
+
+/// Whether the output takes raw floats: the debug view writes the buffers' values
+/// there as they are.
+fn is_float_target(format: TextureFormat) -> bool {
+    matches!(
+        format,
+        TextureFormat::Rgba32Float | TextureFormat::Rgba16Float
+    )
+}
+
+/// An AO view on a float target asks the AO chain for float AO textures, so that the
+/// values read back are the passes' own, NaN included.
+fn ask_for_float_ao(
+    mut commands: Commands,
+    views: Query<(
+        Entity,
+        Option<&NprDebugView>,
+        &ViewTarget,
+        Has<AoFloatPrecision>,
+    )>,
+) {
+    for (entity, mode, target, asked) in &views {
+        let wants = mode.is_some_and(|m| m.reads_ao())
+            && target
+                .out_texture_view_format()
+                .is_some_and(is_float_target);
+        match (wants, asked) {
+            (true, false) => {
+                commands.entity(entity).insert(AoFloatPrecision);
+            }
+            (false, true) => {
+                commands.entity(entity).remove::<AoFloatPrecision>();
+            }
+            _ => {}
+        }
     }
 }
 

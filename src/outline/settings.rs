@@ -7,7 +7,7 @@ use bevy::{
     render::render_resource::ShaderType,
 };
 
-use crate::validation::Sanitize;
+use crate::validation::{Fixes, Sanitize};
 
 /// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
 /// each styled on its own. A camera component; `Default` draws black lines.
@@ -92,37 +92,45 @@ impl Outlines {
     pub const MAX_DEPTH_THRESHOLD: f32 = 10.0;
 }
 
-/// Widths are clamped to `0..=64` pixels, thresholds and angles to their ranges.
+/// Widths clamp to `0..=64` pixels, the depth threshold to `0..=10`, angles to
+/// `0..=180`; any of them that is not a number, and a colour with a channel that is
+/// not, falls back to its default.
 impl Sanitize for Outlines {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
-        let mut out = *self;
-        let mut fixed = Vec::new();
-        let mut clamp = |value: &mut f32, max: f32, name: &'static str| {
-            let clamped = if value.is_finite() {
-                value.clamp(0.0, max)
-            } else {
-                0.0
-            };
-            if clamped != *value {
-                fixed.push(name);
-                *value = clamped;
-            }
-        };
-        clamp(
-            &mut out.silhouette.width,
-            Self::MAX_WIDTH,
+        let (mut out, mut fixes) = (*self, Fixes::default());
+        let (silhouette, crease) = (SilhouetteStyle::default(), CreaseStyle::default());
+        let s = &mut out.silhouette;
+        fixes.color("silhouette.color", &mut s.color, silhouette.color);
+        fixes.float(
             "silhouette.width",
+            &mut s.width,
+            0.0,
+            Self::MAX_WIDTH,
+            silhouette.width,
         );
-        clamp(
-            &mut out.silhouette.depth_threshold,
-            Self::MAX_DEPTH_THRESHOLD,
+        fixes.float(
             "silhouette.depth_threshold",
+            &mut s.depth_threshold,
+            0.0,
+            Self::MAX_DEPTH_THRESHOLD,
+            silhouette.depth_threshold,
         );
-        clamp(&mut out.ridge.width, Self::MAX_WIDTH, "ridge.width");
-        clamp(&mut out.ridge.angle_degrees, 180.0, "ridge.angle_degrees");
-        clamp(&mut out.valley.width, Self::MAX_WIDTH, "valley.width");
-        clamp(&mut out.valley.angle_degrees, 180.0, "valley.angle_degrees");
-        (out, fixed)
+        for (class, style) in [("ridge", &mut out.ridge), ("valley", &mut out.valley)] {
+            let [color, width, angle] = match class {
+                "ridge" => ["ridge.color", "ridge.width", "ridge.angle_degrees"],
+                _ => ["valley.color", "valley.width", "valley.angle_degrees"],
+            };
+            fixes.color(color, &mut style.color, crease.color);
+            fixes.float(width, &mut style.width, 0.0, Self::MAX_WIDTH, crease.width);
+            fixes.float(
+                angle,
+                &mut style.angle_degrees,
+                0.0,
+                180.0,
+                crease.angle_degrees,
+            );
+        }
+        (out, fixes.0)
     }
 }
 
@@ -202,12 +210,38 @@ mod tests {
             },
         };
         let (fixed, fields) = wild.sanitized();
-        assert_eq!(fields.len(), 6);
-        assert_eq!(fixed.silhouette.width, 0.0);
+        assert_eq!(fields.len(), 6, "{fields:?}");
+        // Not a number: the default, never the extreme.
+        assert_eq!(fixed.silhouette.width, SilhouetteStyle::default().width);
+        assert_eq!(
+            fixed.valley.angle_degrees,
+            CreaseStyle::default().angle_degrees
+        );
+        // Finite and out of range: the nearest bound.
+        assert_eq!(fixed.silhouette.depth_threshold, 0.0);
         assert_eq!(fixed.ridge.width, Outlines::MAX_WIDTH);
         assert_eq!(fixed.ridge.angle_degrees, 180.0);
-        assert_eq!(fixed.valley.angle_degrees, 0.0);
+        assert_eq!(fixed.valley.width, 0.0);
         assert_eq!(Outlines::default().sanitized().1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn sanitize_replaces_bad_colours_and_keeps_good_ones() {
+        let mut outlines = Outlines::default();
+        outlines.silhouette.color = Color::linear_rgba(f32::NAN, 0.0, 0.0, 1.0);
+        outlines.ridge.color = Color::linear_rgba(2.0, -1.0, 0.5, 3.0);
+        outlines.valley.color = Color::srgb(0.2, 0.4, 0.9);
+        let (fixed, fields) = outlines.sanitized();
+        assert_eq!(fields, ["silhouette.color", "ridge.color"]);
+        assert_eq!(fixed.silhouette.color, SilhouetteStyle::default().color);
+        // HDR channels are kept, negative ones and alpha clamped.
+        assert_eq!(
+            fixed.ridge.color.to_linear(),
+            LinearRgba::new(2.0, 0.0, 0.5, 1.0)
+        );
+        assert_eq!(fixed.valley.color, outlines.valley.color);
+        let uniform = OutlineSettingsUniform::new(&fixed, 1.0);
+        assert!(uniform.silhouette_color.is_finite());
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Per-light toon settings, and the mapping from light entities to the index the
 //! toon shader sees each light at.
 
+use crate::validation::{Fixes, Sanitize, warn_when_invalid};
 use bevy::{
     pbr::{
         ExtractedDirectionalLight, ExtractedPointLight, GlobalClusterableObjectMeta,
@@ -43,16 +44,29 @@ impl Default for ToonLight {
 impl ToonLight {
     /// Shader encoding: (banded, bands or 0 for the material's, shadow strength, 0).
     fn encode(settings: Option<&ToonLight>) -> [f32; 4] {
-        let s = settings.copied().unwrap_or_default();
-        let strength = if s.shadow_strength.is_finite() {
-            s.shadow_strength.clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
-        let bands = s
-            .bands
-            .map_or(0.0, |b| b.clamp(1, super::ToonShading::MAX_BANDS) as f32);
-        [s.banded as u32 as f32, bands, strength, 0.0]
+        let (s, _) = settings.copied().unwrap_or_default().sanitized();
+        let bands = s.bands.map_or(0.0, |b| b as f32);
+        [s.banded as u32 as f32, bands, s.shadow_strength, 0.0]
+    }
+}
+
+/// A band override clamps to `1..=16`; a shadow strength that is not a number falls
+/// back to 1, one out of range clamps to `0..=1`.
+impl Sanitize for ToonLight {
+    fn sanitized(&self) -> (Self, Vec<&'static str>) {
+        let (mut out, mut fixes) = (*self, Fixes::default());
+        if let Some(bands) = &mut out.bands {
+            fixes.count("bands", bands, 1, super::ToonShading::MAX_BANDS);
+        }
+        let strength = &mut out.shadow_strength;
+        fixes.float(
+            "shadow_strength",
+            strength,
+            0.0,
+            1.0,
+            ToonLight::default().shadow_strength,
+        );
+        (out, fixes.0)
     }
 }
 
@@ -101,6 +115,7 @@ impl Plugin for ToonLightPlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<ToonLight>()
             .add_plugins(ExtractComponentPlugin::<ToonLight>::default());
+        warn_when_invalid::<ToonLight>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };

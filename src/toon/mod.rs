@@ -12,6 +12,8 @@ pub mod light;
 
 pub use light::ToonLight;
 
+use crate::validation::{Fixes, Sanitize};
+
 use bevy::{
     asset::{embedded_asset, embedded_path},
     ecs::system::{SystemParamItem, lifetimeless::SRes},
@@ -20,6 +22,7 @@ use bevy::{
         ExtendedMaterial, MaterialExtension, MaterialExtensionKey, MaterialExtensionPipeline,
         MaterialPlugin,
     },
+    platform::collections::HashSet,
     prelude::*,
     render::{
         render_resource::{
@@ -121,32 +124,91 @@ pub struct ToonShadingUniform {
     rim_width: f32,
 }
 
+/// Counts clamp to their ranges; a float or colour that is not a number falls back to
+/// [`ToonShading::default`]'s, a finite float out of range clamps to the nearest bound.
+impl Sanitize for ToonShading {
+    fn sanitized(&self) -> (Self, Vec<&'static str>) {
+        let defaults = ToonShading::default();
+        let (mut out, mut fixes) = (self.clone(), Fixes::default());
+        fixes.count("bands", &mut out.bands, 1, Self::MAX_BANDS);
+        fixes.count(
+            "texture_levels",
+            &mut out.texture_levels,
+            0,
+            Self::MAX_TEXTURE_LEVELS,
+        );
+        let smoothness = (Self::MAX_BAND_SMOOTHNESS, defaults.band_smoothness);
+        fixes.float(
+            "band_smoothness",
+            &mut out.band_smoothness,
+            0.0,
+            smoothness.0,
+            smoothness.1,
+        );
+        fixes.float(
+            "specular_size",
+            &mut out.specular_size,
+            0.0,
+            1.0,
+            defaults.specular_size,
+        );
+        fixes.float(
+            "rim_width",
+            &mut out.rim_width,
+            0.0,
+            1.0,
+            defaults.rim_width,
+        );
+        fixes.color("shadow_color", &mut out.shadow_color, defaults.shadow_color);
+        fixes.color(
+            "specular_color",
+            &mut out.specular_color,
+            defaults.specular_color,
+        );
+        fixes.color("rim_color", &mut out.rim_color, defaults.rim_color);
+        (out, fixes.0)
+    }
+}
+
 impl From<&ToonShading> for ToonShadingUniform {
+    /// Sanitized here, not rejected: any value must render (no NaN pixel, no
+    /// out-of-range loop); `warn_invalid_toon_materials` says what was changed.
     fn from(toon: &ToonShading) -> Self {
-        // Clamped here, not rejected: a material can't log per frame, and any value
-        // must render (no NaN pixel, no out-of-range loop).
-        let finite = |v: f32, lo: f32, hi: f32, default: f32| {
-            if v.is_finite() {
-                v.clamp(lo, hi)
-            } else {
-                default
-            }
-        };
+        let (toon, _) = toon.sanitized();
         let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
         Self {
             shadow_color: linear(toon.shadow_color),
             specular_color: linear(toon.specular_color),
             rim_color: linear(toon.rim_color),
-            bands: toon.bands.clamp(1, ToonShading::MAX_BANDS),
-            texture_levels: toon.texture_levels.min(ToonShading::MAX_TEXTURE_LEVELS),
-            band_smoothness: finite(
-                toon.band_smoothness,
-                0.0,
-                ToonShading::MAX_BAND_SMOOTHNESS,
-                1.0,
-            ),
-            specular_size: finite(toon.specular_size, 0.0, 1.0, 0.1),
-            rim_width: finite(toon.rim_width, 0.0, 1.0, 0.2),
+            bands: toon.bands,
+            texture_levels: toon.texture_levels,
+            band_smoothness: toon.band_smoothness,
+            specular_size: toon.specular_size,
+            rim_width: toon.rim_width,
+        }
+    }
+}
+
+/// One warning per material and field, when a `ToonMaterial` is added or changed out
+/// of range.
+fn warn_invalid_toon_materials(
+    mut events: MessageReader<AssetEvent<ToonMaterial>>,
+    materials: Res<Assets<ToonMaterial>>,
+    mut warned: Local<HashSet<(AssetId<ToonMaterial>, &'static str)>>,
+) {
+    for event in events.read() {
+        let (AssetEvent::Added { id } | AssetEvent::Modified { id }) = *event else {
+            continue;
+        };
+        let Some(material) = materials.get(id) else {
+            continue;
+        };
+        for field in material.extension.sanitized().1 {
+            if warned.insert((id, field)) {
+                warn!(
+                    "ToonMaterial {id}: ToonShading::{field} is out of range or not a number; clamped"
+                );
+            }
         }
     }
 }
@@ -240,7 +302,8 @@ impl Plugin for ToonPlugin {
         app.add_plugins((
             MaterialPlugin::<ToonMaterial>::default(),
             light::ToonLightPlugin,
-        ));
+        ))
+        .add_systems(PostUpdate, warn_invalid_toon_materials);
     }
 }
 
@@ -249,7 +312,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn uniform_clamps_wild_settings() {
+    fn uniform_sanitizes_wild_settings() {
         let wild = ToonShading {
             bands: 0,
             band_smoothness: f32::NAN,
@@ -271,6 +334,39 @@ mod tests {
             })
             .bands,
             16
+        );
+        let (_, fields) = wild.sanitized();
+        assert_eq!(
+            fields,
+            [
+                "bands",
+                "texture_levels",
+                "band_smoothness",
+                "specular_size",
+                "rim_width"
+            ]
+        );
+        assert_eq!(ToonShading::default().sanitized().1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn nan_colours_fall_back_to_the_defaults() {
+        let nan = Color::linear_rgb(f32::NAN, 0.5, 0.5);
+        let wild = ToonShading {
+            shadow_color: nan,
+            specular_color: nan,
+            rim_color: Color::linear_rgba(0.5, f32::INFINITY, 0.0, 1.0),
+            ..default()
+        };
+        let u = ToonShadingUniform::from(&wild);
+        for c in [u.shadow_color, u.specular_color, u.rim_color] {
+            assert!(c.is_finite(), "{c}");
+        }
+        let defaults = ToonShadingUniform::from(&ToonShading::default());
+        assert_eq!(u.shadow_color, defaults.shadow_color);
+        assert_eq!(
+            wild.sanitized().1,
+            ["shadow_color", "specular_color", "rim_color"]
         );
     }
 }

@@ -135,4 +135,9 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
         (raw_edge - blurred_edge).abs() <= 1.0,
         "edge moved from {raw_edge} to {blurred_edge}"
     );
+    // The box blur's documented bound: it bleeds across a silhouette by up to 2 pixels.
+    assert!(
+        (raw_edge - box_edge).abs() <= 2.0,
+        "box blur moved the edge from {raw_edge} to {box_edge}"
+    );
 }

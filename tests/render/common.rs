@@ -79,13 +79,11 @@ impl View {
         }
     }
 
-    /// Pixel of a world point in a `size` target (perspective only).
+    /// Pixel of a world point in a `size` target, with the projection Bevy builds.
     pub fn project(&self, world: Vec3, size: UVec2) -> UVec2 {
-        let Projection::Perspective(p) = self.projection() else {
-            panic!("project() is for perspective views");
-        };
-        let clip_from_view =
-            Mat4::perspective_infinite_reverse_rh(p.fov, size.x as f32 / size.y as f32, p.near);
+        let mut projection = self.projection();
+        projection.update(size.x as f32, size.y as f32);
+        let clip_from_view = projection.get_clip_from_view();
         let view_from_world = self.transform().to_matrix().inverse();
         let clip = clip_from_view * view_from_world * world.extend(1.0);
         let ndc = clip.truncate() / clip.w;
@@ -136,7 +134,34 @@ pub fn render_scene(
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> Frame {
     let _gpu = gpu_lock();
-    let mut renderer = renderer(size);
+    render_on(renderer(size), npr, view, scene, camera_extra)
+}
+
+/// Like [`render_scene`] (with the plugin) into an `Rgba32Float` target: the frame
+/// carries the raw floats the debug view wrote.
+pub fn render_floats(
+    size: UVec2,
+    view: View,
+    scene: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    let _gpu = gpu_lock();
+    render_on(
+        renderer(size).with_float_target(),
+        true,
+        view,
+        scene,
+        camera_extra,
+    )
+}
+
+fn render_on(
+    mut renderer: HeadlessRenderer,
+    npr: bool,
+    view: View,
+    scene: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
     if npr {
         renderer.app_mut().add_plugins(NprPlugin);
     }

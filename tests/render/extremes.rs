@@ -1,9 +1,9 @@
 //! AO stays finite, in [0, 1] and sensible at the extremes of every setting. The AO
-//! buffer is read back through the debug view; a NaN would read as 0 (black), so
-//! "sensible" checks also catch NaNs.
+//! and the G-buffer's depth are read back as raw floats (a float target makes the AO
+//! chain compute in 32-bit floats), so a NaN or an out-of-range value is seen.
 
 use bevy::{camera::Hdr, prelude::*, render::view::Msaa};
-use bevy_npr_ssao::{headless::Frame, prelude::*};
+use bevy_npr_ssao::{prelude::*, prepass::SKY_DEPTH};
 
 use crate::common::*;
 
@@ -19,31 +19,20 @@ fn view(scale: f32) -> View {
     }
 }
 
-/// Non-sky pixels of an AO frame: the normals view marks the sky black, and no unit
-/// normal encodes to black.
-fn surface_values(ao: &Frame, normals: &Frame) -> Vec<f32> {
-    ao.values()
-        .into_iter()
-        .zip(normals.rgba.chunks_exact(4))
-        .filter(|(_, n)| n[..3] != [0, 0, 0])
-        .map(|(v, _)| v)
-        .collect()
-}
-
-/// Renders AO and depth for `ssao` at `scale`, checks the basic invariants and
-/// returns (open floor AO, corner AO).
+/// Renders AO and depth for `ssao` at `scale` as floats, checks that every value is
+/// finite (depth: a distance or the sky; AO: within `[0, 1]`), that geometry is
+/// visible, and returns (open floor AO, corner AO, mean AO of the surface).
 fn check(
     name: &str,
     view: View,
     scale: f32,
     ssao: Ssao,
     extra: impl Fn(&mut EntityWorldMut) + Copy,
-) -> (f32, f32) {
+) -> (f32, f32, f32) {
     let render = |mode: NprDebugView| {
-        render_scene(
+        render_floats(
             SIZE,
             view,
-            true,
             |world| spawn_box_on_plane(world, scale, true),
             |camera| {
                 camera.insert((ssao, mode));
@@ -53,24 +42,56 @@ fn check(
     };
     let ao = render(NprDebugView::BlurredAo);
     ao.save_png(out_path(&format!("extreme_{name}"))).unwrap();
-    let normals = render(NprDebugView::Normals);
-    let surface = surface_values(&ao, &normals);
-    assert!(!surface.is_empty(), "{name}: no geometry visible");
-    assert!(surface.iter().all(|v| (0.0..=1.0).contains(v)));
-    let (mean, _) = mean_variance(&surface);
-    assert!(
-        mean > 0.5,
-        "{name}: mean AO {mean}, looks like NaN or self-occlusion"
-    );
-    if view.orthographic.is_some() {
-        return (mean, mean);
+    let depth = render(NprDebugView::Depth);
+    let (ao, depth) = (ao.floats.unwrap(), depth.floats.unwrap());
+    for (i, (a, d)) in ao.iter().zip(&depth).enumerate() {
+        let (x, y) = (i as u32 % SIZE.x, i as u32 / SIZE.x);
+        assert!(
+            d.x.is_finite() && d.x >= 0.0,
+            "{name}: depth {} at ({x}, {y})",
+            d.x
+        );
+        assert!(
+            (0.0..=1.0).contains(&a.x),
+            "{name}: AO {} at ({x}, {y})",
+            a.x
+        );
     }
-    let open = view.project(Vec3::new(1.8, 0.0, 2.0) * scale, SIZE);
-    let corner = view.project(Vec3::new(0.53, 0.0, 0.0) * scale, SIZE);
-    (
-        mean_variance(&window(&ao, open, 1)).0,
-        window(&ao, corner, 2).into_iter().fold(1.0, f32::min),
-    )
+    let surface: Vec<f32> = ao
+        .iter()
+        .zip(&depth)
+        .filter(|(_, d)| d.x < SKY_DEPTH)
+        .map(|(a, _)| a.x)
+        .collect();
+    assert!(
+        surface.len() > (SIZE.x * SIZE.y / 4) as usize,
+        "{name}: too little geometry visible ({} pixels)",
+        surface.len()
+    );
+    let (mean, _) = mean_variance(&surface);
+    let at = |p: Vec3, radius: u32| {
+        let pixel = view.project(p * scale, SIZE);
+        let mut values = Vec::new();
+        for y in pixel.y.saturating_sub(radius)..=(pixel.y + radius).min(SIZE.y - 1) {
+            for x in pixel.x.saturating_sub(radius)..=(pixel.x + radius).min(SIZE.x - 1) {
+                values.push(ao[(y * SIZE.x + x) as usize].x);
+            }
+        }
+        values
+    };
+    let open = mean_variance(&at(Vec3::new(1.8, 0.0, 2.0), 1)).0;
+    let corner = at(Vec3::new(0.53, 0.0, 0.0), 2)
+        .into_iter()
+        .fold(1.0, f32::min);
+    (open, corner, mean)
+}
+
+/// What every sensible AO shows on this scene: the crease darker than the open floor.
+fn assert_sensible(name: &str, (open, corner, _): (f32, f32, f32)) {
+    assert!(
+        open > 0.95 && corner < 0.7,
+        "{name}: open floor {open}, corner {corner}"
+    );
 }
 
 fn nothing(_: &mut EntityWorldMut) {}
@@ -88,7 +109,7 @@ fn near_plane_extremes() {
             radius: 0.5 * scale,
             ..Ssao::high()
         };
-        let (open, corner) = check(&format!("near_{near}"), view, scale, ssao, nothing);
+        let (open, corner, _) = check(&format!("near_{near}"), view, scale, ssao, nothing);
         assert!(
             open > 0.9 && corner < open,
             "near {near}: open {open}, corner {corner}"
@@ -98,46 +119,38 @@ fn near_plane_extremes() {
 
 #[test]
 fn radius_extremes() {
-    // A radius far below a pixel finds no occluder; a huge one still stays finite.
-    let (open, corner) = check(
-        "radius_tiny",
-        view(1.0),
-        1.0,
-        Ssao {
-            radius: 1e-5,
-            ..Ssao::high()
-        },
-        nothing,
-    );
+    // A radius far below a pixel finds no occluder: AO 1 everywhere.
+    let tiny = Ssao {
+        radius: 1e-5,
+        ..Ssao::high()
+    };
+    let (open, corner, mean) = check("radius_tiny", view(1.0), 1.0, tiny, nothing);
     assert!(
-        open > 0.95 && corner > 0.95,
-        "tiny radius: open {open}, corner {corner}"
+        open > 0.99 && corner > 0.99 && mean > 0.99,
+        "tiny radius: open {open}, corner {corner}, mean {mean}"
     );
-    check(
-        "radius_huge",
-        view(1.0),
-        1.0,
-        Ssao {
-            radius: 1e4,
-            ..Ssao::high()
-        },
-        nothing,
+    // A radius far beyond the scene: finite everywhere, and the crease is still no
+    // lighter than the open floor (every sample that lands on screen is occluded or
+    // out of range, none is counted twice).
+    let huge = Ssao {
+        radius: 1e4,
+        ..Ssao::high()
+    };
+    let (open, corner, _) = check("radius_huge", view(1.0), 1.0, huge, nothing);
+    assert!(
+        corner <= open + 1e-3,
+        "huge radius: open {open}, corner {corner}"
     );
 }
 
 #[test]
 fn sample_count_extremes() {
     for samples in [1, 256] {
-        let (open, corner) = check(
-            &format!("samples_{samples}"),
-            view(1.0),
-            1.0,
-            Ssao {
-                samples,
-                ..Ssao::high()
-            },
-            nothing,
-        );
+        let ssao = Ssao {
+            samples,
+            ..Ssao::high()
+        };
+        let (open, corner, _) = check(&format!("samples_{samples}"), view(1.0), 1.0, ssao, nothing);
         assert!(open > 0.9, "{samples} samples: open floor {open}");
         if samples == 256 {
             assert!(corner < 0.7, "256 samples: corner {corner}");
@@ -152,11 +165,8 @@ fn scene_scale_extremes() {
             radius: 0.5 * scale,
             ..Ssao::high()
         };
-        let (open, corner) = check(&format!("scale_{scale}"), view(scale), scale, ssao, nothing);
-        assert!(
-            open > 0.95 && corner < 0.7,
-            "scale {scale}: open {open}, corner {corner}"
-        );
+        let name = format!("scale_{scale}");
+        assert_sensible(&name, check(&name, view(scale), scale, ssao, nothing));
     }
 }
 
@@ -166,50 +176,55 @@ fn orthographic_projection() {
         orthographic: Some(4.0),
         ..view(1.0)
     };
-    check("orthographic", view, 1.0, Ssao::high(), nothing);
+    assert_sensible(
+        "orthographic",
+        check("orthographic", view, 1.0, Ssao::high(), nothing),
+    );
 }
 
 #[test]
 fn degenerate_target_sizes() {
     for size in [UVec2::new(1, 1), UVec2::new(3, 1000), UVec2::new(1000, 3)] {
-        let frame = render_scene(
+        let frame = render_floats(
             size,
             view(1.0),
-            true,
             |world| spawn_box_on_plane(world, 1.0, true),
             |camera| {
                 camera.insert((Ssao::high(), NprDebugView::BlurredAo));
             },
         );
-        assert_eq!(frame.size, size);
-        assert!(frame.values().iter().all(|v| (0.0..=1.0).contains(v)));
+        let floats = frame.floats.unwrap();
+        assert_eq!(floats.len(), (size.x * size.y) as usize);
+        assert!(
+            floats.iter().all(|p| (0.0..=1.0).contains(&p.x)),
+            "{size}: {:?}",
+            floats.iter().find(|p| !(0.0..=1.0).contains(&p.x))
+        );
     }
 }
 
 #[test]
 fn hdr_camera() {
-    let (open, corner) = check("hdr", view(1.0), 1.0, Ssao::high(), |c| {
-        c.insert(Hdr);
-    });
-    assert!(
-        open > 0.95 && corner < 0.7,
-        "hdr: open {open}, corner {corner}"
+    assert_sensible(
+        "hdr",
+        check("hdr", view(1.0), 1.0, Ssao::high(), |c| {
+            c.insert(Hdr);
+        }),
     );
 }
 
 #[test]
 fn msaa_4x_keeps_the_ao() {
-    let (open, corner) = check("msaa", view(1.0), 1.0, Ssao::high(), |c| {
-        c.insert(Msaa::Sample4);
-    });
-    assert!(
-        open > 0.95 && corner < 0.7,
-        "msaa: open {open}, corner {corner}"
+    assert_sensible(
+        "msaa",
+        check("msaa", view(1.0), 1.0, Ssao::high(), |c| {
+            c.insert(Msaa::Sample4);
+        }),
     );
 }
 
 #[test]
-fn out_of_range_settings_are_clamped() {
+fn out_of_range_settings_render_as_their_sanitized_values() {
     let wild = Ssao {
         radius: f32::NAN,
         intensity: -3.0,
@@ -222,7 +237,29 @@ fn out_of_range_settings_are_clamped() {
         },
         ..Ssao::high()
     };
-    check("clamped", view(1.0), 1.0, wild, nothing);
+    let render = |ssao: Ssao| {
+        render_floats(
+            SIZE,
+            view(1.0),
+            |world| spawn_box_on_plane(world, 1.0, true),
+            |camera| {
+                camera.insert((ssao, NprDebugView::BlurredAo));
+            },
+        )
+    };
+    let _ = take_warnings();
+    let clamped = render(wild);
+    let warnings = take_warnings();
+    let (sanitized, fields) = wild.sanitized();
+    assert_eq!(clamped, render(sanitized), "rendered as its sanitized self");
+    for field in fields {
+        let needle = format!("Ssao::{field} is out of range");
+        let count = warnings.iter().filter(|w| w.contains(&needle)).count();
+        assert_eq!(count, 1, "{needle}: {warnings:#?}");
+    }
+    // Intensity -3 clamps to 0: no AO at all.
+    let floats = clamped.floats.unwrap();
+    assert!(floats.iter().all(|p| p.x == 1.0), "intensity 0 is AO off");
 }
 
 #[test]

@@ -405,13 +405,41 @@ fn extreme_settings_stay_defined() {
         strict.pixel(corner.x, corner.y),
         plain.pixel(corner.x, corner.y)
     );
-    // Width 64 and threshold 0 render (lines everywhere is the right answer for 0).
-    for outlines in [styled(64.0, 0.05, 35.0), styled(2.0, 0.0, 0.0)] {
-        let frame = lit(Some(outlines));
-        assert_eq!(frame.size, SIZE);
-    }
-    // Wide lines darken, and the far floor stays as it was.
+    // Pixels that differ from the plain frame by more than rounding.
+    let changed = |frame: &Frame| {
+        frame
+            .rgba
+            .chunks_exact(4)
+            .zip(plain.rgba.chunks_exact(4))
+            .filter(|(a, b)| a.iter().zip(b.iter()).any(|(x, y)| x.abs_diff(*y) > 2))
+            .count()
+    };
+    let all = (SIZE.x * SIZE.y) as usize;
+    // Threshold 0: every crease and every depth change is a line, so lines cover most
+    // of the image (the right answer for 0, and finite).
+    let everywhere = lit(Some(styled(2.0, 0.0, 0.0)));
+    assert!(
+        changed(&everywhere) > all / 3,
+        "threshold 0 drew lines on {} of {all} pixels",
+        changed(&everywhere)
+    );
+    // Width 64: the box's lines widen over a large area, and the open floor far from
+    // any edge (more than 32 pixels from the box and the horizon) stays as it was.
     let wide = lit(Some(styled(64.0, 0.05, 35.0)));
     wide.save_png(out_path("outline_width_64")).unwrap();
-    assert_ne!(wide, plain);
+    let normal = lit(Some(styled(2.0, 0.05, 35.0)));
+    assert!(
+        changed(&wide) > 4 * changed(&normal),
+        "width 64 covers {} pixels, width 2 {}",
+        changed(&wide),
+        changed(&normal)
+    );
+    let far_floor = view.project(Vec3::new(1.5, 0.0, 4.5), SIZE);
+    assert_eq!(
+        wide.pixel(far_floor.x, far_floor.y),
+        plain.pixel(far_floor.x, far_floor.y),
+        "the floor far from every edge at ({}, {})",
+        far_floor.x,
+        far_floor.y
+    );
 }
