@@ -1,6 +1,7 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
+//! `first_frame` (right from the first frame after a change),
 //! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
 //! `extremes` (settings and scenes at their limits), `reference` (our AO against the
 //! ray-traced reference), `examples` (the example binaries), `webgl2` (the examples
@@ -28,6 +29,7 @@ mod depth;
 mod examples;
 mod extremes;
 mod first_contact;
+mod first_frame;
 #[cfg(feature = "inspector")]
 mod inspector;
 mod msaa;

@@ -1,0 +1,188 @@
+//! Right from the first frame: after a change that resizes the AO textures (Ssao
+//! inserted, a camera spawned, the resolution switched, the target resized), the very
+//! next frame equals the settled one. Pipelines are compiled beforehand, so that what
+//! is measured is the change itself, not shader compilation.
+
+use bevy::{
+    asset::RenderAssetUsages,
+    camera::RenderTarget,
+    prelude::*,
+    render::render_resource::{TextureFormat, TextureUsages},
+};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
+
+use crate::common::*;
+
+const SIZE: UVec2 = UVec2::new(96, 80);
+
+fn view() -> View {
+    View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0))
+}
+
+/// The largest difference of any channel, in bytes.
+fn max_difference(a: &Frame, b: &Frame) -> u8 {
+    assert_eq!(a.size, b.size);
+    a.rgba
+        .iter()
+        .zip(&b.rgba)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap_or(0)
+}
+
+fn assert_first_equals_settled(name: &str, first: &Frame, settled: &Frame) {
+    let difference = max_difference(first, settled);
+    println!("{name}: first frame differs from the settled one by {difference}/255");
+    first
+        .save_png(out_path(&format!("first_frame_{name}")))
+        .unwrap();
+    assert!(
+        difference <= 1,
+        "{name}: the first frame differs from the settled one by {difference}/255"
+    );
+}
+
+/// A renderer with the plugin and the box scene; the camera is the caller's.
+fn scene() -> HeadlessRenderer {
+    let mut renderer = renderer(SIZE);
+    renderer.app_mut().add_plugins(NprPlugin);
+    spawn_box_on_plane(renderer.app_mut().world_mut(), 1.0, true);
+    renderer
+}
+
+fn spawn_camera(renderer: &mut HeadlessRenderer, extra: impl Bundle) -> Entity {
+    let target = renderer.target();
+    renderer
+        .app_mut()
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            RenderTarget::Image(target.into()),
+            view().transform(),
+            view().projection(),
+            extra,
+        ))
+        .id()
+}
+
+fn settled(renderer: &mut HeadlessRenderer) -> Frame {
+    renderer.render().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn first(renderer: &mut HeadlessRenderer) -> Frame {
+    renderer.capture().unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn ssao_inserted_on_a_live_camera() {
+    let _gpu = gpu_lock();
+    let mut renderer = scene();
+    let camera = spawn_camera(&mut renderer, (Ssao::high(), NprDebugView::RawAo));
+    settled(&mut renderer);
+    renderer
+        .app_mut()
+        .world_mut()
+        .entity_mut(camera)
+        .remove::<Ssao>();
+    settled(&mut renderer);
+    renderer
+        .app_mut()
+        .world_mut()
+        .entity_mut(camera)
+        .insert(Ssao::high());
+    let first = first(&mut renderer);
+    assert_first_equals_settled("inserted", &first, &settled(&mut renderer));
+}
+
+#[test]
+fn camera_with_ssao_spawned_in_a_running_app() {
+    let _gpu = gpu_lock();
+    let mut renderer = scene();
+    let warm = spawn_camera(&mut renderer, (Ssao::high(), NprDebugView::RawAo));
+    settled(&mut renderer);
+    renderer.app_mut().world_mut().despawn(warm);
+    settled(&mut renderer);
+    spawn_camera(&mut renderer, (Ssao::high(), NprDebugView::RawAo));
+    let first = first(&mut renderer);
+    assert_first_equals_settled("spawned", &first, &settled(&mut renderer));
+}
+
+#[test]
+fn resolution_switched_both_ways() {
+    let _gpu = gpu_lock();
+    let mut renderer = scene();
+    let half = Ssao::medium();
+    let full = Ssao {
+        resolution: AoResolution::Full,
+        ..half
+    };
+    let camera = spawn_camera(&mut renderer, (half, NprDebugView::BlurredAo));
+    settled(&mut renderer);
+    for (name, ssao) in [("full", full), ("half", half), ("full_again", full)] {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert(ssao);
+        let first = first(&mut renderer);
+        assert_first_equals_settled(name, &first, &settled(&mut renderer));
+    }
+}
+
+/// Bevy itself takes one frame to notice that an image target changed size (its camera
+/// learns the new size from the asset event a frame later), with or without our
+/// components: `target_resized_plain` measures that. What is ours to get right is to
+/// add no frame of our own: from the frame Bevy draws at the new size, ours is right.
+#[test]
+fn target_resized() {
+    resize_case(true);
+}
+
+#[test]
+fn target_resized_plain() {
+    resize_case(false);
+}
+
+fn resize_case(npr: bool) {
+    let _gpu = gpu_lock();
+    let mut renderer = scene();
+    let image = |size: UVec2| {
+        let mut image =
+            Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
+        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        image
+    };
+    let target = renderer.target();
+    let camera = spawn_camera(&mut renderer, ());
+    if npr {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert((Ssao::high(), NprDebugView::BlurredAo));
+    }
+    settled(&mut renderer);
+    let tag = if npr { "ssao" } else { "plain" };
+    for (name, size) in [("larger", SIZE + UVec2::new(32, 16)), ("smaller", SIZE)] {
+        let _ = renderer
+            .app_mut()
+            .world_mut()
+            .resource_mut::<Assets<Image>>()
+            .insert(&target, image(size));
+        let first = first(&mut renderer);
+        let second = self::first(&mut renderer);
+        let settled = settled(&mut renderer);
+        assert_eq!(second.size, size, "{name}: the capture has the new size");
+        println!(
+            "{tag} {name}: first frame after the resize differs by {}/255 (Bevy's own lag), \
+             the second by {}/255",
+            max_difference(&first, &settled),
+            max_difference(&second, &settled)
+        );
+        assert_first_equals_settled(&format!("{tag}_{name}"), &second, &settled);
+    }
+}
