@@ -12,6 +12,7 @@ use bevy::{
         renderer::{RenderContext, ViewQuery},
         view::{Msaa, ViewUniformOffset},
     },
+    shader::ShaderDefVal,
 };
 
 use super::resources::{
@@ -42,21 +43,26 @@ impl Plugin for BlurPlugin {
     }
 }
 
-/// One fullscreen pass of a blur.
+/// One fullscreen pass of a blur. The bilateral passes are specialised on their
+/// radius, so their loop has a constant trip count (a loop bounded by a uniform makes
+/// Mesa's lavapipe recompile the shader every frame; see `OutlinePass`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum BlurPass {
     Box,
-    Horizontal,
-    Vertical,
+    Horizontal { radius: u32 },
+    Vertical { radius: u32 },
 }
 
 impl BlurPass {
     /// The passes `blur` runs, in order.
-    fn of(blur: AoBlur) -> &'static [BlurPass] {
+    fn of(blur: AoBlur) -> Vec<BlurPass> {
         match blur {
-            AoBlur::None => &[],
-            AoBlur::Box => &[BlurPass::Box],
-            AoBlur::Bilateral { .. } => &[BlurPass::Horizontal, BlurPass::Vertical],
+            AoBlur::None => vec![],
+            AoBlur::Box => vec![BlurPass::Box],
+            AoBlur::Bilateral { radius, .. } => vec![
+                BlurPass::Horizontal { radius },
+                BlurPass::Vertical { radius },
+            ],
         }
     }
 }
@@ -80,13 +86,14 @@ impl SpecializedRenderPipeline for BlurPipeline {
     type Key = (BlurPass, PrepassKey, TextureFormat);
 
     fn specialize(&self, (pass, key, format): Self::Key) -> RenderPipelineDescriptor {
-        let (label, def) = match pass {
-            BlurPass::Box => ("npr_box_blur_pipeline", "BOX"),
-            BlurPass::Horizontal => ("npr_bilateral_h_pipeline", "HORIZONTAL"),
-            BlurPass::Vertical => ("npr_bilateral_v_pipeline", "VERTICAL"),
+        let (label, def, radius) = match pass {
+            BlurPass::Box => ("npr_box_blur_pipeline", "BOX", 0),
+            BlurPass::Horizontal { radius } => ("npr_bilateral_h_pipeline", "HORIZONTAL", radius),
+            BlurPass::Vertical { radius } => ("npr_bilateral_v_pipeline", "VERTICAL", radius),
         };
         let mut defs = ao_shader_defs();
         defs.push(def.into());
+        defs.push(ShaderDefVal::Int("BLUR_RADIUS".into(), radius as i32));
         self.0.descriptor(
             label,
             None,
@@ -117,8 +124,8 @@ fn prepare_blur_pipelines(
     for (entity, ssao, msaa, float_precision) in &views {
         let (key, format) = (PrepassKey::of(msaa), ao_format(float_precision));
         let ids = BlurPass::of(ssao.blur)
-            .iter()
-            .map(|&pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key, format)))
+            .into_iter()
+            .map(|pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key, format)))
             .collect();
         commands.entity(entity).insert(BlurPipelineIds(ids));
     }

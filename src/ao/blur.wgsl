@@ -34,7 +34,8 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
 #else
     let step = vec2(0, 1);
 #endif
-    let radius = i32(ao.blur_radius);
+    // A constant trip count (see `BlurPass` in blur.rs).
+    let radius = #{BLUR_RADIUS};
     let spatial_sigma = ao.blur_spatial_sigma;
     var sum = 0.0;
     var weight_sum = 0.0;

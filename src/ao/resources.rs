@@ -167,7 +167,6 @@ pub struct AoSettingsUniform {
     radius: f32,
     intensity: f32,
     bias: f32,
-    blur_radius: u32,
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,
@@ -196,7 +195,6 @@ impl AoSettingsUniform {
             radius: ssao.radius,
             intensity: ssao.intensity,
             bias: ssao.bias,
-            blur_radius,
             // The kernel ends at two sigmas.
             blur_spatial_sigma: (blur_radius as f32 * 0.5).max(MIN_SPATIAL_SIGMA),
             depth_sigma,

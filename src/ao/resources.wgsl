@@ -11,7 +11,6 @@ struct AoSettings {
     radius: f32,
     intensity: f32,
     bias: f32,
-    blur_radius: u32,
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,

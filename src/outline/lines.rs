@@ -17,6 +17,7 @@ use bevy::{
         texture::{CachedTexture, TextureCache},
         view::{Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
     },
+    shader::ShaderDefVal,
 };
 
 use super::settings::{OutlineSettingsUniform, Outlines};
@@ -115,13 +116,21 @@ fn init_outline_pipeline(
     )));
 }
 
-/// One of the three outline passes.
+/// One of the three outline passes. The distance passes are specialised on their
+/// search radius (half the widest line, 0..=32), so their loops have a constant trip
+/// count: a loop bounded by a uniform made Mesa's lavapipe recompile the lines shader
+/// every frame and keep every copy (1.5 MB a frame; `tests/render/lifecycle.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum OutlinePass {
     Edges,
-    Distance,
+    Distance {
+        radius: u32,
+    },
     /// Onto the main texture, whose format varies (HDR or not).
-    Lines(TextureFormat),
+    Lines {
+        format: TextureFormat,
+        radius: u32,
+    },
 }
 
 impl SpecializedRenderPipeline for OutlinePipeline {
@@ -129,23 +138,29 @@ impl SpecializedRenderPipeline for OutlinePipeline {
 
     fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
         let view = outline_view_layout(key);
-        let (label, entry, layout, target) = match pass {
+        let radius_def =
+            |radius: u32| vec![ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32)];
+        let (label, entry, layout, defs, target) = match pass {
             OutlinePass::Edges => (
                 "npr_outline_edges_pipeline",
                 "detect_edges",
                 vec![view],
+                // Unused by this entry point, but the module names it.
+                radius_def(0),
                 ColorTargetState::from(EDGES_FORMAT),
             ),
-            OutlinePass::Distance => (
+            OutlinePass::Distance { radius } => (
                 "npr_outline_distance_pipeline",
                 "horizontal_distance",
                 vec![view, texture_layout()],
+                radius_def(radius),
                 ColorTargetState::from(DISTANCE_FORMAT),
             ),
-            OutlinePass::Lines(format) => (
+            OutlinePass::Lines { format, radius } => (
                 "npr_outline_lines_pipeline",
                 "draw_lines",
                 vec![view, texture_layout()],
+                radius_def(radius),
                 ColorTargetState {
                     format,
                     blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
@@ -154,7 +169,7 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             ),
         };
         self.0
-            .descriptor(label, Some(entry), layout, key, vec![], target)
+            .descriptor(label, Some(entry), layout, key, defs, target)
     }
 }
 
@@ -167,14 +182,18 @@ fn prepare_outline_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<OutlinePipeline>>,
     pipeline: Res<OutlinePipeline>,
-    views: Query<(Entity, &ViewTarget, Option<&Msaa>), With<ExtractedOutlines>>,
+    views: Query<(Entity, &ViewTarget, &ExtractedOutlines, Option<&Msaa>)>,
 ) {
-    for (entity, target, msaa) in &views {
+    for (entity, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
+        let radius = outlines.0.search_radius();
         let passes = [
             OutlinePass::Edges,
-            OutlinePass::Distance,
-            OutlinePass::Lines(target.main_texture_format()),
+            OutlinePass::Distance { radius },
+            OutlinePass::Lines {
+                format: target.main_texture_format(),
+                radius,
+            },
         ];
         let ids = passes.map(|pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key)));
         commands.entity(entity).insert(OutlinePipelineIds(ids));

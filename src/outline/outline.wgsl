@@ -140,7 +140,8 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
 @fragment
 fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    let radius = i32(settings.line_widths.w);
+    // A constant trip count (see `OutlinePass` in lines.rs).
+    let radius = #{SEARCH_RADIUS};
     let width = viewport_size().x;
     var nearest = vec3(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
@@ -166,7 +167,8 @@ fn under(colour: vec4<f32>, tint: vec4<f32>, coverage: f32) -> vec4<f32> {
 @fragment
 fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
-    let radius = i32(settings.line_widths.w);
+    // A constant trip count (see `OutlinePass` in lines.rs).
+    let radius = #{SEARCH_RADIUS};
     let height = viewport_size().y;
     var nearest_squared = vec3(NO_EDGE * NO_EDGE);
     for (var dy = -radius; dy <= radius; dy++) {

@@ -150,6 +150,11 @@ pub struct OutlineSettingsUniform {
 }
 
 impl OutlineSettingsUniform {
+    /// The distance passes' search radius in pixels: half the widest line, rounded up.
+    pub fn search_radius(&self) -> u32 {
+        self.line_widths.w as u32
+    }
+
     /// `o`, already sanitized, for a target with `scale_factor` physical pixels per
     /// logical pixel.
     pub fn new(o: &Outlines, scale_factor: f32) -> Self {

@@ -1,7 +1,9 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
-//! `first_frame` (right from the first frame after a change),
+//! `first_frame` (right from the first frame after a change), `lifecycle` (hundreds
+//! of spawn/toggle/despawn cycles leave nothing behind), `sweep` (a table of extreme
+//! configurations),
 //! `plain` (a camera without our components is plain Bevy), `cost` (which passes run),
 //! `extremes` (settings and scenes at their limits), `reference` (our AO against the
 //! ray-traced reference), `examples` (the example binaries), `webgl2` (the examples
@@ -32,6 +34,7 @@ mod first_contact;
 mod first_frame;
 #[cfg(feature = "inspector")]
 mod inspector;
+mod lifecycle;
 mod msaa;
 mod outline;
 mod plain;
@@ -39,5 +42,6 @@ mod reference;
 mod ssao;
 #[path = "../../examples/common/statue_scene.rs"]
 mod statue_scene;
+mod sweep;
 mod toon;
 mod webgl2;

@@ -1,0 +1,190 @@
+//! Hundreds of lifecycles: cameras with every component spawned, rendered, resized,
+//! toggled and despawned, toon lights and meshes spawned and despawned. Our
+//! render-world state returns to nothing after each cycle, and the process grows no
+//! faster than the same loop with plain Bevy cameras that have the same prepasses.
+
+use bevy::{
+    camera::RenderTarget,
+    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    prelude::*,
+    render::RenderApp,
+};
+use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+
+use crate::common::*;
+
+const SIZE: UVec2 = UVec2::new(48, 40);
+const CYCLES: u32 = 520;
+/// Cycles run before memory is measured: caches and pools fill during them.
+const WARM_UP: u32 = 40;
+
+/// Render-world entities holding any component of ours (type path in this crate).
+fn our_render_components(renderer: &mut HeadlessRenderer) -> usize {
+    let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
+    let ours: Vec<_> = render_world
+        .components()
+        .iter_registered()
+        .filter(|info| info.name().to_string().starts_with("bevy_npr_ssao::"))
+        .map(|info| info.id())
+        .collect();
+    let mut query = render_world.query::<EntityRef>();
+    query
+        .iter(render_world)
+        .filter(|entity| ours.iter().any(|&id| entity.contains_id(id)))
+        .count()
+}
+
+/// Pipelines the render world's cache holds.
+fn pipelines(renderer: &mut HeadlessRenderer) -> usize {
+    let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
+    render_world
+        .resource::<bevy::render::render_resource::PipelineCache>()
+        .pipelines()
+        .count()
+}
+
+/// Resident memory of this process, in kilobytes.
+fn resident_kb() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let line = status.lines().find(|l| l.starts_with("VmRSS:")).unwrap();
+    line.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+fn update(renderer: &mut HeadlessRenderer) {
+    renderer.update().unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// One lifecycle; `npr` puts our components on the camera, otherwise only the
+/// prepasses they would pull in.
+fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
+    let mut camera = world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        view.transform(),
+        view.projection(),
+        DepthPrepass,
+        NormalPrepass,
+    ));
+    if npr {
+        camera.insert((Ssao::high(), Outlines::default(), NprDebugView::Off));
+    }
+    let camera = camera.id();
+    let light = world
+        .spawn((
+            PointLight::default(),
+            ToonLight::default(),
+            Transform::from_xyz(1.0, 2.0, 1.0),
+        ))
+        .id();
+    let mesh = world.resource_mut::<Assets<Mesh>>().add(Sphere::new(0.3));
+    let material = world
+        .resource_mut::<Assets<ToonMaterial>>()
+        .add(ToonMaterial {
+            base: StandardMaterial::default(),
+            extension: ToonShading::default(),
+        });
+    let sphere = world
+        .spawn((
+            Mesh3d(mesh),
+            MeshMaterial3d(material),
+            Transform::from_xyz(0.0, 1.5, 0.0),
+        ))
+        .id();
+    update(renderer);
+    // Resize the viewport, switch the AO resolution and the debug view.
+    let world = renderer.app_mut().world_mut();
+    world.entity_mut(camera).insert(Camera {
+        viewport: Some(bevy::camera::Viewport {
+            physical_position: UVec2::ZERO,
+            physical_size: SIZE / 2 + UVec2::splat(i % 7),
+            ..default()
+        }),
+        ..default()
+    });
+    if npr {
+        // Half resolution, the bilateral blur (its own passes) and a debug view.
+        let ssao = Ssao {
+            blur: AoBlur::bilateral(),
+            ..Ssao::low()
+        };
+        world
+            .entity_mut(camera)
+            .insert((ssao, NprDebugView::BlurredAo));
+    }
+    update(renderer);
+    // Components off, and on again.
+    let world = renderer.app_mut().world_mut();
+    if npr {
+        world
+            .entity_mut(camera)
+            .remove::<(Ssao, Outlines, NprDebugView)>();
+        update(renderer);
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert((Ssao::high(), Outlines::default()));
+    }
+    update(renderer);
+    let world = renderer.app_mut().world_mut();
+    world.despawn(camera);
+    world.despawn(light);
+    world.despawn(sphere);
+    update(renderer);
+}
+
+/// Runs the loop; returns the growth of resident memory per cycle after warm-up, in
+/// kilobytes.
+fn run(npr: bool) -> f64 {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    renderer.app_mut().add_plugins(NprPlugin);
+    spawn_box_on_plane(renderer.app_mut().world_mut(), 1.0, true);
+    renderer.settle().unwrap_or_else(|e| panic!("{e}"));
+    let baseline = our_render_components(&mut renderer);
+    let (mut start_kb, mut start_pipelines) = (0, 0);
+    for i in 0..CYCLES {
+        if i == WARM_UP {
+            start_kb = resident_kb();
+            start_pipelines = pipelines(&mut renderer);
+        }
+        if i > WARM_UP && i % 40 == 0 {
+            println!(
+                "cycle {i}: {} KB resident, {} pipelines",
+                resident_kb(),
+                pipelines(&mut renderer)
+            );
+        }
+        cycle(&mut renderer, npr, i);
+        let left = our_render_components(&mut renderer);
+        assert_eq!(
+            left, baseline,
+            "cycle {i}: {left} render-world entities hold our components, {baseline} before"
+        );
+    }
+    assert_eq!(
+        pipelines(&mut renderer),
+        start_pipelines,
+        "pipelines keep being created"
+    );
+    let grown = resident_kb() as f64 - start_kb as f64;
+    grown / (CYCLES - WARM_UP) as f64
+}
+
+#[test]
+fn lifecycles_leave_nothing_behind() {
+    let plain = run(false);
+    let ours = run(true);
+    println!(
+        "resident memory growth per cycle over {} cycles: plain cameras with prepasses \
+         {plain:.1} KB, with every NPR component {ours:.1} KB",
+        CYCLES - WARM_UP
+    );
+    assert!(
+        ours <= plain + 8.0,
+        "ours grows {ours:.1} KB a cycle, plain Bevy with prepasses {plain:.1} KB"
+    );
+}
