@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 
 use bevy::{
+    camera::visibility::VisibilitySystems,
     core_pipeline::prepass::ViewPrepassTextures,
     ecs::{entity::EntityHashSet, query::QueryItem},
     pbr::ScreenSpaceAmbientOcclusion,
@@ -23,6 +24,7 @@ use bevy::{
         view::{Msaa, ViewUniforms},
     },
     shader::ShaderDefVal,
+    transform::TransformSystems,
 };
 
 use super::kernel;
@@ -64,7 +66,16 @@ impl Plugin for AoResourcesPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "resources.wgsl");
         app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
-            .add_systems(PostUpdate, (one_ssao_per_camera, warn_radius_below_a_pixel));
+            .add_systems(
+                PostUpdate,
+                (
+                    one_ssao_per_camera,
+                    warn_radius_below_a_pixel,
+                    warn_radius_beyond_the_scene
+                        .after(TransformSystems::Propagate)
+                        .after(VisibilitySystems::CalculateBounds),
+                ),
+            );
         validate::<Ssao>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
@@ -147,6 +158,48 @@ fn warn_radius_below_a_pixel(
                 "camera {entity}: Ssao::radius {radius} spans {pixels:.2e} pixels even at \
                  the near plane, so the AO is 1 everywhere; the radius is in world units \
                  (0.5 suits a metre-scale scene)"
+            );
+        }
+    }
+}
+
+/// How many times farther than everything in view the radius may reach before the AO
+/// is 1 everywhere: the kernel's samples (0.1 to 1 radius long) then land beyond all
+/// geometry, off screen or in the sky.
+const RADIUS_BEYOND_SCENE: f32 = 4.0;
+
+/// A radius many times larger than the distance to the farthest mesh: checked when a
+/// camera's `Ssao` is added or changed, once meshes have their bounds.
+fn warn_radius_beyond_the_scene(
+    cameras: Query<(Entity, Ref<Ssao>, &GlobalTransform)>,
+    meshes: Query<(&GlobalTransform, &bevy::camera::primitives::Aabb), With<Mesh3d>>,
+    mut pending: Local<EntityHashSet>,
+    mut warned: Local<EntityHashSet>,
+) {
+    pending.extend(cameras.iter().filter(|c| c.1.is_changed()).map(|c| c.0));
+    if pending.is_empty() || meshes.is_empty() {
+        return;
+    }
+    for entity in pending.drain() {
+        let Ok((_, ssao, camera)) = cameras.get(entity) else {
+            continue;
+        };
+        let eye = camera.translation();
+        let farthest = meshes
+            .iter()
+            .map(|(transform, aabb)| {
+                let centre = transform.transform_point(Vec3::from(aabb.center));
+                let reach = (transform.affine().matrix3 * Vec3::from(aabb.half_extents)).length();
+                centre.distance(eye) + reach
+            })
+            .fold(0.0, f32::max);
+        let radius = ssao.sanitized().0.radius;
+        if radius > RADIUS_BEYOND_SCENE * farthest && warned.insert(entity) {
+            warn!(
+                "camera {entity}: Ssao::radius {radius} is over {RADIUS_BEYOND_SCENE} times \
+                 the distance to the farthest mesh in the scene ({farthest:.3}), so the AO \
+                 is 1 everywhere; the radius is in world units (0.5 suits a metre-scale \
+                 scene)"
             );
         }
     }

@@ -183,8 +183,11 @@ fn lifecycles_leave_nothing_behind() {
          {plain:.1} KB, with every NPR component {ours:.1} KB",
         CYCLES - WARM_UP
     );
+    // Resident memory is the whole process's: tests running beside this one (the
+    // reference's ray tracing allocates) move it by about 15 KB a cycle. The bound
+    // still catches a leak like the one this test found (1,500 KB a cycle).
     assert!(
-        ours <= plain + 8.0,
+        ours <= plain + 64.0,
         "ours grows {ours:.1} KB a cycle, plain Bevy with prepasses {plain:.1} KB"
     );
 }

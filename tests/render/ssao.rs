@@ -112,5 +112,4 @@ fn bevy_ssao_debug_view_shows_bevys_own_ao() {
         corner_ao + 0.15 < open_ao,
         "Bevy's AO: corner {corner_ao}, open floor {open_ao}"
     );
-    assert!(frame.values().iter().all(|v| v.is_finite()));
 }

@@ -124,7 +124,7 @@ fn cases() -> Vec<Case> {
     }
     // Far beyond the scene: every sample lands off screen and the AO is uniformly 1.
     cases.push(Case {
-        visible: false,
+        also_warns: vec!["times the distance to the farthest mesh"],
         ..with_ssao(
             "radius 1000",
             Ssao {
