@@ -55,7 +55,7 @@ use bevy::{
 /// Everything a user of the crate needs: the plugin and the components.
 pub mod prelude {
     pub use crate::NprPlugin;
-    pub use crate::ao::{AoBlur, AoResolution, Ssao};
+    pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
     pub use crate::toon::{ToonLight, ToonMaterial, ToonShading};

@@ -1,5 +1,5 @@
-//! Scenes for measuring AO accuracy: the statue, a box-and-stairs room and a dense
-//! cluster of thin branches. Plain white `StandardMaterial`: AO does not look at it.
+//! Scenes for measuring AO accuracy: the statue, a box-and-stairs room, a dense
+//! cluster of thin branches and smooth curved bodies resting on a floor. Plain white `StandardMaterial`: AO does not look at it.
 
 use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 
@@ -40,7 +40,7 @@ impl AoScene {
 }
 
 /// Every scene, in the order the sweep runs them.
-pub const SCENES: [AoScene; 3] = [
+pub const SCENES: [AoScene; 4] = [
     AoScene {
         name: "statue",
         spawn: |world| spawn_statue(world, true),
@@ -58,6 +58,12 @@ pub const SCENES: [AoScene; 3] = [
         spawn: spawn_branches,
         eye: Vec3::new(3.0, 2.2, 3.4),
         look_at: Vec3::new(0.0, 1.0, 0.0),
+    },
+    AoScene {
+        name: "pebbles",
+        spawn: spawn_pebbles,
+        eye: Vec3::new(1.7, 1.5, 2.4),
+        look_at: Vec3::new(0.15, 0.2, 0.0),
     },
 ];
 
@@ -173,5 +179,49 @@ pub fn spawn_branches(world: &mut World) {
             material.clone(),
             Transform::from_translation(position).with_rotation(rotation),
         ));
+    }
+}
+
+/// Smooth curved bodies resting on the floor: two spheres, a capsule lying on its side
+/// and a flat torus. Where a curved body touches the floor the crease closes to zero
+/// width, and the floor beyond the body's outline is open: a screen-space method that
+/// counts what hides behind the body (in screen space) darkens too far, and one that
+/// tolerates the steep depth change along the body's lower edge leaves it white.
+pub fn spawn_pebbles(world: &mut World) {
+    let material = spawn_floor_and_sun(world);
+    let mut meshes = world.resource_mut::<Assets<Mesh>>();
+    let bodies = [
+        (
+            meshes.add(Sphere::new(0.6).mesh().ico(5).expect("ico(5) is valid")),
+            Transform::from_xyz(-0.2, 0.6, -0.2),
+        ),
+        (
+            meshes.add(Sphere::new(0.3).mesh().ico(4).expect("ico(4) is valid")),
+            Transform::from_xyz(0.9, 0.3, 0.6),
+        ),
+        (
+            meshes.add(
+                Capsule3d::new(0.22, 0.9)
+                    .mesh()
+                    .rings(8)
+                    .latitudes(32)
+                    .longitudes(48),
+            ),
+            Transform::from_xyz(-0.6, 0.22, 1.1).with_rotation(
+                Quat::from_rotation_y(0.4) * Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+            ),
+        ),
+        (
+            meshes.add(
+                Torus::new(0.2, 0.45)
+                    .mesh()
+                    .minor_resolution(24)
+                    .major_resolution(64),
+            ),
+            Transform::from_xyz(1.3, 0.125, -0.9),
+        ),
+    ];
+    for (mesh, transform) in bodies {
+        world.spawn((Mesh3d(mesh), material.clone(), transform));
     }
 }

@@ -1,5 +1,6 @@
-//! The speed-for-accuracy trade, measured: on generated scenes, sweeps `Ssao`'s sample
-//! count, resolution, blur and radius, and Bevy's own SSAO at its four presets; for
+//! The speed-for-accuracy trade, measured: on generated scenes, sweeps `Ssao`'s
+//! estimator (the hemisphere's sample count, the horizon's directions and steps),
+//! resolution, blur and radius, and Bevy's own SSAO at its four presets; for
 //! every point, the GPU time of the AO passes (from the render time spans) and the
 //! error of the AO buffer against a ray-traced reference. Writes a CSV of every point,
 //! a markdown table and a PNG plot of error against GPU time.
@@ -11,8 +12,9 @@
 //!
 //! The GPU times do not depend on the build profile (they are the adapter's); the
 //! reference's ray casts run in `obvhs`, which the dev profile builds optimised, so
-//! the tests' build serves (the full sweep takes about 13 minutes on 2 cores with
-//! Mesa's llvmpipe).
+//! the tests' build serves (the full sweep took about 13 minutes on 2 cores with
+//! Mesa's llvmpipe for three scenes before the horizon grid; it now has four scenes
+//! and 60 more points a scene, so expect it to take well over twice as long).
 //!
 //! `sweep` measures the points, `report` writes (and reads back) the CSV and writes
 //! the table, `plot` draws the plot.
@@ -51,7 +53,7 @@ struct Args {
     /// A small sweep (a few points per scene), to try the pipeline quickly.
     #[arg(long)]
     quick: bool,
-    /// Only these scenes (statue, room, branches).
+    /// Only these scenes (statue, room, branches, pebbles).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
     /// Redraw the table and plot from this CSV of an earlier run instead of measuring.

@@ -5,23 +5,37 @@ use std::path::Path;
 
 use bevy_npr_ssao::prelude::*;
 
-use crate::sweep::{BEVY_RADIUS, Method, Point, family_name};
+use crate::sweep::{BEVY_RADIUS, Method, Point, family_name, reads_per_pixel};
 
-/// Error against GPU time, one panel per scene: a curve per resolution/blur choice,
-/// our presets and Bevy's as marked points, the Pareto front in black.
+/// Error against GPU time, one panel per scene: a curve per estimator/resolution/blur
+/// choice (the hemisphere's solid with dots, the horizon's dashed with triangles, in
+/// the same colour for the same resolution and blur), our presets and Bevy's as marked
+/// points, the Pareto front (over both estimators) in black.
 pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
     use plotters::prelude::*;
-    let (panel_w, panel_h) = (520u32, 420u32);
+    // Tall enough for the legend's 13 rows.
+    let (panel_w, panel_h) = (520u32, 560u32);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (panel_w * scenes.len() as u32, panel_h))
             .into_drawing_area();
         root.fill(&WHITE).unwrap();
         let panels = root.split_evenly((1, scenes.len()));
-        let families: Vec<String> = [AoResolution::Full, AoResolution::Half]
+        // Only the variant of an estimator names a family; the horizon's counts here
+        // are placeholders.
+        let estimators = [AoMethod::Hemisphere, AoMethod::horizon(1, 1)];
+        // Hemisphere families first, then the horizon's in the same resolution/blur
+        // order, so that `colours.cycle()` pairs each horizon curve with its
+        // hemisphere twin's colour.
+        let families: Vec<(String, bool)> = estimators
             .into_iter()
-            .flat_map(|r| {
-                [AoBlur::None, AoBlur::Box, AoBlur::bilateral()].map(|b| family_name(r, b))
+            .flat_map(|m| {
+                [AoResolution::Full, AoResolution::Half]
+                    .into_iter()
+                    .flat_map(move |r| {
+                        [AoBlur::None, AoBlur::Box, AoBlur::bilateral()]
+                            .map(|b| (family_name(m, r, b), m != AoMethod::Hemisphere))
+                    })
             })
             .collect();
         let colours = [
@@ -66,30 +80,58 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                 .label_style(("sans-serif", 12))
                 .draw()
                 .unwrap();
-            for (family, colour) in families.iter().zip(colours) {
-                // In order of sample count: time is measured, and noisy.
+            for ((family, horizon), colour) in families.iter().zip(colours.iter().cycle()) {
+                let colour = *colour;
+                // In order of reads per pixel: time is measured, and noisy.
                 let mut family_points: Vec<&&Point> = scene_points
                     .iter()
-                    .filter(|p| p.is_grid_point() && p.method.family() == **family)
+                    .filter(|p| p.is_grid_point() && p.method.family() == *family)
                     .collect();
                 if family_points.is_empty() {
                     continue;
                 }
-                family_points.sort_by_key(|p| p.ours().samples);
+                family_points.sort_by_key(|p| reads_per_pixel(&p.ours()));
                 let curve: Vec<(f64, f64)> = family_points
                     .iter()
                     .map(|p| (p.gpu_ms, p.error.rmse as f64))
                     .collect();
-                chart
-                    .draw_series(LineSeries::new(curve.clone(), colour.stroke_width(2)))
-                    .unwrap()
-                    .label(family.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
-                chart
-                    .draw_series(curve.iter().map(|&p| Circle::new(p, 3, colour.filled())))
-                    .unwrap();
+                if *horizon {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            curve.clone(),
+                            6,
+                            4,
+                            colour.stroke_width(2),
+                        ))
+                        .unwrap()
+                        .label(family.as_str())
+                        .legend(move |(x, y)| {
+                            plotters::element::DashedPathElement::new(
+                                vec![(x, y), (x + 16, y)],
+                                5,
+                                3,
+                                colour.stroke_width(2),
+                            )
+                        });
+                    chart
+                        .draw_series(
+                            curve
+                                .iter()
+                                .map(|&p| TriangleMarker::new(p, 4, colour.filled())),
+                        )
+                        .unwrap();
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(curve.clone(), colour.stroke_width(2)))
+                        .unwrap()
+                        .label(family.as_str())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+                        });
+                    chart
+                        .draw_series(curve.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                        .unwrap();
+                }
             }
             let mut front: Vec<(f64, f64)> = scene_points
                 .iter()

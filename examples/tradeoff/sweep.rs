@@ -1,5 +1,6 @@
-//! Measuring the points: what each point runs ([`Method`]), the list of them, and for
-//! every scene a headless renderer that times each point's AO passes and compares its
+//! Measuring the points: what each point runs ([`Method`]), the list of them (both of
+//! our estimators, [`AoMethod::Hemisphere`] and [`AoMethod::Horizon`]), and for every
+//! scene a headless renderer that times each point's AO passes and compares its
 //! AO buffer with the ray-traced reference.
 
 use bevy::{
@@ -53,7 +54,7 @@ impl Method {
     /// The curve this point belongs to in the plot.
     pub fn family(&self) -> String {
         match self {
-            Method::Ours { ssao, .. } => family_name(ssao.resolution, ssao.blur),
+            Method::Ours { ssao, .. } => family_name(ssao.method, ssao.resolution, ssao.blur),
             Method::Bevy(..) => "Bevy".into(),
         }
     }
@@ -62,7 +63,10 @@ impl Method {
     pub fn label(&self) -> String {
         match self {
             Method::Ours { ssao, preset } => preset.map_or_else(
-                || format!("ours {} spp", ssao.samples),
+                || match ssao.method {
+                    AoMethod::Hemisphere => format!("ours {}", cost_name(ssao)),
+                    AoMethod::Horizon { .. } => cost_name(ssao),
+                },
                 |p| format!("Ssao::{p}()"),
             ),
             Method::Bevy(name, _) => format!("Bevy {name}"),
@@ -70,9 +74,42 @@ impl Method {
     }
 }
 
-/// The plot's name for the curve of one resolution and blur.
-pub fn family_name(resolution: AoResolution, blur: AoBlur) -> String {
-    format!("{resolution:?}, {}", blur_name(blur))
+/// The plot's name for the curve of one estimator, resolution and blur: "Full, box"
+/// for the hemisphere, "Horizon Full, box" for the horizon. Only `method`'s variant
+/// matters, not its counts: a curve runs along the counts.
+pub fn family_name(method: AoMethod, resolution: AoResolution, blur: AoBlur) -> String {
+    let estimator = match method {
+        AoMethod::Hemisphere => "",
+        AoMethod::Horizon { .. } => "Horizon ",
+    };
+    format!("{estimator}{resolution:?}, {}", blur_name(blur))
+}
+
+/// The estimator's name in the CSV's `estimator` column.
+pub fn estimator_name(method: AoMethod) -> &'static str {
+    match method {
+        AoMethod::Hemisphere => "hemisphere",
+        AoMethod::Horizon { .. } => "horizon",
+    }
+}
+
+/// The point's cost count: depth reads per pixel of the SSAO pass, `samples` for the
+/// hemisphere and `2 * directions * steps` for the horizon. The one number that orders
+/// the points of a curve (their measured times are noisy).
+pub fn reads_per_pixel(ssao: &Ssao) -> u32 {
+    match ssao.method {
+        AoMethod::Hemisphere => ssao.samples,
+        AoMethod::Horizon { directions, steps } => 2 * directions * steps,
+    }
+}
+
+/// The point's counts as the table and the labels print them: "32 spp" for the
+/// hemisphere, "horizon 4x8" (directions x steps) for the horizon.
+pub fn cost_name(ssao: &Ssao) -> String {
+    match ssao.method {
+        AoMethod::Hemisphere => format!("{} spp", ssao.samples),
+        AoMethod::Horizon { directions, steps } => format!("horizon {directions}x{steps}"),
+    }
 }
 
 /// The blur's name in the CSV, the table and the plot.
@@ -106,20 +143,44 @@ impl Point {
         }
     }
 
-    /// Whether the point is on our grid at Bevy's radius (not a preset, not the radius
-    /// sweep, not Bevy's): the points the front and the "cheapest as accurate" columns
-    /// choose from.
+    /// Whether the point is on one of our grids at Bevy's radius, of either estimator
+    /// (not a preset, not the radius sweep, not Bevy's): the points the front and the
+    /// "cheapest as accurate" columns choose from.
     pub fn is_grid_point(&self) -> bool {
         matches!(self.method, Method::Ours { preset: None, ssao } if ssao.radius == BEVY_RADIUS)
     }
 }
 
-/// The points of the sweep: a grid at Bevy's radius, a radius sweep, our presets.
+/// The horizon grid's (directions, steps) of the full sweep, from 4 to 128 reads a
+/// pixel.
+const HORIZON_COUNTS: [(u32, u32); 10] = [
+    (1, 2),
+    (1, 4),
+    (2, 2),
+    (2, 4),
+    (2, 8),
+    (3, 4),
+    (4, 4),
+    (4, 8),
+    (6, 6),
+    (8, 8),
+];
+
+/// The horizon grid's (directions, steps) of the quick sweep.
+const HORIZON_COUNTS_QUICK: [(u32, u32); 2] = [(2, 4), (4, 8)];
+
+/// The points of the sweep: a grid of each estimator at Bevy's radius, a radius sweep,
+/// our presets.
 pub fn sweep(quick: bool) -> Vec<Method> {
     let samples: &[u32] = if quick {
         &[4, 32]
     } else {
         &[1, 2, 4, 8, 16, 32, 64, 128]
+    };
+    let horizon_counts: &[(u32, u32)] = if quick {
+        &HORIZON_COUNTS_QUICK
+    } else {
+        &HORIZON_COUNTS
     };
     let blurs: &[AoBlur] = if quick {
         &[AoBlur::None, AoBlur::bilateral()]
@@ -130,6 +191,7 @@ pub fn sweep(quick: bool) -> Vec<Method> {
     let base = Ssao {
         radius: BEVY_RADIUS,
         intensity: 1.0,
+        method: AoMethod::Hemisphere,
         ..Ssao::high()
     };
     let mut methods = Vec::new();
@@ -138,6 +200,19 @@ pub fn sweep(quick: bool) -> Vec<Method> {
             for &samples in samples {
                 let ssao = Ssao {
                     samples,
+                    resolution,
+                    blur,
+                    ..base
+                };
+                methods.push(Method::Ours { ssao, preset: None });
+            }
+        }
+    }
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        for &blur in blurs {
+            for &(directions, steps) in horizon_counts {
+                let ssao = Ssao {
+                    method: AoMethod::horizon(directions, steps),
                     resolution,
                     blur,
                     ..base
@@ -354,8 +429,8 @@ fn write_strip(images: &[(&str, Vec<f32>)], size: UVec2, path: &std::path::Path)
     strip.save(path).expect("write the AO images");
 }
 
-/// Our grid points at Bevy's radius that no other such point beats on both time and
-/// error.
+/// Our grid points at Bevy's radius (both estimators) that no other such point beats
+/// on both time and error.
 fn mark_pareto_front(points: &mut [Point]) {
     let candidates: Vec<(f64, f32)> = points
         .iter()

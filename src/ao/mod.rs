@@ -12,7 +12,7 @@ pub(crate) mod resources;
 mod settings;
 mod ssao;
 
-pub use settings::{AoBlur, AoResolution, Ssao};
+pub use settings::{AoBlur, AoMethod, AoResolution, Ssao};
 
 use bevy::prelude::*;
 

@@ -1,5 +1,5 @@
 //! The public settings of the AO chain: [`Ssao`] on a camera, with its
-//! [`AoResolution`] and [`AoBlur`].
+//! [`AoMethod`], [`AoResolution`] and [`AoBlur`].
 
 use bevy::{
     core_pipeline::prepass::{DepthPrepass, NormalPrepass},
@@ -11,9 +11,12 @@ use crate::validation::{Fixes, Sanitize};
 /// Screen-space ambient occlusion for a 3D camera, multiplied into the lit colour of
 /// opaque geometry (the paper multiplies AO, it does not add it).
 ///
-/// For every pixel, `samples` points are taken in the hemisphere of radius `radius`
-/// around the surface normal; a point is occluded when the depth buffer holds a surface
-/// in front of it. The noisy result is blurred (see [`AoBlur`]) and applied after the
+/// With the paper's [`AoMethod::Hemisphere`], for every pixel `samples` points are
+/// taken in the hemisphere of radius `radius` around the surface normal; a point is
+/// occluded when the depth buffer holds a surface in front of it. With
+/// [`AoMethod::Horizon`] the depth buffer is marched along a few screen-space
+/// directions instead, for the cosine-weighted visibility within `radius`. The noisy
+/// result is blurred (see [`AoBlur`]) and applied after the
 /// opaque main pass, before transparent geometry, so glass is not darkened.
 ///
 /// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). Works with
@@ -23,7 +26,8 @@ use crate::validation::{Fixes, Sanitize};
 /// are clamped when the settings are extracted, with one warning per field.
 ///
 /// # Cost
-/// Per frame: one G-buffer pass, one SSAO pass of `samples` depth reads per pixel,
+/// Per frame: one G-buffer pass, one SSAO pass of `samples` depth reads per pixel
+/// (`2 * directions * steps` with [`AoMethod::Horizon`]),
 /// one or two blur passes, and one blended fullscreen pass over the colour target.
 /// At [`AoResolution::Half`] the first three run on a quarter of the pixels.
 /// Textures at the AO resolution: one 128-bit G-buffer (normal + linear depth)
@@ -43,12 +47,66 @@ pub struct Ssao {
     /// on flat and finely tessellated surfaces; being relative, it means the same at any
     /// scene scale.
     pub bias: f32,
-    /// Number of hemisphere samples per pixel, `1..=256`. Cost grows linearly.
+    /// Number of hemisphere samples per pixel, `1..=256`, for
+    /// [`AoMethod::Hemisphere`] (the horizon method has its own counts). Cost grows
+    /// linearly.
     pub samples: u32,
+    /// Which estimator computes the AO.
+    pub method: AoMethod,
     /// Resolution at which AO is computed.
     pub resolution: AoResolution,
     /// How the noisy AO is smoothed before it is applied.
     pub blur: AoBlur,
+}
+
+/// The estimator of the AO pass. Part of [`Ssao`].
+///
+/// Which to pick: `Hemisphere` is the paper's look and the cheapest per sample; it
+/// measures the occupied fraction of a half ball, so it reads open corners too light
+/// and darkens the floor around a body farther than the body's real shadow of
+/// ambient light. `Horizon` computes the integral a ray tracer computes (the
+/// cosine-weighted fraction of the hemisphere not blocked within `radius`), so it is
+/// the one to choose when the AO should match a reference or an offline render;
+/// measured in `docs/tradeoff.md`.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug, Clone, PartialEq, Hash)]
+pub enum AoMethod {
+    /// The paper's (Crytek-style) estimator: [`Ssao::samples`] points in the half
+    /// ball of radius [`Ssao::radius`] around the normal, each compared with the depth
+    /// buffer. Fastest per sample; the paper's look.
+    #[default]
+    Hemisphere,
+    /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
+    /// slices through the pixel, `steps` depth reads on each side find the highest
+    /// occluder within the radius; the cosine-weighted visibility above those two
+    /// horizons is integrated in closed form. Occluders far in front of the pixel
+    /// count as if farther away (a thickness heuristic), so thin branches do not cast
+    /// endless shadows. Cost: `2 * directions * steps` reads per pixel.
+    Horizon {
+        /// Slices through the pixel, `1..=16`, each rotated by the noise tile.
+        directions: u32,
+        /// Depth reads on each side of a slice, `1..=32`, denser near the pixel.
+        steps: u32,
+    },
+}
+
+impl AoMethod {
+    /// Most horizon slices.
+    pub const MAX_DIRECTIONS: u32 = 16;
+    /// Most horizon steps per side of a slice.
+    pub const MAX_STEPS: u32 = 32;
+
+    /// The horizon method with `directions` slices of `steps` reads a side.
+    pub const fn horizon(directions: u32, steps: u32) -> Self {
+        AoMethod::Horizon { directions, steps }
+    }
+
+    fn sanitize_into(&mut self, fixes: &mut Fixes) {
+        if let AoMethod::Horizon { directions, steps } = self {
+            fixes.count("method.directions", directions, 1, Self::MAX_DIRECTIONS);
+            fixes.count("method.steps", steps, 1, Self::MAX_STEPS);
+        }
+    }
 }
 
 /// Resolution at which AO is computed, relative to the camera's viewport.
@@ -222,6 +280,7 @@ impl Ssao {
             intensity: 1.5,
             bias: 0.05,
             samples: 32,
+            method: AoMethod::Hemisphere,
             resolution: AoResolution::Full,
             blur: AoBlur::Box,
         }
@@ -238,7 +297,8 @@ impl Ssao {
 
 /// A radius, intensity or bias that is not a number falls back to [`Ssao::high`]'s;
 /// out of range, it clamps: the radius to at least [`Ssao::MIN_RADIUS`], the
-/// intensity to at least 0, the bias to `0..=1`; the sample count to `1..=256`.
+/// intensity to at least 0, the bias to `0..=1`; the sample count to `1..=256`, the
+/// horizon method's directions to `1..=16` and steps to `1..=32`.
 impl Sanitize for Ssao {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
         let defaults = Self::high();
@@ -260,6 +320,7 @@ impl Sanitize for Ssao {
         );
         fixes.float("bias", &mut out.bias, 0.0, 1.0, defaults.bias);
         fixes.count("samples", &mut out.samples, 1, Self::MAX_SAMPLES);
+        out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
         (out, fixes.0)
     }
@@ -288,6 +349,7 @@ mod tests {
             intensity: -1.0,
             bias: f32::INFINITY,
             samples: 0,
+            method: AoMethod::horizon(0, 99),
             resolution: AoResolution::Half,
             blur: AoBlur::Bilateral {
                 radius: 99,
@@ -303,6 +365,8 @@ mod tests {
                 "intensity",
                 "bias",
                 "samples",
+                "method.directions",
+                "method.steps",
                 "blur.radius",
                 "blur.depth_sigma",
                 "blur.normal_sigma"
@@ -315,6 +379,7 @@ mod tests {
         assert_eq!(fixed.intensity, 0.0);
         assert_eq!(fixed.samples, 1);
         assert_eq!(fixed.resolution, AoResolution::Half);
+        assert_eq!(fixed.method, AoMethod::horizon(1, AoMethod::MAX_STEPS));
         assert_eq!(
             fixed.blur,
             AoBlur::Bilateral {

@@ -1,5 +1,6 @@
-//! The paper's stage 3: hemisphere-sampled screen-space ambient occlusion, one
-//! fullscreen pass into the raw AO texture.
+//! The paper's stage 3: screen-space ambient occlusion, one fullscreen pass into the
+//! raw AO texture, by the camera's [`AoMethod`]: the paper's hemisphere sampling
+//! (`ssao.wgsl`) or horizon marching (`horizon.wgsl`).
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
@@ -19,7 +20,7 @@ use super::resources::{
     AoBindGroups, AoFloatPrecision, AoTextures, ao_format, ao_shader_defs, ao_view_layout,
     gbuffer_layout,
 };
-use super::settings::Ssao;
+use super::settings::{AoMethod, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_fullscreen};
 use crate::prepass::PrepassKey;
@@ -29,6 +30,7 @@ pub(crate) struct SsaoPlugin;
 impl Plugin for SsaoPlugin {
     fn build(&self, app: &mut App) {
         embedded_asset!(app, "ssao.wgsl");
+        embedded_asset!(app, "horizon.wgsl");
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -43,35 +45,66 @@ impl Plugin for SsaoPlugin {
     }
 }
 
+/// One fullscreen pass per estimator.
 #[derive(Resource)]
-struct SsaoPipeline(FullscreenPass);
+struct SsaoPipeline {
+    hemisphere: FullscreenPass,
+    horizon: FullscreenPass,
+}
+
+/// What the SSAO shader is specialised on: its estimator with the counts baked in, so
+/// the loops have constant trip counts (a uniform bound makes lavapipe recompile the
+/// shader every frame), how the prepass is bound, and the AO texture's format.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+struct SsaoKey {
+    method: AoMethod,
+    /// Only the hemisphere method's; 0 for the horizon method, so its pipelines do not
+    /// differ by a count they ignore.
+    samples: u32,
+    prepass: PrepassKey,
+    format: TextureFormat,
+}
 
 fn init_ssao_pipeline(
     mut commands: Commands,
     fullscreen: Res<FullscreenShader>,
     asset_server: Res<AssetServer>,
 ) {
-    commands.insert_resource(SsaoPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "ssao.wgsl"),
-        &fullscreen,
-    )));
+    commands.insert_resource(SsaoPipeline {
+        hemisphere: FullscreenPass::new(
+            load_embedded_asset!(asset_server.as_ref(), "ssao.wgsl"),
+            &fullscreen,
+        ),
+        horizon: FullscreenPass::new(
+            load_embedded_asset!(asset_server.as_ref(), "horizon.wgsl"),
+            &fullscreen,
+        ),
+    });
 }
 
 impl SpecializedRenderPipeline for SsaoPipeline {
-    /// The sample count, baked into the shader so the loop has a constant trip count,
-    /// how the prepass is bound, and the AO texture's format.
-    type Key = (u32, PrepassKey, TextureFormat);
+    type Key = SsaoKey;
 
-    fn specialize(&self, (samples, key, format): Self::Key) -> RenderPipelineDescriptor {
+    fn specialize(&self, key: SsaoKey) -> RenderPipelineDescriptor {
         let mut defs = ao_shader_defs();
-        defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples));
-        self.0.descriptor(
+        let pass = match key.method {
+            AoMethod::Hemisphere => {
+                defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), key.samples));
+                &self.hemisphere
+            }
+            AoMethod::Horizon { directions, steps } => {
+                defs.push(ShaderDefVal::UInt("DIRECTIONS".into(), directions));
+                defs.push(ShaderDefVal::UInt("STEPS".into(), steps));
+                &self.horizon
+            }
+        };
+        pass.descriptor(
             "npr_ssao_pipeline",
             None,
-            vec![ao_view_layout(key), gbuffer_layout()],
-            key,
+            vec![ao_view_layout(key.prepass), gbuffer_layout()],
+            key.prepass,
             defs,
-            ColorTargetState::from(format),
+            ColorTargetState::from(key.format),
         )
     }
 }
@@ -92,11 +125,15 @@ fn prepare_ssao_pipelines(
         commands.entity(entity).remove::<SsaoPipelineId>();
     }
     for (entity, ssao, msaa, float_precision) in &views {
-        let key = (
-            ssao.samples,
-            PrepassKey::of(msaa),
-            ao_format(float_precision),
-        );
+        let key = SsaoKey {
+            method: ssao.method,
+            samples: match ssao.method {
+                AoMethod::Hemisphere => ssao.samples,
+                AoMethod::Horizon { .. } => 0,
+            },
+            prepass: PrepassKey::of(msaa),
+            format: ao_format(float_precision),
+        };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(SsaoPipelineId(id));
     }

@@ -27,6 +27,7 @@ mod blur;
 mod chart;
 mod common;
 mod cost;
+mod curved;
 mod depth;
 mod examples;
 mod extremes;

@@ -16,7 +16,7 @@ use crate::common::*;
 /// `x` towards the wall reaches it within the radius when `x > d / radius = a`, so the
 /// occluded fraction is the area of the disk's segment beyond `a` over pi:
 /// `(acos a - a sqrt(1 - a^2)) / pi` (1/2 at the corner itself).
-fn corner_ao(d: f32, radius: f32) -> f32 {
+pub fn corner_ao(d: f32, radius: f32) -> f32 {
     let a = (d / radius).clamp(0.0, 1.0);
     1.0 - (a.acos() - a * (1.0 - a * a).sqrt()) / std::f32::consts::PI
 }
