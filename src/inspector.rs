@@ -209,11 +209,31 @@ fn camera_settings(
         );
         ui.add(egui::Slider::new(&mut ssao.intensity, 0.0..=4.0).text("intensity"));
         ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
-        ui.add(
-            egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES)
-                .logarithmic(true)
-                .text("samples"),
-        );
+        let mut horizon = matches!(ssao.method, AoMethod::Horizon { .. });
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut horizon, false, "hemisphere");
+            ui.radio_value(&mut horizon, true, "horizon");
+        });
+        ssao.method = match (horizon, ssao.method) {
+            (false, _) => AoMethod::Hemisphere,
+            (true, current @ AoMethod::Horizon { .. }) => current,
+            (true, AoMethod::Hemisphere) => AoMethod::horizon(4, 8),
+        };
+        match &mut ssao.method {
+            AoMethod::Hemisphere => {
+                ui.add(
+                    egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES)
+                        .logarithmic(true)
+                        .text("samples"),
+                );
+            }
+            AoMethod::Horizon { directions, steps } => {
+                ui.add(
+                    egui::Slider::new(directions, 1..=AoMethod::MAX_DIRECTIONS).text("directions"),
+                );
+                ui.add(egui::Slider::new(steps, 1..=AoMethod::MAX_STEPS).text("steps"));
+            }
+        }
         let mut half = ssao.resolution == AoResolution::Half;
         ui.checkbox(&mut half, "half resolution");
         ssao.resolution = if half {

@@ -17,7 +17,7 @@ const FALLOFF_WIDTH: f32 = 0.2;
 // The thickness heuristic: a read's distance along the view axis counts this many
 // times over, so an occluder far in front of the pixel (a branch above the floor)
 // fades out like a distant one instead of raising the horizon to its full height.
-const THICKNESS_STRETCH: f32 = 0.0;
+const THICKNESS_STRETCH: f32 = 0.25;
 // Reads never land closer than this to the pixel, in AO pixels: the pixel's own
 // depth says nothing about occlusion.
 const MIN_STEP_PIXELS: f32 = 1.0;

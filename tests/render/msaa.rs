@@ -79,7 +79,7 @@ fn silhouettes_keep_their_msaa_coverage_with_ssao() {
 }
 
 /// (crease, open floor) AO of the box-on-floor scene, as the composite applies it.
-fn crease_and_floor(msaa: Msaa) -> (f32, f32) {
+fn crease_and_floor(msaa: Msaa, method: AoMethod) -> (f32, f32) {
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
     let frame = render_scene(
         SIZE,
@@ -87,11 +87,15 @@ fn crease_and_floor(msaa: Msaa) -> (f32, f32) {
         true,
         |world| spawn_box_on_plane(world, 1.0, true),
         |camera| {
-            camera.insert((msaa, Ssao::high(), NprDebugView::BlurredAo));
+            let ssao = Ssao {
+                method,
+                ..Ssao::high()
+            };
+            camera.insert((msaa, ssao, NprDebugView::BlurredAo));
         },
     );
     frame
-        .save_png(out_path(&format!("msaa_ao_{}", msaa.samples())))
+        .save_png(out_path(&format!("msaa_ao_{}_{method:?}", msaa.samples())))
         .unwrap();
     // The floor 3 cm in front of the box's +x face, half-way along it, and the open
     // floor more than 3 AO radii away.
@@ -107,28 +111,30 @@ fn crease_and_floor(msaa: Msaa) -> (f32, f32) {
 #[test]
 fn ao_with_msaa_matches_ao_without_and_nothing_is_switched_off() {
     let _ = take_warnings();
-    let (crease_off, floor_off) = crease_and_floor(Msaa::Off);
-    let (crease_4, floor_4) = crease_and_floor(Msaa::Sample4);
-    println!(
-        "crease AO {crease_off:.3} (MSAA off) vs {crease_4:.3} (4x); \
-         open floor {floor_off:.3} vs {floor_4:.3}"
-    );
-    assert!(
-        crease_off < 0.8,
-        "the crease should be occluded ({crease_off})"
-    );
-    assert!(
-        floor_off > 0.95,
-        "the open floor should not be ({floor_off})"
-    );
-    assert!(
-        (crease_4 - crease_off).abs() <= 0.03,
-        "crease {crease_4} vs {crease_off}"
-    );
-    assert!(
-        (floor_4 - floor_off).abs() <= 0.03,
-        "floor {floor_4} vs {floor_off}"
-    );
+    for method in [AoMethod::Hemisphere, AoMethod::horizon(4, 8)] {
+        let (crease_off, floor_off) = crease_and_floor(Msaa::Off, method);
+        let (crease_4, floor_4) = crease_and_floor(Msaa::Sample4, method);
+        println!(
+            "{method:?}: crease AO {crease_off:.3} (MSAA off) vs {crease_4:.3} (4x); \
+             open floor {floor_off:.3} vs {floor_4:.3}"
+        );
+        assert!(
+            crease_off < 0.8,
+            "the crease should be occluded ({crease_off})"
+        );
+        assert!(
+            floor_off > 0.95,
+            "the open floor should not be ({floor_off})"
+        );
+        assert!(
+            (crease_4 - crease_off).abs() <= 0.03,
+            "crease {crease_4} vs {crease_off}"
+        );
+        assert!(
+            (floor_4 - floor_off).abs() <= 0.03,
+            "floor {floor_4} vs {floor_off}"
+        );
+    }
     // Ours, and any error: other tests' apps may log their own warnings meanwhile.
     let warnings: Vec<String> = take_warnings()
         .into_iter()

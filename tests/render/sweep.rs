@@ -175,6 +175,16 @@ fn cases() -> Vec<Case> {
     for (name, ssao) in Ssao::PRESETS {
         cases.push(with_ssao(&format!("preset {name}"), ssao));
     }
+    // AoMethod's.
+    for (directions, steps) in [(0, 4), (1, 1), (4, 8), (16, 32), (99, 0)] {
+        cases.push(with_ssao(
+            &format!("horizon {directions}x{steps}"),
+            Ssao {
+                method: AoMethod::horizon(directions, steps),
+                ..default()
+            },
+        ));
+    }
     // AoBlur's.
     for (name, blur) in [
         ("blur none", AoBlur::None),
@@ -441,6 +451,28 @@ fn cases() -> Vec<Case> {
             },
         ));
     }
+    // The horizon method where the camera is extreme: its own depth reconstruction
+    // and screen-space radius, at the near planes, orthographic scales and targets
+    // above.
+    let horizon = Ssao {
+        method: AoMethod::horizon(4, 8),
+        ..Ssao::high()
+    };
+    let camera_extremes: Vec<Case> = cases
+        .iter()
+        .filter(|c| {
+            ["near ", "far floor", "orthographic ", "target "]
+                .iter()
+                .any(|prefix| c.name.starts_with(prefix))
+        })
+        .map(|c| Case {
+            name: format!("horizon, {}", c.name),
+            ssao: Some(horizon),
+            debug_view: NprDebugView::BlurredAo,
+            ..c.clone()
+        })
+        .collect();
+    cases.extend(camera_extremes);
     cases.push(named(
         "nothing of ours",
         Case {
