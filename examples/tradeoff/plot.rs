@@ -5,7 +5,7 @@ use std::path::Path;
 
 use bevy_npr_ssao::prelude::*;
 
-use crate::sweep::{BEVY_RADIUS, Method, Point, family_name, reads_per_pixel};
+use crate::sweep::{BEVY_RADIUS, Method, Point, family_name};
 
 /// Error against GPU time, one panel per scene: a curve per estimator/resolution/blur
 /// choice (the hemisphere's solid with dots, the horizon's dashed with triangles, in
@@ -90,7 +90,7 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                 if family_points.is_empty() {
                     continue;
                 }
-                family_points.sort_by_key(|p| reads_per_pixel(&p.ours()));
+                family_points.sort_by_key(|p| p.ours().reads_per_pixel());
                 let curve: Vec<(f64, f64)> = family_points
                     .iter()
                     .map(|p| (p.gpu_ms, p.error.rmse as f64))

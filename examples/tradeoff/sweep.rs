@@ -93,16 +93,6 @@ pub fn estimator_name(method: AoMethod) -> &'static str {
     }
 }
 
-/// The point's cost count: depth reads per pixel of the SSAO pass, `samples` for the
-/// hemisphere and `2 * directions * steps` for the horizon. The one number that orders
-/// the points of a curve (their measured times are noisy).
-pub fn reads_per_pixel(ssao: &Ssao) -> u32 {
-    match ssao.method {
-        AoMethod::Hemisphere => ssao.samples,
-        AoMethod::Horizon { directions, steps } => 2 * directions * steps,
-    }
-}
-
 /// The point's counts as the table and the labels print them: "32 spp" for the
 /// hemisphere, "horizon 4x8" (directions x steps) for the horizon.
 pub fn cost_name(ssao: &Ssao) -> String {

@@ -286,11 +286,22 @@ impl Ssao {
         }
     }
 
-    /// 64 samples at full resolution, box blur.
+    /// The horizon method, 4 directions of 8 steps a side (64 reads, as many as 64
+    /// hemisphere samples) at full resolution, box blur: the most accurate preset
+    /// (on the room, statue and pebbles about half to two thirds of `high()`'s error
+    /// against the ray-traced reference; on thin branches a little more).
     pub const fn ultra() -> Self {
         Self {
-            samples: 64,
+            method: AoMethod::horizon(4, 8),
             ..Self::high()
+        }
+    }
+
+    /// Depth reads per AO pixel the estimator makes: the cost of the SSAO pass.
+    pub const fn reads_per_pixel(&self) -> u32 {
+        match self.method {
+            AoMethod::Hemisphere => self.samples,
+            AoMethod::Horizon { directions, steps } => 2 * directions * steps,
         }
     }
 }
@@ -335,7 +346,8 @@ mod tests {
         for (name, preset) in Ssao::PRESETS {
             assert_eq!(preset.sanitized().1, Vec::<&str>::new(), "{name}");
         }
-        let cost = |s: Ssao| s.samples / (s.resolution.divisor() * s.resolution.divisor());
+        let cost =
+            |s: Ssao| s.reads_per_pixel() / (s.resolution.divisor() * s.resolution.divisor());
         let costs: Vec<u32> = Ssao::PRESETS.iter().map(|(_, s)| cost(*s)).collect();
         assert!(costs.windows(2).all(|w| w[0] <= w[1]), "{costs:?}");
         assert_eq!(Ssao::default(), Ssao::high());
