@@ -2,9 +2,10 @@
 //! into `DiagnosticsStore` paths `render/<span>/elapsed_gpu`).
 
 /// Our passes' spans, in the order they run.
-pub const NPR_SPANS: [&str; 5] = [
+pub const NPR_SPANS: [&str; 6] = [
     "npr/gbuffer",
     "npr/ssao",
+    "npr/temporal",
     "npr/blur",
     "npr/composite",
     "npr/outline",

@@ -55,7 +55,7 @@ use bevy::{
 /// Everything a user of the crate needs: the plugin and the components.
 pub mod prelude {
     pub use crate::NprPlugin;
-    pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao};
+    pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
     pub use crate::toon::{ToonLight, ToonMaterial, ToonShading};
@@ -71,6 +71,8 @@ pub enum NprSystems {
     GBuffer,
     /// Raw AO from the G-buffer.
     Ssao,
+    /// The raw AO blended with last frame's (cameras with `TemporalAo`).
+    Temporal,
     /// The raw AO smoothed.
     Blur,
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
@@ -106,7 +108,7 @@ impl Plugin for NprPlugin {
         render_app.configure_sets(
             Core3d,
             (
-                (GBuffer, Ssao, Blur)
+                (GBuffer, Ssao, Temporal, Blur)
                     .chain()
                     .after(Core3dSystems::Prepass)
                     .before(Core3dSystems::MainPass),

@@ -292,7 +292,7 @@ impl Bench {
             self.renderer.update().unwrap_or_else(|e| panic!("{e}"));
         }
         let spans: &[&str] = match method {
-            Method::Ours { .. } => &["npr/gbuffer", "npr/ssao", "npr/blur"],
+            Method::Ours { .. } => &["npr/gbuffer", "npr/ssao", "npr/temporal", "npr/blur"],
             Method::Bevy(..) => &["ssao"],
         };
         self.renderer

@@ -148,9 +148,9 @@ fn blur_node(
     // (input, output) per pass: box raw -> blurred; bilateral raw -> scratch -> blurred.
     let stages = match (&textures.blur_scratch, &bind_groups.blur_scratch) {
         (Some(scratch), Some(scratch_group)) => {
-            vec![(&bind_groups.raw_ao, scratch), (scratch_group, blurred)]
+            vec![(&bind_groups.blur_input, scratch), (scratch_group, blurred)]
         }
-        _ => vec![(&bind_groups.raw_ao, blurred)],
+        _ => vec![(&bind_groups.blur_input, blurred)],
     };
     if ids.0.len() != stages.len() {
         return;

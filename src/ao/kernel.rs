@@ -21,16 +21,27 @@ const MIN_LENGTH: f32 = 0.1;
 /// `count` kernel points in the unit hemisphere `z > 0`, all of length `<= 1`.
 /// Same input, same output, on every machine.
 pub fn hemisphere_kernel(count: u32) -> Vec<Vec3> {
+    phase_kernel(count, 0, 1)
+}
+
+/// Phase `phase` of `phases` kernels of `count` points that together are one kernel of
+/// `count * phases` points (directions every `phases`-th of that kernel's, lengths one
+/// contiguous block of its van der Corput sequence, so each phase alone is spread from
+/// short to long): what temporal accumulation cycles through, one phase a frame.
+pub fn phase_kernel(count: u32, phase: u32, phases: u32) -> Vec<Vec3> {
     let golden_angle = core::f32::consts::PI * (3.0 - 5.0f32.sqrt());
+    let (phases, phase) = (phases.max(1), phase % phases.max(1));
+    let total = count * phases;
     (0..count)
-        .map(|i| {
-            let u = (i as f32 + 0.5) / count as f32;
+        .map(|j| {
+            let i = j * phases + phase;
+            let u = (i as f32 + 0.5) / total as f32;
             // Cosine-weighted elevation: z = sqrt(1 - u), clamped off the tangent plane.
             let z = (1.0 - u).sqrt().max(MIN_ELEVATION);
             let r = (1.0 - z * z).max(0.0).sqrt();
             let phi = golden_angle * i as f32;
             let direction = Vec3::new(r * phi.cos(), r * phi.sin(), z).normalize();
-            let t = van_der_corput(i + 1);
+            let t = van_der_corput(phase * count + j + 1);
             direction * (MIN_LENGTH + (1.0 - MIN_LENGTH) * t.sqrt())
         })
         .collect()
@@ -44,11 +55,18 @@ fn van_der_corput(i: u32) -> f32 {
 /// The 4x4 tile of unit rotation vectors in the tangent plane (Z = 0) that turns the
 /// kernel per pixel; the box blur averages exactly one tile.
 pub fn rotation_noise() -> [Vec4; 16] {
+    phase_noise(0, 1)
+}
+
+/// [`rotation_noise`] turned by `phase / phases` of the step between its angles: over
+/// the phases the tile covers `16 * phases` evenly spread angles.
+pub fn phase_noise(phase: u32, phases: u32) -> [Vec4; 16] {
+    let offset = (phase % phases.max(1)) as f32 / phases.max(1) as f32;
     // A 4x4 ordered (Bayer) permutation of 16 evenly spread angles, so neighbouring
     // pixels get very different rotations and one tile covers the full circle.
     const BAYER: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
     core::array::from_fn(|i| {
-        let angle = (BAYER[i] as f32 + 0.5) / 16.0 * core::f32::consts::TAU;
+        let angle = (BAYER[i] as f32 + 0.5 + offset) / 16.0 * core::f32::consts::TAU;
         Vec4::new(angle.cos(), angle.sin(), 0.0, 0.0)
     })
 }
@@ -96,6 +114,52 @@ mod tests {
             quadrants[(p.x >= 0.0) as usize * 2 + (p.y >= 0.0) as usize] += 1;
         }
         assert!(quadrants.iter().all(|&q| q >= 5), "{quadrants:?}");
+    }
+
+    #[test]
+    fn phases_together_are_one_kernel_and_each_is_spread() {
+        let (count, phases) = (8, 8);
+        let mut directions: Vec<Vec3> = Vec::new();
+        for phase in 0..phases {
+            let kernel = phase_kernel(count, phase, phases);
+            assert_eq!(kernel.len(), count as usize);
+            let lengths: Vec<f32> = kernel.iter().map(|p| p.length()).collect();
+            let (short, long) = lengths
+                .iter()
+                .fold((1.0f32, 0.0f32), |(a, b), &l| (a.min(l), b.max(l)));
+            // van der Corput blocks of 8: each phase has short and long samples.
+            assert!(short < 0.5 && long > 0.8, "phase {phase}: {lengths:?}");
+            for p in &kernel {
+                assert!(p.z > 0.0 && p.length() <= 1.0 + 1e-6);
+            }
+            directions.extend(kernel.iter().map(|p| p.normalize()));
+        }
+        // The phases' directions are the 64-point kernel's.
+        let full: Vec<Vec3> = hemisphere_kernel(count * phases)
+            .iter()
+            .map(|p| p.normalize())
+            .collect();
+        for d in &full {
+            assert!(directions.iter().any(|e| (*e - *d).length() < 1e-5));
+        }
+        assert_eq!(phase_kernel(32, 0, 1), hemisphere_kernel(32));
+    }
+
+    #[test]
+    fn noise_phases_turn_the_tile() {
+        let angles = |phase| -> Vec<f32> {
+            phase_noise(phase, 8)
+                .iter()
+                .map(|v| v.y.atan2(v.x))
+                .collect()
+        };
+        assert_eq!(phase_noise(0, 8), rotation_noise());
+        let (a, b) = (angles(0), angles(1));
+        let step = core::f32::consts::TAU / 16.0 / 8.0;
+        for (x, y) in a.iter().zip(&b) {
+            let d = (y - x).rem_euclid(core::f32::consts::TAU);
+            assert!((d - step).abs() < 1e-5, "{d} vs {step}");
+        }
     }
 
     #[test]

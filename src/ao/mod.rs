@@ -1,6 +1,7 @@
 //! The AO chain, the paper's stages 1, 3, 4 and the AO part of 5: for every camera
 //! with [`Ssao`], Bevy's prepass is gathered into a G-buffer (`gbuffer.rs`), sampled
-//! into raw AO (`ssao.rs`, on a CPU-generated [`kernel`]), smoothed (`blur.rs`) and
+//! into raw AO (`ssao.rs`, on a CPU-generated [`kernel`]), optionally accumulated over
+//! frames (`temporal.rs`), smoothed (`blur.rs`) and
 //! multiplied into the lit colour (`composite.rs`). `resources.rs` holds what the
 //! passes share per view, `settings.rs` the public settings.
 
@@ -11,8 +12,9 @@ pub mod kernel;
 pub(crate) mod resources;
 mod settings;
 mod ssao;
+mod temporal;
 
-pub use settings::{AoBlur, AoMethod, AoResolution, Ssao};
+pub use settings::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
 
 use bevy::prelude::*;
 
@@ -25,6 +27,7 @@ impl Plugin for AoPlugin {
             resources::AoResourcesPlugin,
             gbuffer::GBufferPlugin,
             ssao::SsaoPlugin,
+            temporal::TemporalPlugin,
             blur::BlurPlugin,
             composite::CompositePlugin,
         ));

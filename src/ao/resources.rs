@@ -28,7 +28,7 @@ use bevy::{
 };
 
 use super::kernel;
-use super::settings::{AoBlur, Ssao};
+use super::settings::{AoBlur, Ssao, TemporalAo};
 use crate::fullscreen::{render_target_texture, texture_bind_group};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, validate};
@@ -227,12 +227,31 @@ pub struct AoSettingsUniform {
     kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
 }
 
+/// Frames a view with [`TemporalAo`] has rendered: which phase of the kernel and noise
+/// its SSAO pass uses this frame.
+#[derive(Component, Default)]
+pub struct AoPhase {
+    pub frame: u32,
+}
+
+impl AoPhase {
+    /// This frame's phase of [`TemporalAo::KERNEL_PHASES`].
+    fn phase(&self) -> u32 {
+        self.frame % TemporalAo::KERNEL_PHASES
+    }
+}
+
 /// The smallest spatial sigma of the bilateral blur, in AO pixels: radius 1 then
 /// still weighs its neighbours `e^-2` instead of almost nothing.
 const MIN_SPATIAL_SIGMA: f32 = 0.5;
 
 impl AoSettingsUniform {
-    fn new(ssao: &Ssao, ao_size: UVec2, kernel: [Vec4; Ssao::MAX_SAMPLES as usize]) -> Self {
+    fn new(
+        ssao: &Ssao,
+        ao_size: UVec2,
+        kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
+        noise: [Vec4; 16],
+    ) -> Self {
         let (blur_radius, depth_sigma, normal_sigma) = match ssao.blur {
             AoBlur::Bilateral {
                 radius,
@@ -252,7 +271,7 @@ impl AoSettingsUniform {
             blur_spatial_sigma: (blur_radius as f32 * 0.5).max(MIN_SPATIAL_SIGMA),
             depth_sigma,
             normal_sigma,
-            noise: kernel::rotation_noise(),
+            noise,
             kernel,
         }
     }
@@ -271,23 +290,40 @@ pub struct AoTextures {
     pub blur_scratch: Option<CachedTexture>,
     /// `None` when the blur is off: the raw AO is applied directly.
     pub blurred_ao: Option<CachedTexture>,
+    /// The raw AO blended with its history, with [`TemporalAo`] only.
+    pub temporal_ao: Option<CachedTexture>,
 }
 
 impl AoTextures {
+    /// The AO the blur smooths: the accumulated AO with [`TemporalAo`], else the raw.
+    pub fn blur_input(&self) -> &CachedTexture {
+        self.temporal_ao.as_ref().unwrap_or(&self.raw_ao)
+    }
+
     /// The AO the composite applies.
     pub fn final_ao(&self) -> &CachedTexture {
-        self.blurred_ao.as_ref().unwrap_or(&self.raw_ao)
+        self.blurred_ao.as_ref().unwrap_or(self.blur_input())
     }
 }
 
-/// The kernel padded to the uniform's array, generated once per sample count (two
-/// cameras with different counts do not regenerate it every frame).
-type KernelCache = HashMap<u32, [Vec4; Ssao::MAX_SAMPLES as usize]>;
+/// The kernel padded to the uniform's array, generated once per sample count and
+/// phase (two cameras with different counts do not regenerate it every frame).
+type KernelCache = HashMap<(u32, Option<u32>), [Vec4; Ssao::MAX_SAMPLES as usize]>;
 
-fn padded_kernel(cache: &mut KernelCache, samples: u32) -> [Vec4; Ssao::MAX_SAMPLES as usize] {
-    *cache.entry(samples).or_insert_with(|| {
+/// The kernel of `samples` points; with a temporal `phase`, that phase's of
+/// [`TemporalAo::KERNEL_PHASES`].
+fn padded_kernel(
+    cache: &mut KernelCache,
+    samples: u32,
+    phase: Option<u32>,
+) -> [Vec4; Ssao::MAX_SAMPLES as usize] {
+    *cache.entry((samples, phase)).or_insert_with(|| {
+        let points = match phase {
+            Some(phase) => kernel::phase_kernel(samples, phase, TemporalAo::KERNEL_PHASES),
+            None => kernel::hemisphere_kernel(samples),
+        };
         let mut padded = [Vec4::ZERO; Ssao::MAX_SAMPLES as usize];
-        for (slot, point) in padded.iter_mut().zip(kernel::hemisphere_kernel(samples)) {
+        for (slot, point) in padded.iter_mut().zip(points) {
             *slot = point.extend(0.0);
         }
         padded
@@ -301,6 +337,8 @@ type AoViewItem = (
     &'static Ssao,
     Option<&'static mut AoUniform>,
     Has<AoFloatPrecision>,
+    Option<&'static TemporalAo>,
+    Option<&'static mut AoPhase>,
 );
 
 /// Textures and uniform in one system, so the uniform describes the textures of the
@@ -313,7 +351,7 @@ fn prepare_ao_resources(
     mut views: Query<AoViewItem>,
     mut kernels: Local<KernelCache>,
 ) {
-    for (entity, camera, ssao, uniform, float_precision) in &mut views {
+    for (entity, camera, ssao, uniform, float_precision, temporal, phase) in &mut views {
         let Some(viewport) = camera.physical_viewport_size else {
             continue;
         };
@@ -328,10 +366,34 @@ fn prepare_ao_resources(
             blur_scratch: matches!(ssao.blur, AoBlur::Bilateral { .. })
                 .then(|| texture("npr_blur_scratch", format)),
             blurred_ao: (ssao.blur != AoBlur::None).then(|| texture("npr_blurred_ao", format)),
+            temporal_ao: temporal
+                .is_some()
+                .then(|| texture("npr_temporal_ao", format)),
         };
-        let value =
-            AoSettingsUniform::new(ssao, ao_size, padded_kernel(&mut kernels, ssao.samples));
         let mut entity = commands.entity(entity);
+        // With accumulation the kernel and noise turn every frame; without, they stay
+        // put, so a still camera renders the same frame bit for bit.
+        let phase = match (temporal, phase) {
+            (None, _) => None,
+            (Some(_), Some(mut phase)) => {
+                phase.frame = phase.frame.wrapping_add(1);
+                Some(phase.phase())
+            }
+            (Some(_), None) => {
+                entity.insert(AoPhase::default());
+                Some(0)
+            }
+        };
+        let noise = match phase {
+            Some(phase) => kernel::phase_noise(phase, TemporalAo::KERNEL_PHASES),
+            None => kernel::rotation_noise(),
+        };
+        let value = AoSettingsUniform::new(
+            ssao,
+            ao_size,
+            padded_kernel(&mut kernels, ssao.samples, phase),
+            noise,
+        );
         entity.insert(textures);
         let label = "npr_ao_settings";
         AoUniform::write(
@@ -372,6 +434,8 @@ pub struct AoBindGroups {
     pub view: BindGroup,
     pub gbuffer: BindGroup,
     pub raw_ao: BindGroup,
+    /// [`AoTextures::blur_input`] as the blur's input.
+    pub blur_input: BindGroup,
     pub blur_scratch: Option<BindGroup>,
     pub final_ao: BindGroup,
 }
@@ -416,6 +480,7 @@ fn prepare_ao_bind_groups(
                 &BindGroupEntries::single(&textures.gbuffer.default_view),
             ),
             raw_ao: single("npr_raw_ao_bind_group", &textures.raw_ao),
+            blur_input: single("npr_blur_input_bind_group", textures.blur_input()),
             blur_scratch: textures
                 .blur_scratch
                 .as_ref()

@@ -44,5 +44,6 @@ mod ssao;
 #[path = "../../examples/common/statue_scene.rs"]
 mod statue_scene;
 mod sweep;
+mod temporal;
 mod toon;
 mod webgl2;
