@@ -7,6 +7,10 @@
 //! cargo run --example forest -- --screenshot forest.png --frames 60
 //! cargo run --example forest -- --bench 30 --size 1024x1024
 //! ```
+//!
+//! The camera accumulates its AO over frames ([`TemporalAo`]): 16 samples a frame,
+//! turned every frame, read back through the motion vectors so the walking deer and
+//! the orbiting camera leave no trail (`--no-temporal` to compare).
 
 #[path = "common/mod.rs"]
 mod common;
@@ -30,6 +34,10 @@ struct Args {
     /// Keep the camera still while the scene animates.
     #[arg(long)]
     still_camera: bool,
+    /// No temporal accumulation of the AO (16 samples a frame instead of 16 turned
+    /// and averaged over 8 frames).
+    #[arg(long)]
+    no_temporal: bool,
 }
 
 fn main() {
@@ -269,10 +277,14 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
         camera.insert((
             Ssao {
                 radius: 0.8,
+                samples: 16,
                 ..Ssao::high()
             },
             Outlines::default(),
         ));
+        if !args.no_temporal {
+            camera.insert(TemporalAo::default());
+        }
     }
     let mut objects = 0;
     let mut triangles = 0;

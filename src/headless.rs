@@ -45,6 +45,8 @@ use bevy::{
     window::ExitCondition,
 };
 
+use crate::prelude::{Sanitize, TemporalAo};
+
 /// Why a headless render produced no image.
 #[derive(Debug)]
 pub enum HeadlessError {
@@ -157,6 +159,10 @@ impl Frame {
     }
 }
 
+/// Relative difference of two float captures that [`Frame::same_image`] still counts
+/// as the same image: a few units in the last place of an `f32`.
+pub const FLOAT_JITTER: f32 = 1e-6;
+
 impl Frame {
     /// Bit-for-bit equality: unlike `==`, a frame with a NaN equals itself.
     pub fn same_bits(&self, other: &Frame) -> bool {
@@ -168,6 +174,25 @@ impl Frame {
             })
         };
         self.size == other.size && self.rgba == other.rgba && bits(self) == bits(other)
+    }
+
+    /// Whether `other` shows the same settled image: the same bytes, and floats equal
+    /// bit for bit or within [`FLOAT_JITTER`] of each other. Bevy sums clustered lights
+    /// in an order that can change from frame to frame (with hundreds of lights the
+    /// last bit of a lit colour then flickers), which an 8-bit target rounds away and a
+    /// float target keeps.
+    pub fn same_image(&self, other: &Frame) -> bool {
+        let floats_match = match (&self.floats, &other.floats) {
+            (Some(a), Some(b)) => a.iter().zip(b).all(|(x, y)| {
+                x.to_array().iter().zip(y.to_array()).all(|(&x, y)| {
+                    x.to_bits() == y.to_bits()
+                        || (x - y).abs() <= FLOAT_JITTER * x.abs().max(y.abs())
+                })
+            }),
+            (None, None) => true,
+            _ => false,
+        };
+        self.size == other.size && self.rgba == other.rgba && floats_match
     }
 
     fn from_image(image: Image) -> Self {
@@ -428,15 +453,29 @@ impl HeadlessRenderer {
     }
 
     /// Renders until every pipeline has compiled and two consecutive captures are
-    /// identical, then returns the image. Never a fixed small frame count: the software
-    /// driver takes many frames to compile shaders.
+    /// identical ([`Frame::same_image`]), then returns the image. Never a fixed small frame count: the software
+    /// driver takes many frames to compile shaders. A camera with
+    /// [`TemporalAo`] never repeats a frame bit for bit
+    /// (its noise turns every frame): with one, the capture is taken once the history
+    /// has filled twice over (`2 * max_frames` frames after the pipelines settled).
     pub fn render(&mut self) -> Result<Frame, HeadlessError> {
         const CAPTURES: u32 = 8;
         self.settle()?;
+        let mut temporal = self.app.world_mut().query::<&TemporalAo>();
+        let history = temporal
+            .iter(self.app.world())
+            .map(|t| t.sanitized().0.max_frames)
+            .max();
+        if let Some(frames) = history {
+            for _ in 0..2 * frames {
+                self.app.update();
+            }
+            return self.capture();
+        }
         let mut previous = self.capture()?;
         for _ in 0..CAPTURES {
             let next = self.capture()?;
-            if next.same_bits(&previous) {
+            if next.same_image(&previous) {
                 return Ok(next);
             }
             previous = next;

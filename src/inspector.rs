@@ -57,6 +57,7 @@ pub struct NprInspector {
 /// What the panel asked for, applied after drawing (egui borrows the world's data).
 enum Change {
     Ssao(Entity, Option<Ssao>),
+    Temporal(Entity, Option<TemporalAo>),
     Outlines(Entity, Option<Outlines>),
     DebugView(Entity, NprDebugView),
 }
@@ -65,6 +66,7 @@ type CameraItem<'a> = (
     Entity,
     Option<&'a Name>,
     Option<&'a mut Ssao>,
+    Option<&'a mut TemporalAo>,
     Option<&'a mut Outlines>,
     Option<&'a NprDebugView>,
 );
@@ -115,11 +117,13 @@ fn inspector_panel(
                         }
                     }
                 });
-            if let Ok((entity, _, ssao, outlines, debug_view)) = cameras.get_mut(selected) {
+            if let Ok((entity, _, ssao, temporal, outlines, debug_view)) = cameras.get_mut(selected)
+            {
                 camera_settings(
                     ui,
                     entity,
                     ssao,
+                    temporal,
                     outlines,
                     debug_view.copied().unwrap_or_default(),
                     &mut changes,
@@ -149,7 +153,9 @@ fn inspector_panel(
     for change in changes {
         match change {
             Change::Ssao(e, Some(ssao)) => commands.entity(e).insert(ssao),
-            Change::Ssao(e, None) => commands.entity(e).remove::<Ssao>(),
+            Change::Ssao(e, None) => commands.entity(e).remove::<(Ssao, TemporalAo)>(),
+            Change::Temporal(e, Some(temporal)) => commands.entity(e).insert(temporal),
+            Change::Temporal(e, None) => commands.entity(e).remove::<TemporalAo>(),
             Change::Outlines(e, Some(outlines)) => commands.entity(e).insert(outlines),
             Change::Outlines(e, None) => commands.entity(e).remove::<Outlines>(),
             Change::DebugView(e, view) => commands.entity(e).insert(view),
@@ -186,6 +192,7 @@ fn camera_settings(
     ui: &mut egui::Ui,
     entity: Entity,
     ssao: Option<Mut<Ssao>>,
+    temporal: Option<Mut<TemporalAo>>,
     outlines: Option<Mut<Outlines>>,
     debug_view: NprDebugView,
     changes: &mut Vec<Change>,
@@ -270,6 +277,22 @@ fn camera_settings(
                     .text("depth sigma"),
             );
             ui.add(egui::Slider::new(normal_sigma, 0.01..=2.0).text("normal sigma"));
+        }
+        let mut temporal_on = temporal.is_some();
+        if ui
+            .checkbox(&mut temporal_on, "temporal accumulation")
+            .changed()
+        {
+            changes.push(Change::Temporal(
+                entity,
+                temporal_on.then(TemporalAo::default),
+            ));
+        }
+        if let Some(mut temporal) = temporal {
+            ui.add(
+                egui::Slider::new(&mut temporal.max_frames, 1..=TemporalAo::MAX_FRAMES)
+                    .text("history frames"),
+            );
         }
     }
     let mut outlines_on = outlines.is_some();

@@ -13,8 +13,8 @@ use crate::sweep::{BEVY_RADIUS, Method, Point, family_name};
 /// points, the Pareto front (over both estimators) in black.
 pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
     use plotters::prelude::*;
-    // Tall enough for the legend's 13 rows.
-    let (panel_w, panel_h) = (520u32, 560u32);
+    // Tall enough for the legend's 17 rows.
+    let (panel_w, panel_h) = (520u32, 680u32);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (panel_w * scenes.len() as u32, panel_h))
@@ -27,7 +27,15 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
         // Hemisphere families first, then the horizon's in the same resolution/blur
         // order, so that `colours.cycle()` pairs each horizon curve with its
         // hemisphere twin's colour.
-        let families: Vec<(String, bool)> = estimators
+        let colours = [
+            RGBColor(31, 119, 180),
+            RGBColor(44, 160, 44),
+            RGBColor(214, 39, 40),
+            RGBColor(148, 103, 189),
+            RGBColor(140, 86, 75),
+            RGBColor(255, 127, 14),
+        ];
+        let mut families: Vec<(String, bool, RGBColor)> = estimators
             .into_iter()
             .flat_map(|m| {
                 [AoResolution::Full, AoResolution::Half]
@@ -37,15 +45,22 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                             .map(|b| (family_name(m, r, b), m != AoMethod::Hemisphere))
                     })
             })
+            .zip(colours.iter().cycle())
+            .map(|((family, horizon), colour)| (family, horizon, *colour))
             .collect();
-        let colours = [
-            RGBColor(31, 119, 180),
-            RGBColor(44, 160, 44),
-            RGBColor(214, 39, 40),
-            RGBColor(148, 103, 189),
-            RGBColor(140, 86, 75),
-            RGBColor(255, 127, 14),
-        ];
+        // Temporal accumulation (box blur): black at full resolution, grey at half.
+        for m in estimators {
+            for (r, colour) in [
+                (AoResolution::Full, RGBColor(0, 0, 0)),
+                (AoResolution::Half, RGBColor(127, 127, 127)),
+            ] {
+                families.push((
+                    format!("{}, temporal", family_name(m, r, AoBlur::Box)),
+                    m != AoMethod::Hemisphere,
+                    colour,
+                ));
+            }
+        }
         for (panel, &scene) in panels.iter().zip(scenes) {
             let scene_points: Vec<&Point> = points
                 .iter()
@@ -80,7 +95,7 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                 .label_style(("sans-serif", 12))
                 .draw()
                 .unwrap();
-            for ((family, horizon), colour) in families.iter().zip(colours.iter().cycle()) {
+            for (family, horizon, colour) in &families {
                 let colour = *colour;
                 // In order of reads per pixel: time is measured, and noisy.
                 let mut family_points: Vec<&&Point> = scene_points

@@ -13,8 +13,9 @@ use crate::sweep::{
 
 /// The CSV's columns, in the order [`write_csv`] writes them. `samples` is filled for
 /// the hemisphere estimator only, `directions` and `steps` for the horizon only; all
-/// three and `estimator` are empty for Bevy's points.
-const COLUMNS: [&str; 16] = [
+/// three and `estimator` are empty for Bevy's points; `temporal` says whether
+/// `TemporalAo` was on.
+const COLUMNS: [&str; 17] = [
     "scene",
     "method",
     "label",
@@ -24,6 +25,7 @@ const COLUMNS: [&str; 16] = [
     "steps",
     "resolution",
     "blur",
+    "temporal",
     "radius",
     "gpu_ms",
     "rmse",
@@ -37,14 +39,15 @@ const COLUMNS: [&str; 16] = [
 pub fn write_csv(points: &[Point], path: &Path) {
     let mut csv = COLUMNS.join(",") + "\n";
     for p in points {
-        let (method, estimator, resolution, blur) = match &p.method {
-            Method::Ours { ssao, .. } => (
+        let (method, estimator, resolution, blur, temporal) = match &p.method {
+            Method::Ours { ssao, temporal, .. } => (
                 "ours",
                 estimator_name(ssao.method),
                 format!("{:?}", ssao.resolution),
                 blur_name(ssao.blur).to_string(),
+                *temporal,
             ),
-            Method::Bevy(..) => ("bevy", "", "Full".into(), "bevy denoise".into()),
+            Method::Bevy(..) => ("bevy", "", "Full".into(), "bevy denoise".into(), false),
         };
         let (samples, directions, steps) = match &p.method {
             Method::Ours { ssao, .. } => match ssao.method {
@@ -57,7 +60,7 @@ pub fn write_csv(points: &[Point], path: &Path) {
         };
         writeln!(
             csv,
-            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{:.4},{:.4},{:.5},{:.5},{:.5},{},{}",
+            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{temporal},{:.4},{:.4},{:.5},{:.5},{:.5},{},{}",
             p.scene,
             p.method.label(),
             p.method.radius(),
@@ -146,7 +149,11 @@ pub fn read_csv(path: &Path) -> Vec<Point> {
                             .unwrap_or_else(|| panic!("no preset Ssao::{label}()"))
                             .0
                     });
-                Method::Ours { ssao, preset }
+                Method::Ours {
+                    ssao,
+                    preset,
+                    temporal: field("temporal") == "true",
+                }
             };
             Point {
                 scene: field("scene").to_string(),

@@ -33,10 +33,12 @@ pub const BEVY_QUALITIES: [(&str, ScreenSpaceAmbientOcclusionQualityLevel); 4] =
 /// What one measured point ran.
 #[derive(Clone, Debug)]
 pub enum Method {
-    /// Our SSAO; `preset` is the name in `Ssao::PRESETS` it was made from, if any.
+    /// Our SSAO; `preset` is the name in `Ssao::PRESETS` it was made from, if any;
+    /// `temporal`: with `TemporalAo::default()` (measured after its history filled).
     Ours {
         ssao: Ssao,
         preset: Option<&'static str>,
+        temporal: bool,
     },
     /// Bevy's SSAO at one quality level, with its name from [`BEVY_QUALITIES`].
     Bevy(&'static str, ScreenSpaceAmbientOcclusionQualityLevel),
@@ -54,7 +56,14 @@ impl Method {
     /// The curve this point belongs to in the plot.
     pub fn family(&self) -> String {
         match self {
-            Method::Ours { ssao, .. } => family_name(ssao.method, ssao.resolution, ssao.blur),
+            Method::Ours { ssao, temporal, .. } => {
+                let family = family_name(ssao.method, ssao.resolution, ssao.blur);
+                if *temporal {
+                    format!("{family}, temporal")
+                } else {
+                    family
+                }
+            }
             Method::Bevy(..) => "Bevy".into(),
         }
     }
@@ -62,13 +71,24 @@ impl Method {
     /// The name of the point in the CSV, the table and the progress bar.
     pub fn label(&self) -> String {
         match self {
-            Method::Ours { ssao, preset } => preset.map_or_else(
-                || match ssao.method {
-                    AoMethod::Hemisphere => format!("ours {}", cost_name(ssao)),
-                    AoMethod::Horizon { .. } => cost_name(ssao),
-                },
-                |p| format!("Ssao::{p}()"),
-            ),
+            Method::Ours {
+                ssao,
+                preset,
+                temporal,
+            } => {
+                let label = preset.map_or_else(
+                    || match ssao.method {
+                        AoMethod::Hemisphere => format!("ours {}", cost_name(ssao)),
+                        AoMethod::Horizon { .. } => cost_name(ssao),
+                    },
+                    |p| format!("Ssao::{p}()"),
+                );
+                if *temporal {
+                    format!("{label} + temporal")
+                } else {
+                    label
+                }
+            }
             Method::Bevy(name, _) => format!("Bevy {name}"),
         }
     }
@@ -137,7 +157,7 @@ impl Point {
     /// (not a preset, not the radius sweep, not Bevy's): the points the front and the
     /// "cheapest as accurate" columns choose from.
     pub fn is_grid_point(&self) -> bool {
-        matches!(self.method, Method::Ours { preset: None, ssao } if ssao.radius == BEVY_RADIUS)
+        matches!(self.method, Method::Ours { preset: None, ssao, .. } if ssao.radius == BEVY_RADIUS)
     }
 }
 
@@ -194,7 +214,11 @@ pub fn sweep(quick: bool) -> Vec<Method> {
                     blur,
                     ..base
                 };
-                methods.push(Method::Ours { ssao, preset: None });
+                methods.push(Method::Ours {
+                    ssao,
+                    preset: None,
+                    temporal: false,
+                });
             }
         }
     }
@@ -207,14 +231,22 @@ pub fn sweep(quick: bool) -> Vec<Method> {
                     blur,
                     ..base
                 };
-                methods.push(Method::Ours { ssao, preset: None });
+                methods.push(Method::Ours {
+                    ssao,
+                    preset: None,
+                    temporal: false,
+                });
             }
         }
     }
     if !quick {
         for radius in [0.25, 0.5, 1.0] {
             let ssao = Ssao { radius, ..base };
-            methods.push(Method::Ours { ssao, preset: None });
+            methods.push(Method::Ours {
+                ssao,
+                preset: None,
+                temporal: false,
+            });
         }
     }
     for (name, preset) in Ssao::PRESETS {
@@ -226,7 +258,38 @@ pub fn sweep(quick: bool) -> Vec<Method> {
         methods.push(Method::Ours {
             ssao,
             preset: Some(name),
+            temporal: false,
         });
+    }
+    // Temporal accumulation: few samples a frame, turned and averaged over 8 frames,
+    // on the box blur (the presets' blur).
+    let temporal_counts: &[(AoMethod, u32)] = if quick {
+        &[(AoMethod::Hemisphere, 8), (AoMethod::horizon(2, 4), 0)]
+    } else {
+        &[
+            (AoMethod::Hemisphere, 4),
+            (AoMethod::Hemisphere, 8),
+            (AoMethod::Hemisphere, 16),
+            (AoMethod::horizon(1, 4), 0),
+            (AoMethod::horizon(2, 4), 0),
+            (AoMethod::horizon(4, 8), 0),
+        ]
+    };
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        for &(method, samples) in temporal_counts {
+            let ssao = Ssao {
+                method,
+                samples: if samples > 0 { samples } else { base.samples },
+                resolution,
+                blur: AoBlur::Box,
+                ..base
+            };
+            methods.push(Method::Ours {
+                ssao,
+                preset: None,
+                temporal: true,
+            });
+        }
     }
     methods.extend(BEVY_QUALITIES.map(|(name, quality)| Method::Bevy(name, quality)));
     methods
@@ -265,12 +328,17 @@ impl Bench {
         let camera = self.camera;
         let mut entity = self.world().entity_mut(camera);
         match method {
-            Method::Ours { ssao, .. } => {
+            Method::Ours { ssao, temporal, .. } => {
                 entity.remove::<ScreenSpaceAmbientOcclusion>();
                 entity.insert((*ssao, view));
+                if *temporal {
+                    entity.insert(TemporalAo::default());
+                } else {
+                    entity.remove::<TemporalAo>();
+                }
             }
             Method::Bevy(_, quality) => {
-                entity.remove::<Ssao>();
+                entity.remove::<(Ssao, TemporalAo)>();
                 entity.insert((
                     ScreenSpaceAmbientOcclusion {
                         quality_level: *quality,
@@ -326,6 +394,7 @@ pub fn run_scene(
         &Method::Ours {
             ssao: depth_ssao,
             preset: None,
+            temporal: false,
         },
         NprDebugView::Depth,
     );

@@ -65,6 +65,7 @@ pub(crate) struct AoResourcesPlugin;
 impl Plugin for AoResourcesPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "resources.wgsl");
+        bevy::shader::load_shader_library!(app, "upsample.wgsl");
         app.add_plugins(ExtractComponentPlugin::<Ssao>::default())
             .add_systems(
                 PostUpdate,

@@ -154,20 +154,23 @@ impl AoHistory {
     }
 }
 
+/// What `prepare_history` reads and writes of a view.
+type HistoryViewItem = (
+    Entity,
+    &'static ExtractedCamera,
+    &'static ExtractedView,
+    &'static Ssao,
+    &'static TemporalAo,
+    Option<&'static mut AoHistory>,
+);
+
 /// Swaps the history textures, or makes them anew for a new view or a new AO size
 /// (the history is then not read), and writes the pass's uniform.
 fn prepare_history(
     mut commands: Commands,
     render_device: Res<RenderDevice>,
     render_queue: Res<RenderQueue>,
-    mut views: Query<(
-        Entity,
-        &ExtractedCamera,
-        &ExtractedView,
-        &Ssao,
-        &TemporalAo,
-        Option<&mut AoHistory>,
-    )>,
+    mut views: Query<HistoryViewItem>,
 ) {
     for (entity, camera, view, ssao, temporal, history) in &mut views {
         let Some(viewport) = camera.physical_viewport_size else {
@@ -262,12 +265,15 @@ impl SpecializedRenderPipeline for TemporalPipeline {
 #[derive(Component)]
 pub struct TemporalPipelineId(CachedRenderPipelineId);
 
+/// What a view's temporal pipeline is specialised on.
+type TemporalViewItem = (Entity, Option<&'static Msaa>, Has<AoFloatPrecision>);
+
 fn prepare_temporal_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<TemporalPipeline>>,
     pipeline: Res<TemporalPipeline>,
-    views: Query<(Entity, Option<&Msaa>, Has<AoFloatPrecision>), (With<TemporalAo>, With<Ssao>)>,
+    views: Query<TemporalViewItem, (With<TemporalAo>, With<Ssao>)>,
 ) {
     for (entity, msaa, float_precision) in &views {
         let key = (PrepassKey::of(msaa), ao_format(float_precision));

@@ -12,7 +12,7 @@
 @group(1) @binding(0) var bevy_ssao: texture_2d<f32>;
 #else
 #import bevy_npr_ssao::ao::{ao, gbuffer_texel}
-@group(2) @binding(0) var ao_texture: texture_2d<f32>;
+#import bevy_npr_ssao::ao_upsample::{ao_texture, applied_ao}
 #endif
 
 // A value in [0, 1] as written into the output: on an 8-bit sRGB target the hardware
@@ -52,6 +52,9 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
 #else
     return output(select(texel.xyz * 0.5 + 0.5, vec3(0.0), is_sky(depth)));
 #endif
+#else ifdef APPLIED_AO
+    // What the composite multiplies in, upsampled as it does.
+    return output(vec3(applied_ao(vec2<i32>(floor(position.xy)), local)));
 #else
     return output(vec3(textureLoad(ao_texture, pixel, 0).r));
 #endif

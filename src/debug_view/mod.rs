@@ -19,7 +19,7 @@ use bevy::{
 
 use crate::NprSystems;
 use crate::ao::{
-    Ssao,
+    AoResolution, Ssao,
     resources::{AoBindGroups, AoFloatPrecision, ao_shader_defs, ao_view_layout, gbuffer_layout},
 };
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_bind_group, texture_layout};
@@ -50,7 +50,8 @@ pub enum NprDebugView {
     Normals,
     /// SSAO before the blur (white = unoccluded).
     RawAo,
-    /// SSAO after the blur: what is multiplied into the colour.
+    /// SSAO after the blur (and the temporal accumulation): what is multiplied into the
+    /// colour, at half resolution upsampled depth-aware as the composite does.
     BlurredAo,
     /// Detected edges: silhouettes red, ridges green, valleys blue, before widening.
     Edges,
@@ -178,18 +179,22 @@ fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
 }
 
 impl SpecializedRenderPipeline for DebugViewPipeline {
-    /// The view, the format of the camera's output texture, and how the prepass is
-    /// bound.
-    type Key = (NprDebugView, TextureFormat, PrepassKey);
+    /// The view, the format of the camera's output texture, how the prepass is bound,
+    /// and whether the AO is at half resolution (upsampled as the composite does).
+    type Key = (NprDebugView, TextureFormat, PrepassKey, bool);
 
-    fn specialize(&self, (mode, format, key): Self::Key) -> RenderPipelineDescriptor {
+    fn specialize(&self, (mode, format, key, half): Self::Key) -> RenderPipelineDescriptor {
         let mut defs = match mode {
             NprDebugView::Depth => vec!["DEPTH".into()],
             NprDebugView::Normals => vec!["NORMALS".into()],
             NprDebugView::Edges => vec!["EDGES".into()],
             NprDebugView::BevySsao => vec!["BEVY_SSAO".into()],
-            NprDebugView::Off | NprDebugView::RawAo | NprDebugView::BlurredAo => vec![],
+            NprDebugView::BlurredAo => vec!["APPLIED_AO".into()],
+            NprDebugView::Off | NprDebugView::RawAo => vec![],
         };
+        if half {
+            defs.push("HALF_RESOLUTION".into());
+        }
         if format.is_srgb() {
             defs.push("SRGB_TARGET".into());
         }
@@ -255,22 +260,32 @@ fn ask_for_float_ao(
 #[derive(Component)]
 struct DebugViewPipelineId(CachedRenderPipelineId);
 
+/// What a view's debug-view pipeline is specialised on.
+type DebugViewPipelineItem = (
+    Entity,
+    &'static NprDebugView,
+    &'static ViewTarget,
+    Option<&'static Msaa>,
+    Option<&'static Ssao>,
+);
+
 fn prepare_debug_view_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
     pipeline: Res<DebugViewPipeline>,
-    views: Query<(Entity, &NprDebugView, &ViewTarget, Option<&Msaa>)>,
+    views: Query<DebugViewPipelineItem>,
     stale: Query<Entity, (With<DebugViewPipelineId>, Without<NprDebugView>)>,
 ) {
     for entity in &stale {
         commands.entity(entity).remove::<DebugViewPipelineId>();
     }
-    for (entity, mode, target, msaa) in &views {
+    for (entity, mode, target, msaa, ssao) in &views {
         let Some(format) = target.out_texture_view_format() else {
             continue;
         };
-        let key = (*mode, format, PrepassKey::of(msaa));
+        let half = ssao.is_some_and(|s| s.resolution == AoResolution::Half);
+        let key = (*mode, format, PrepassKey::of(msaa), half);
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(DebugViewPipelineId(id));
     }

@@ -141,7 +141,7 @@ fn eight_samples_over_sixteen_frames_match_sixty_four() {
         samples,
         ..Ssao::high()
     };
-    let mut error = |renderer: &mut HeadlessRenderer, samples, temporal: bool, name: &str| {
+    let error = |renderer: &mut HeadlessRenderer, samples, temporal: bool, name: &str| {
         let mut entity = renderer.app_mut().world_mut().entity_mut(camera);
         entity.insert((ssao(samples), NprDebugView::BlurredAo));
         let frame = if temporal {
