@@ -224,7 +224,7 @@ fn camera_settings(
         ssao.method = match (horizon, ssao.method) {
             (false, _) => AoMethod::Hemisphere,
             (true, current @ AoMethod::Horizon { .. }) => current,
-            (true, AoMethod::Hemisphere) => AoMethod::horizon(4, 8),
+            (true, AoMethod::Hemisphere) => AoMethod::default(),
         };
         match &mut ssao.method {
             AoMethod::Hemisphere => {

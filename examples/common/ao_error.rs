@@ -86,6 +86,17 @@ fn ssim(a: &[f32], b: &[f32], mask: &[bool], width: usize) -> f32 {
 /// `NprDebugView::Depth` for masking (value 0.5 at 16 radii = 8 units away).
 pub const DEPTH_VIEW_RADIUS: f32 = 0.5;
 
+/// The settings the G-buffer depth is shown with for masking: [`DEPTH_VIEW_RADIUS`] at
+/// full resolution (one depth per pixel, as the reference has).
+pub fn depth_view_ssao() -> bevy_npr_ssao::prelude::Ssao {
+    use bevy_npr_ssao::prelude::*;
+    Ssao {
+        radius: DEPTH_VIEW_RADIUS,
+        resolution: AoResolution::Full,
+        ..Ssao::high()
+    }
+}
+
 /// View depths read back from an `NprDebugView::Depth` image rendered with
 /// `Ssao::radius = DEPTH_VIEW_RADIUS` (it shows `1 / (1 + depth / (16 radius))`): for
 /// each pixel the depth and the depth one byte step spans there (infinite for sky).

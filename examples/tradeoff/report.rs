@@ -220,10 +220,15 @@ pub fn write_table(points: &[Point], scenes: &[&str], size: UVec2, frames: u32, 
             let cheapest = |ssim: f32| match cheapest_as_accurate(points, scene, p.error.rmse, ssim)
             {
                 Some(o) => format!(
-                    "{:?} {} {}, {:.3} ms | {:.2}",
+                    "{:?} {} {}{}, {:.3} ms | {:.2}",
                     o.ours().resolution,
                     blur_name(o.ours().blur),
                     cost_name(&o.ours()),
+                    if o.method.temporal() {
+                        " + temporal"
+                    } else {
+                        ""
+                    },
                     o.gpu_ms,
                     o.gpu_ms / p.gpu_ms
                 ),
@@ -251,10 +256,15 @@ pub fn write_table(points: &[Point], scenes: &[&str], size: UVec2, frames: u32, 
         for p in front {
             writeln!(
                 md,
-                "- {:?}, {}, {}: {:.3} ms, RMSE {:.4}",
+                "- {:?}, {}, {}{}: {:.3} ms, RMSE {:.4}",
                 p.ours().resolution,
                 blur_name(p.ours().blur),
                 cost_name(&p.ours()),
+                if p.method.temporal() {
+                    " + temporal"
+                } else {
+                    ""
+                },
                 p.gpu_ms,
                 p.error.rmse
             )

@@ -68,6 +68,11 @@ impl Method {
         }
     }
 
+    /// Whether the point ran with `TemporalAo`.
+    pub fn temporal(&self) -> bool {
+        matches!(self, Method::Ours { temporal: true, .. })
+    }
+
     /// The name of the point in the CSV, the table and the progress bar.
     pub fn label(&self) -> String {
         match self {
@@ -386,10 +391,7 @@ pub fn run_scene(
     let mut bench = Bench::new(scene, size, frames);
     // The GPU's view depth, to mask pixels where it and the reference see different
     // surfaces.
-    let depth_ssao = Ssao {
-        radius: ao_error::DEPTH_VIEW_RADIUS,
-        ..Ssao::high()
-    };
+    let depth_ssao = ao_error::depth_view_ssao();
     let depth_frame = bench.show(
         &Method::Ours {
             ssao: depth_ssao,

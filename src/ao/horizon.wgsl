@@ -1,10 +1,11 @@
 // Stage 3, horizon method (GTAO, Jimenez et al. 2016): for DIRECTIONS slices through
 // the pixel, STEPS depth reads on each side find the highest occluder within the
 // radius; the cosine-weighted visibility above the two horizons is integrated in
-// closed form. The mean over slices is the integral the ray-traced reference computes,
-// (1/pi) * integral of V_R(w) cos(w, n) dw over the hemisphere, for a height field.
-#import bevy_npr_ssao::prepass::{view, is_sky, view_position, ndc_of_pixel, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
+// closed form. Over many slices the mean is the integral the ray-traced reference
+// computes, (1/pi) * integral of V_R(w) cos(w, n) dw over the hemisphere, for a height
+// field; over a few it is taken relative to the same slices' unoccluded integral.
+#import bevy_npr_ssao::prepass::{view, is_sky, view_normal}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position}
 
 const PI: f32 = 3.14159265;
 const HALF_PI: f32 = 1.57079633;
@@ -35,7 +36,7 @@ fn horizon_cos(pixel: vec2<i32>, offset: vec2<f32>, origin: vec3<f32>, normal: v
     if is_sky(sample_depth) {
         return low;
     }
-    let sample = view_position(ndc_of_pixel(vec2<f32>(sample_pixel), ao.ao_size), sample_depth);
+    let sample = ao_view_position(sample_pixel, sample_depth);
     let delta = sample - origin;
     let distance = length(delta);
     // Below the tangent plane (by the tolerance) a read cannot block the hemisphere. The slice
@@ -62,7 +63,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     }
     let normal = view_normal(centre.xyz);
     let radius = ao.radius;
-    let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), ao.ao_size), depth);
+    let origin = ao_view_position(pixel, depth);
     // Reads must rise this far above the tangent plane to count: the depth buffer's
     // precision, and the bias for tessellation (flat facets under smooth normals).
     // Not a lift of the origin: lifted along a normal that points down, a point just
@@ -88,6 +89,10 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let jitter = fract(turn * 4.0);
 
     var visibility = 0.0;
+    // The same slices' integral with nothing occluded: with a few slices their mean
+    // is not exactly 1 (a plane seen at a grazing angle came out 0.94 in places),
+    // so the AO is the ratio of the two, which is 1 wherever nothing occludes.
+    var unoccluded = 0.0;
     for (var slice = 0u; slice < #{DIRECTIONS}u; slice++) {
         let phi = (f32(slice) + turn) * PI / f32(#{DIRECTIONS}u);
         // Screen y points down, view y up.
@@ -123,8 +128,10 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         let arc0 = (cos_normal + 2.0 * h0 * sin_n - cos(2.0 * h0 - n)) * 0.25;
         let arc1 = (cos_normal + 2.0 * h1 * sin_n - cos(2.0 * h1 - n)) * 0.25;
         visibility += projected_length * (arc0 + arc1);
+        // arc0 + arc1 with the horizons at n -+ pi/2.
+        unoccluded += projected_length * (cos_normal + n * sin_n);
     }
-    let mean = clamp(visibility / f32(#{DIRECTIONS}u), 0.0, 1.0);
+    let mean = clamp(select(1.0, visibility / unoccluded, unoccluded > 1e-6), 0.0, 1.0);
     // pow(0, 0) is undefined in WGSL: keep the base positive.
     return vec4(pow(max(mean, 1e-4), ao.intensity));
 }

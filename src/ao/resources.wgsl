@@ -2,7 +2,7 @@
 // `AoSettingsUniform` in `resources.rs`.
 #define_import_path bevy_npr_ssao::ao
 
-#import bevy_npr_ssao::prepass::{view, prepass_depth}
+#import bevy_npr_ssao::prepass::{view, prepass_depth, view_position}
 
 struct AoSettings {
     ao_size: vec2<f32>,
@@ -33,4 +33,14 @@ fn gbuffer_texel(pixel: vec2<i32>) -> vec4<f32> {
 fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
     let full = vec2<i32>(view.viewport.xy) + ao_pixel * i32(ao.ao_divisor);
     return clamp(full, vec2(0), vec2<i32>(textureDimensions(prepass_depth)) - 1);
+}
+
+// View-space position of an AO pixel whose G-buffer depth is `depth`: reconstructed at
+// the centre of the prepass texel that depth came from (`prepass_texel`), not at the
+// AO pixel's centre. At half resolution the two are half a full-resolution pixel
+// apart, and on a floor seen at a grazing angle that much of a shift lifts the point
+// off the plane its neighbours lie on (self-occlusion).
+fn ao_view_position(ao_pixel: vec2<i32>, depth: f32) -> vec3<f32> {
+    let full = (vec2<f32>(ao_pixel) * ao.ao_divisor + 0.5) / view.viewport.zw;
+    return view_position(vec2(full.x * 2.0 - 1.0, 1.0 - full.y * 2.0), depth);
 }

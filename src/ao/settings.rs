@@ -49,7 +49,7 @@ pub struct Ssao {
     pub bias: f32,
     /// Number of hemisphere samples per pixel, `1..=256`, for
     /// [`AoMethod::Hemisphere`] (the horizon method has its own counts). Cost grows
-    /// linearly.
+    /// linearly. (Kept at 32 by the horizon presets, for a switch to the hemisphere.)
     pub samples: u32,
     /// Which estimator computes the AO.
     pub method: AoMethod,
@@ -126,20 +126,19 @@ impl Sanitize for TemporalAo {
 
 /// The estimator of the AO pass. Part of [`Ssao`].
 ///
-/// Which to pick: `Hemisphere` is the paper's look and the cheapest per sample; it
-/// measures the occupied fraction of a half ball, so it reads open corners too light
-/// and darkens the floor around a body farther than the body's real shadow of
-/// ambient light. `Horizon` computes the integral a ray tracer computes (the
-/// cosine-weighted fraction of the hemisphere not blocked within `radius`), so it is
-/// the one to choose when the AO should match a reference or an offline render;
-/// measured in `docs/tradeoff.md`.
-#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
+/// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
+/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`) it has half to
+/// two thirds of the hemisphere's error at the same cost, and keeps the contact of a
+/// curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
+/// per sample; it measures the occupied fraction of a half ball, so it reads open
+/// corners too light and darkens the floor behind a body where the reference is open.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoMethod {
     /// The paper's (Crytek-style) estimator: [`Ssao::samples`] points in the half
     /// ball of radius [`Ssao::radius`] around the normal, each compared with the depth
     /// buffer. Fastest per sample; the paper's look.
-    #[default]
     Hemisphere,
     /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
     /// slices through the pixel, `steps` depth reads on each side find the highest
@@ -153,6 +152,14 @@ pub enum AoMethod {
         /// Depth reads on each side of a slice, `1..=32`, denser near the pixel.
         steps: u32,
     },
+}
+
+/// The horizon method with 4 directions of 4 steps, as [`Ssao::high`] (the default)
+/// uses it.
+impl Default for AoMethod {
+    fn default() -> Self {
+        AoMethod::horizon(4, 4)
+    }
 }
 
 impl AoMethod {
@@ -311,53 +318,54 @@ impl Ssao {
         ("ultra", Self::ultra()),
     ];
 
-    // The presets are points on the measured Pareto front of GPU time against error
-    // (`examples/tradeoff`, docs/tradeoff.md). low (half resolution, box blur, 16
-    // samples) is on the front of all three scenes; medium (half, box, 32) on the
-    // room's and within timing noise of the others' (the same point timed twice
-    // differs by up to 31 %); high and ultra (full, box, 32 and 64) on the statue's
-    // and the room's. The bilateral blur costs more and was never on the front: its
-    // advantage is at silhouettes, which the measurement masks out; choose it where
-    // halos across silhouettes show.
+    // The presets come from the measured trade of GPU time against error
+    // (`examples/tradeoff`, docs/tradeoff.md, four scenes at 320x240): at half
+    // resolution the horizon method is both cheaper and more accurate than the
+    // hemisphere at full resolution, so three presets use it. `high()`, horizon 4x4 at
+    // half resolution, beats Bevy's High on RMSE and SSIM on all four scenes at
+    // 0.23-0.39 of its time; `ultra()` is the most accurate on three of them.
+    // Temporal accumulation barely moved any point (what error is left is bias, not
+    // noise), so no preset turns it on.
 
-    /// Cheapest: 16 samples at half resolution, the paper's 4x4 box blur.
+    /// Cheapest: the paper's hemisphere estimator, 16 samples at half resolution, the
+    /// paper's 4x4 box blur.
     pub const fn low() -> Self {
         Self {
             samples: 16,
-            resolution: AoResolution::Half,
+            method: AoMethod::Hemisphere,
             ..Self::high()
         }
     }
 
-    /// 32 samples at half resolution, box blur.
+    /// The horizon method, 2 directions of 4 steps (16 reads), half resolution, box
+    /// blur.
     pub const fn medium() -> Self {
         Self {
-            samples: 32,
-            resolution: AoResolution::Half,
+            method: AoMethod::horizon(2, 4),
             ..Self::high()
         }
     }
 
-    /// 32 samples at full resolution, box blur. The default.
+    /// The horizon method, 4 directions of 4 steps (32 reads), half resolution, box
+    /// blur. The default.
     pub const fn high() -> Self {
         Self {
             radius: 0.5,
             intensity: 1.5,
             bias: 0.05,
             samples: 32,
-            method: AoMethod::Hemisphere,
-            resolution: AoResolution::Full,
+            method: AoMethod::horizon(4, 4),
+            resolution: AoResolution::Half,
             blur: AoBlur::Box,
         }
     }
 
-    /// The horizon method, 4 directions of 8 steps a side (64 reads, as many as 64
-    /// hemisphere samples) at full resolution, box blur: the most accurate preset
-    /// (on the room, statue and pebbles about half to two thirds of `high()`'s error
-    /// against the ray-traced reference; on thin branches a little more).
+    /// The horizon method, 4 directions of 8 steps (64 reads) at full resolution, box
+    /// blur: the most accurate preset (on thin branches `high()` does as well).
     pub const fn ultra() -> Self {
         Self {
             method: AoMethod::horizon(4, 8),
+            resolution: AoResolution::Full,
             ..Self::high()
         }
     }
@@ -417,6 +425,7 @@ mod tests {
         assert!(costs.windows(2).all(|w| w[0] <= w[1]), "{costs:?}");
         assert_eq!(Ssao::default(), Ssao::high());
         assert_eq!(Ssao::default().blur, AoBlur::default());
+        assert_eq!(Ssao::default().method, AoMethod::default());
     }
 
     #[test]

@@ -1,6 +1,6 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
-#import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_position, ndc_of_pixel, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
+#import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_normal}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position}
 
 
 // Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
@@ -26,7 +26,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     if is_sky(depth) {
         return vec4(1.0);
     }
-    let origin = view_position(ndc_of_pixel(vec2<f32>(pixel), ao.ao_size), depth);
+    let origin = ao_view_position(pixel, depth);
     let normal = view_normal(centre.xyz);
 
     // Tangent frame rotated by the 4x4 noise tile (Gram-Schmidt); fall back to any

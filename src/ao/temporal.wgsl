@@ -1,8 +1,8 @@
 // Temporal accumulation (`TemporalAo`): this frame's raw AO blended into last frame's,
 // reprojected with Bevy's motion vectors. Writes the new history (AO, depth, normal,
 // frame count, as bits) and the accumulated AO the blur reads.
-#import bevy_npr_ssao::prepass::{view, is_sky, view_position, ndc_of_pixel}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, prepass_texel}
+#import bevy_npr_ssao::prepass::{view, is_sky}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, prepass_texel, ao_view_position}
 
 struct TemporalSettings {
     previous_view_from_world: mat4x4<f32>,
@@ -83,7 +83,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> Output {
     let history_frames = bitcast<f32>(previous.w);
     // Where this surface point lay in last frame's view (still geometry; a moving
     // object's point moved with it, which the tolerance covers at walking speeds).
-    let here = view_position(ndc_of_pixel(vec2<f32>(pixel), ao.ao_size), texel.w);
+    let here = ao_view_position(pixel, texel.w);
     let world = view.world_from_view * vec4(here, 1.0);
     let expected_depth = -(temporal.previous_view_from_world * world).z;
     let same_depth = abs(history_depth - expected_depth) <= temporal.depth_tolerance * expected_depth;

@@ -32,6 +32,9 @@ fn blur_lowers_variance_on_the_floor() {
     // Few samples: the raw AO near the box is visibly noisy.
     let ssao = Ssao {
         samples: 8,
+        // The hemisphere estimator at full resolution: what this test is about.
+        method: AoMethod::Hemisphere,
+        resolution: AoResolution::Full,
         ..Ssao::high()
     };
     let raw = render_ao(SIZE, view, 1.0, true, ssao, NprDebugView::RawAo);
@@ -110,6 +113,12 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
                 Ssao {
                     blur,
                     intensity: 4.0,
+                    // Full resolution: the blur's own edge, not the upsampling's. The
+                    // hemisphere: it darkens the wall around the box (the box's back
+                    // is 7 cm from it), which the horizon method, seeing only the box's
+                    // front 1.07 m away, does not.
+                    resolution: AoResolution::Full,
+                    method: AoMethod::Hemisphere,
                     ..Ssao::high()
                 },
                 mode,

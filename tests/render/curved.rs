@@ -8,7 +8,7 @@
 use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 
-use crate::ao_error::{DEPTH_VIEW_RADIUS, depths_from_debug_view, same_surface};
+use crate::ao_error::{depth_view_ssao, depths_from_debug_view, same_surface};
 use crate::ao_reference::{BEVY_SSAO_RADIUS, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
@@ -53,19 +53,17 @@ fn measure(method: AoMethod, name: &str) -> ContactMeasure {
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     let camera = pebbles.spawn_with_camera(world, target);
-    world.entity_mut(camera).insert((
-        Ssao {
-            radius: DEPTH_VIEW_RADIUS,
-            ..Ssao::high()
-        },
-        NprDebugView::Depth,
-    ));
+    world
+        .entity_mut(camera)
+        .insert((depth_view_ssao(), NprDebugView::Depth));
     let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
     renderer.app_mut().world_mut().entity_mut(camera).insert((
         Ssao {
             radius: BEVY_SSAO_RADIUS,
             intensity: 1.0,
             method,
+            // Full resolution: the estimator itself is measured.
+            resolution: AoResolution::Full,
             ..Ssao::high()
         },
         NprDebugView::BlurredAo,
@@ -210,6 +208,7 @@ fn horizon_method_matches_the_inner_corner_integral() {
             intensity: 1.0,
             bias: 0.0,
             method: AoMethod::horizon(8, 16),
+            resolution: AoResolution::Full,
             ..Ssao::high()
         },
         NprDebugView::BlurredAo,

@@ -94,7 +94,11 @@ fn gpu_depths(camera: Transform, projection: Projection, floor_size: f32) -> Vec
         RenderTarget::Image(target.into()),
         camera,
         projection,
-        Ssao::default(),
+        // Full resolution: one G-buffer texel per pixel.
+        Ssao {
+            resolution: AoResolution::Full,
+            ..default()
+        },
         NprDebugView::Depth,
         // With MSAA the G-buffer holds sample 0, a fraction of a pixel off its centre.
         Msaa::Off,

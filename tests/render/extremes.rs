@@ -132,8 +132,11 @@ fn radius_extremes() {
     // A radius far beyond the scene: finite everywhere, and the crease is still no
     // lighter than the open floor (every sample that lands on screen is occluded or
     // out of range, none is counted twice).
+    // (A property of the hemisphere's counting; the horizon method's reads land off
+    // screen at this radius, and the sweep checks it stays finite and in range.)
     let huge = Ssao {
         radius: 1e4,
+        method: AoMethod::Hemisphere,
         ..Ssao::high()
     };
     let (open, corner, _) = check("radius_huge", view(1.0), 1.0, huge, nothing);
@@ -148,6 +151,9 @@ fn sample_count_extremes() {
     for samples in [1, 256] {
         let ssao = Ssao {
             samples,
+            // The hemisphere estimator at full resolution: what this test is about.
+            method: AoMethod::Hemisphere,
+            resolution: AoResolution::Full,
             ..Ssao::high()
         };
         let (open, corner, _) = check(&format!("samples_{samples}"), view(1.0), 1.0, ssao, nothing);

@@ -5,7 +5,7 @@
 use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 
-use crate::ao_error::{DEPTH_VIEW_RADIUS, compare, depths_from_debug_view, same_surface};
+use crate::ao_error::{compare, depth_view_ssao, depths_from_debug_view, same_surface};
 use crate::ao_reference::{BEVY_SSAO_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
@@ -143,11 +143,12 @@ fn comparison_of_an_image_with_itself_and_a_darker_copy() {
 }
 
 /// The bound on our SSAO's error on the room at `Ssao::high()` (intensity 1, Bevy's
-/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.0944 at full
-/// resolution, box blur, 32 samples (docs/tradeoff.csv); the bound leaves a margin of
-/// 0.0156 (17 %) for other adapters' rounding, not tuned to the measurement's last
-/// digit. (Before the kernel change the same measurement was 0.1354.)
-const ROOM_HIGH_RMSE_BOUND: f32 = 0.11;
+/// radius, 320x240): `cargo run --example tradeoff` measured RMSE 0.0702 for the
+/// horizon method 4x4 at half resolution with the box blur (docs/tradeoff.csv); the
+/// bound leaves a margin of 0.0148 (21 %) for other adapters' rounding, not tuned to
+/// the measurement's last digit. (The hemisphere's 32 samples at full resolution, the
+/// old `high()`, measured 0.0944; before its kernel change 0.1354.)
+const ROOM_HIGH_RMSE_BOUND: f32 = 0.085;
 
 #[test]
 fn our_ssao_error_on_the_room_at_high_is_bounded() {
@@ -159,13 +160,9 @@ fn our_ssao_error_on_the_room_at_high_is_bounded() {
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     let camera = room.spawn_with_camera(world, target);
-    world.entity_mut(camera).insert((
-        Ssao {
-            radius: DEPTH_VIEW_RADIUS,
-            ..Ssao::high()
-        },
-        NprDebugView::Depth,
-    ));
+    world
+        .entity_mut(camera)
+        .insert((depth_view_ssao(), NprDebugView::Depth));
     let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
     renderer.app_mut().world_mut().entity_mut(camera).insert((
         Ssao {

@@ -21,6 +21,7 @@ const SIZE: UVec2 = UVec2::new(48, 40);
 struct Case {
     name: String,
     ssao: Option<Ssao>,
+    temporal: Option<TemporalAo>,
     outlines: Option<Outlines>,
     toon: ToonShading,
     light: ToonLight,
@@ -48,6 +49,7 @@ impl Default for Case {
         Self {
             name: String::new(),
             ssao: Some(Ssao::high()),
+            temporal: None,
             outlines: Some(Outlines::default()),
             toon: ToonShading::default(),
             light: ToonLight::default(),
@@ -174,6 +176,24 @@ fn cases() -> Vec<Case> {
     }
     for (name, ssao) in Ssao::PRESETS {
         cases.push(with_ssao(&format!("preset {name}"), ssao));
+    }
+    // TemporalAo's (with the blurred AO shown).
+    for (name, max_frames, depth_tolerance) in [
+        ("temporal default", 8, 0.02),
+        ("temporal frames 0", 0, 0.02),
+        ("temporal frames 1", 1, 0.02),
+        ("temporal frames 1000", 1000, 0.02),
+        ("temporal tolerance NaN", 8, f32::NAN),
+        ("temporal tolerance -1", 8, -1.0),
+        ("temporal tolerance 5", 8, 5.0),
+    ] {
+        cases.push(Case {
+            temporal: Some(TemporalAo {
+                max_frames,
+                depth_tolerance,
+            }),
+            ..with_ssao(name, Ssao::default())
+        });
     }
     // AoMethod's.
     for (directions, steps) in [(0, 4), (1, 1), (4, 8), (16, 32), (99, 0)] {
@@ -518,6 +538,15 @@ fn expected_warnings(case: &Case) -> Vec<String> {
                 .map(|f| format!("Ssao::{f} is out of range")),
         );
     }
+    if let Some(temporal) = &case.temporal {
+        expected.extend(
+            temporal
+                .sanitized()
+                .1
+                .iter()
+                .map(|f| format!("TemporalAo::{f} is out of range")),
+        );
+    }
     if let Some(outlines) = &case.outlines {
         expected.extend(
             outlines
@@ -628,6 +657,9 @@ fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
     ));
     if let Some(ssao) = case.ssao {
         camera.insert(ssao);
+    }
+    if let Some(temporal) = case.temporal {
+        camera.insert(temporal);
     }
     if let Some(outlines) = case.outlines {
         camera.insert(outlines);

@@ -4,7 +4,7 @@
 use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 
-use crate::ao_error::{DEPTH_VIEW_RADIUS, compare, depths_from_debug_view, same_surface};
+use crate::ao_error::{compare, depth_view_ssao, depths_from_debug_view, same_surface};
 use crate::ao_reference::{BEVY_SSAO_RADIUS, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
@@ -58,6 +58,9 @@ fn moving_box_leaves_no_trail(msaa: Msaa) {
             radius,
             intensity: 1.0,
             samples: 8,
+            // The hemisphere estimator at full resolution: what this test is about.
+            method: AoMethod::Hemisphere,
+            resolution: AoResolution::Full,
             ..Ssao::high()
         },
         TemporalAo::default(),
@@ -122,13 +125,9 @@ fn eight_samples_over_sixteen_frames_match_sixty_four() {
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     let camera = room.spawn_with_camera(world, target);
-    world.entity_mut(camera).insert((
-        Ssao {
-            radius: DEPTH_VIEW_RADIUS,
-            ..Ssao::high()
-        },
-        NprDebugView::Depth,
-    ));
+    world
+        .entity_mut(camera)
+        .insert((depth_view_ssao(), NprDebugView::Depth));
     let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
     let world = renderer.app_mut().world_mut();
     let scene = RayScene::from_world(world);
@@ -139,6 +138,9 @@ fn eight_samples_over_sixteen_frames_match_sixty_four() {
         radius: BEVY_SSAO_RADIUS,
         intensity: 1.0,
         samples,
+        // The hemisphere estimator at full resolution: what this test is about.
+        method: AoMethod::Hemisphere,
+        resolution: AoResolution::Full,
         ..Ssao::high()
     };
     let error = |renderer: &mut HeadlessRenderer, samples, temporal: bool, name: &str| {

@@ -27,8 +27,8 @@ fn examples_render_under_webgl2_limits() {
 
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
 /// floors, band counts, edge classes, line widths, MSAA, the depth twin, the horizon method's
-/// inner corner.
-const PROPERTY_TESTS: [&str; 9] = [
+/// inner corner, temporal accumulation without a trail.
+const PROPERTY_TESTS: [&str; 10] = [
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
     "blur::blur_lowers_variance_on_the_floor",
@@ -38,6 +38,7 @@ const PROPERTY_TESTS: [&str; 9] = [
     "msaa::silhouettes_keep_their_msaa_coverage_with_ssao",
     "depth::gpu_depth_matches_the_cpu_twin_at_near_plane_extremes",
     "curved::horizon_method_matches_the_inner_corner_integral",
+    "temporal::a_moving_box_leaves_no_trail",
 ];
 
 #[test]
