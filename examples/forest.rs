@@ -8,9 +8,10 @@
 //! cargo run --example forest -- --bench 30 --size 1024x1024
 //! ```
 //!
-//! The camera accumulates its AO over frames ([`TemporalAo`]): 16 samples a frame,
-//! turned every frame, read back through the motion vectors so the walking deer and
-//! the orbiting camera leave no trail (`--no-temporal` to compare).
+//! The camera accumulates its AO over frames ([`TemporalAo`]): `Ssao::high()`'s
+//! horizon slices turn every frame and are averaged through the motion vectors, so
+//! the walking deer and the orbiting camera leave no trail (`--no-temporal` to
+//! compare).
 
 #[path = "common/mod.rs"]
 mod common;
@@ -34,8 +35,8 @@ struct Args {
     /// Keep the camera still while the scene animates.
     #[arg(long)]
     still_camera: bool,
-    /// No temporal accumulation of the AO (16 samples a frame instead of 16 turned
-    /// and averaged over 8 frames).
+    /// No temporal accumulation of the AO (each frame's AO alone instead of the last 8
+    /// frames', turned and averaged).
     #[arg(long)]
     no_temporal: bool,
 }
@@ -277,7 +278,6 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
         camera.insert((
             Ssao {
                 radius: 0.8,
-                samples: 16,
                 ..Ssao::high()
             },
             Outlines::default(),

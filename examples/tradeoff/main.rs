@@ -12,9 +12,8 @@
 //!
 //! The GPU times do not depend on the build profile (they are the adapter's); the
 //! reference's ray casts run in `obvhs`, which the dev profile builds optimised, so
-//! the tests' build serves (the full sweep took about 13 minutes on 2 cores with
-//! Mesa's llvmpipe for three scenes before the horizon grid; it now has four scenes
-//! and 60 more points a scene, so expect it to take well over twice as long).
+//! the tests' build serves (the full sweep, four scenes of 131 points, takes about 22
+//! minutes on 2 cores with Mesa's llvmpipe).
 //!
 //! `sweep` measures the points, `report` writes (and reads back) the CSV and writes
 //! the table, `plot` draws the plot.
