@@ -1,7 +1,7 @@
 //! Settings that are out of range are clamped where they are extracted and warned
 //! about once, here, in the main world where the user wrote them. Nothing here knows
 //! any stage: a stage's component implements [`Sanitize`] and registers
-//! [`warn_invalid`] for itself.
+//! `warn_invalid` for itself (through `validate`).
 
 use std::collections::HashMap;
 
