@@ -128,9 +128,10 @@ impl Sanitize for TemporalAo {
 ///
 /// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
 /// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
-/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`) it has half to
-/// two thirds of the hemisphere's error at the same cost, and keeps the contact of a
-/// curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
+/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`, 320x240), at
+/// the same number of depth reads (4x4 against 32 samples) it has 0.67-0.83 of the
+/// hemisphere's error on the room, the branches and the pebbles and about the same on
+/// the statue, and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
 /// per sample; it measures the occupied fraction of a half ball, so it reads open
 /// corners too light and darkens the floor behind a body where the reference is open.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -361,7 +362,9 @@ impl Ssao {
     }
 
     /// The horizon method, 4 directions of 8 steps (64 reads) at full resolution, box
-    /// blur: the most accurate preset (on thin branches `high()` does as well).
+    /// blur: the most accurate preset on the statue, the room and the pebbles (RMSE
+    /// 0.064, 0.046, 0.082 at 320x240); on thin branches `high()` is better (0.081 vs
+    /// 0.109: more steps find more thin occluders).
     pub const fn ultra() -> Self {
         Self {
             method: AoMethod::horizon(4, 8),
