@@ -12,13 +12,12 @@
 
 #[path = "common/ao_scenes.rs"]
 mod ao_scenes;
+#[path = "common/ao_timing.rs"]
+mod ao_timing;
 #[path = "common/statue_scene.rs"]
 mod statue_scene;
 
-use bevy::{
-    pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel},
-    prelude::*,
-};
+use bevy::{pbr::ScreenSpaceAmbientOcclusionQualityLevel, prelude::*};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use clap::Parser;
 
@@ -58,35 +57,16 @@ fn time(renderer: &mut HeadlessRenderer, camera: Entity, setting: Setting, frame
     let mut entity = renderer.app_mut().world_mut().entity_mut(camera);
     let spans: &[&str] = match setting {
         Setting::Ours(ssao, temporal) => {
-            entity.remove::<ScreenSpaceAmbientOcclusion>();
-            entity.insert(ssao);
-            if temporal {
-                entity.insert(TemporalAo::default());
-            } else {
-                entity.remove::<TemporalAo>();
-            }
-            &["npr/gbuffer", "npr/ssao", "npr/temporal", "npr/blur"]
+            ao_timing::use_ours(&mut entity, ssao, temporal);
+            &ao_timing::OUR_AO_SPANS
         }
         Setting::Bevy => {
-            entity.remove::<(Ssao, TemporalAo)>();
-            entity.insert(ScreenSpaceAmbientOcclusion {
-                quality_level: ScreenSpaceAmbientOcclusionQualityLevel::High,
-                ..default()
-            });
-            &["ssao"]
+            ao_timing::use_bevy(&mut entity, ScreenSpaceAmbientOcclusionQualityLevel::High);
+            &ao_timing::BEVY_AO_SPANS
         }
     };
     renderer.settle().unwrap_or_else(|e| panic!("{e}"));
-    renderer.clear_timings();
-    for _ in 0..frames {
-        renderer.update().unwrap_or_else(|e| panic!("{e}"));
-    }
-    renderer
-        .gpu_timings()
-        .into_iter()
-        .filter(|(span, _)| spans.contains(&span.as_str()))
-        .map(|(_, ms)| ms)
-        .sum()
+    ao_timing::time_ao_passes(renderer, frames, spans)
 }
 
 fn median(mut values: Vec<f64>) -> f64 {

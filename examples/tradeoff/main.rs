@@ -24,6 +24,8 @@ mod ao_error;
 mod ao_reference;
 #[path = "../common/ao_scenes.rs"]
 mod ao_scenes;
+#[path = "../common/ao_timing.rs"]
+mod ao_timing;
 mod plot;
 mod report;
 #[path = "../common/size.rs"]

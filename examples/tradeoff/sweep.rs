@@ -3,10 +3,7 @@
 //! scene a headless renderer that times each point's AO passes and compares its
 //! AO buffer with the ray-traced reference.
 
-use bevy::{
-    pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel},
-    prelude::*,
-};
+use bevy::{pbr::ScreenSpaceAmbientOcclusionQualityLevel, prelude::*};
 use bevy_npr_ssao::{
     headless::{Frame, HeadlessRenderer},
     prelude::*,
@@ -16,6 +13,7 @@ use indicatif::ProgressBar;
 use crate::ao_error::{self, AoError, compare};
 use crate::ao_reference::{RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes::AoScene;
+use crate::ao_timing::{BEVY_AO_SPANS, OUR_AO_SPANS, time_ao_passes, use_bevy, use_ours};
 
 /// The main sweep runs at Bevy's fixed radius, so every point is compared with the
 /// same reference.
@@ -45,6 +43,15 @@ pub enum Method {
 }
 
 impl Method {
+    /// A point of our grid: `ssao` alone, no preset, no accumulation.
+    pub fn grid(ssao: Ssao) -> Self {
+        Method::Ours {
+            ssao,
+            preset: None,
+            temporal: false,
+        }
+    }
+
     /// The AO radius the point ran at (and its reference was cast with).
     pub fn radius(&self) -> f32 {
         match self {
@@ -209,49 +216,31 @@ pub fn sweep(quick: bool) -> Vec<Method> {
         method: AoMethod::Hemisphere,
         ..Ssao::high()
     };
+    // Each estimator's grid over resolutions and blurs: the hemisphere's first, then
+    // the horizon's.
+    let hemisphere = samples.iter().map(|&samples| Ssao { samples, ..base });
+    let horizon = horizon_counts.iter().map(|&(directions, steps)| Ssao {
+        method: AoMethod::horizon(directions, steps),
+        ..base
+    });
     let mut methods = Vec::new();
-    for resolution in [AoResolution::Full, AoResolution::Half] {
-        for &blur in blurs {
-            for &samples in samples {
-                let ssao = Ssao {
-                    samples,
-                    resolution,
-                    blur,
-                    ..base
-                };
-                methods.push(Method::Ours {
-                    ssao,
-                    preset: None,
-                    temporal: false,
-                });
-            }
-        }
-    }
-    for resolution in [AoResolution::Full, AoResolution::Half] {
-        for &blur in blurs {
-            for &(directions, steps) in horizon_counts {
-                let ssao = Ssao {
-                    method: AoMethod::horizon(directions, steps),
-                    resolution,
-                    blur,
-                    ..base
-                };
-                methods.push(Method::Ours {
-                    ssao,
-                    preset: None,
-                    temporal: false,
-                });
+    for grid in [hemisphere.collect::<Vec<_>>(), horizon.collect()] {
+        for resolution in [AoResolution::Full, AoResolution::Half] {
+            for &blur in blurs {
+                for &estimator in &grid {
+                    methods.push(Method::grid(Ssao {
+                        resolution,
+                        blur,
+                        ..estimator
+                    }));
+                }
             }
         }
     }
     if !quick {
         for radius in [0.25, 0.5, 1.0] {
             let ssao = Ssao { radius, ..base };
-            methods.push(Method::Ours {
-                ssao,
-                preset: None,
-                temporal: false,
-            });
+            methods.push(Method::grid(ssao));
         }
     }
     for (name, preset) in Ssao::PRESETS {
@@ -334,23 +323,12 @@ impl Bench {
         let mut entity = self.world().entity_mut(camera);
         match method {
             Method::Ours { ssao, temporal, .. } => {
-                entity.remove::<ScreenSpaceAmbientOcclusion>();
-                entity.insert((*ssao, view));
-                if *temporal {
-                    entity.insert(TemporalAo::default());
-                } else {
-                    entity.remove::<TemporalAo>();
-                }
+                use_ours(&mut entity, *ssao, *temporal);
+                entity.insert(view);
             }
             Method::Bevy(_, quality) => {
-                entity.remove::<(Ssao, TemporalAo)>();
-                entity.insert((
-                    ScreenSpaceAmbientOcclusion {
-                        quality_level: *quality,
-                        ..default()
-                    },
-                    NprDebugView::BevySsao,
-                ));
+                use_bevy(&mut entity, *quality);
+                entity.insert(NprDebugView::BevySsao);
             }
         }
         self.renderer
@@ -360,20 +338,11 @@ impl Bench {
 
     /// Mean GPU milliseconds of the AO passes of `method` over the timed frames.
     fn time(&mut self, method: &Method) -> f64 {
-        self.renderer.clear_timings();
-        for _ in 0..self.frames {
-            self.renderer.update().unwrap_or_else(|e| panic!("{e}"));
-        }
         let spans: &[&str] = match method {
-            Method::Ours { .. } => &["npr/gbuffer", "npr/ssao", "npr/temporal", "npr/blur"],
-            Method::Bevy(..) => &["ssao"],
+            Method::Ours { .. } => &OUR_AO_SPANS,
+            Method::Bevy(..) => &BEVY_AO_SPANS,
         };
-        self.renderer
-            .gpu_timings()
-            .into_iter()
-            .filter(|(span, _)| spans.contains(&span.as_str()))
-            .map(|(_, ms)| ms)
-            .sum()
+        time_ao_passes(&mut self.renderer, self.frames, spans)
     }
 }
 
@@ -392,14 +361,7 @@ pub fn run_scene(
     // The GPU's view depth, to mask pixels where it and the reference see different
     // surfaces.
     let depth_ssao = ao_error::depth_view_ssao();
-    let depth_frame = bench.show(
-        &Method::Ours {
-            ssao: depth_ssao,
-            preset: None,
-            temporal: false,
-        },
-        NprDebugView::Depth,
-    );
+    let depth_frame = bench.show(&Method::grid(depth_ssao), NprDebugView::Depth);
     let gpu_depths = ao_error::depths_from_debug_view(&depth_frame.rgba);
     let same_surface = ao_error::same_surface(&gpu_depths);
 

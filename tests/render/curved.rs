@@ -8,10 +8,9 @@
 use bevy::prelude::*;
 use bevy_npr_ssao::prelude::*;
 
-use crate::ao_error::{depth_view_ssao, depths_from_debug_view, same_surface};
-use crate::ao_reference::{BEVY_SSAO_RADIUS, RayScene, ReferenceAo, camera_rays};
-use crate::ao_scenes;
+use crate::ao_reference::BEVY_SSAO_RADIUS;
 use crate::common::*;
+use crate::reference::ReferenceScene;
 
 const SIZE: UVec2 = UVec2::new(240, 180);
 
@@ -46,40 +45,24 @@ struct ContactMeasure {
 /// Renders the pebbles with `method` (Bevy's radius, intensity 1, box blur) and
 /// measures it against the reference.
 fn measure(method: AoMethod, name: &str) -> ContactMeasure {
-    let pebbles = ao_scenes::scene("pebbles").unwrap();
     let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    renderer.app_mut().add_plugins(NprPlugin);
-    let target = renderer.target();
-    let world = renderer.app_mut().world_mut();
-    let camera = pebbles.spawn_with_camera(world, target);
-    world
-        .entity_mut(camera)
-        .insert((depth_view_ssao(), NprDebugView::Depth));
-    let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
-    renderer.app_mut().world_mut().entity_mut(camera).insert((
-        Ssao {
-            radius: BEVY_SSAO_RADIUS,
-            intensity: 1.0,
-            method,
-            // Full resolution: the estimator itself is measured.
-            resolution: AoResolution::Full,
-            ..Ssao::high()
-        },
-        NprDebugView::BlurredAo,
-    ));
-    let frame = renderer.render().unwrap_or_else(|e| panic!("{e}"));
-    frame
-        .save_png(out_path(&format!("pebbles_{name}")))
-        .unwrap();
-    let ours = frame.values();
-
-    let world = renderer.app_mut().world_mut();
-    let scene = RayScene::from_world(world);
-    let rays = camera_rays(world, camera, SIZE);
-    let reference = ReferenceAo::compute(&scene, SIZE, &rays, BEVY_SSAO_RADIUS);
-    let depths = depths_from_debug_view(&depth.rgba);
-    let mask = reference.mask(same_surface(&depths));
+    let mut pebbles = ReferenceScene::new("pebbles", SIZE);
+    let ssao = Ssao {
+        radius: BEVY_SSAO_RADIUS,
+        intensity: 1.0,
+        method,
+        // Full resolution: the estimator itself is measured.
+        resolution: AoResolution::Full,
+        ..Ssao::high()
+    };
+    let ours = pebbles.render_ao(ssao, false, &format!("pebbles_{name}"));
+    let ReferenceScene {
+        scene,
+        rays,
+        reference,
+        mask,
+        ..
+    } = &pebbles;
     assert!(reference.max_std_error() < 0.01);
 
     // Reference | estimate | where they differ, to look at.

@@ -3,12 +3,81 @@
 //! error against it on the room.
 
 use bevy::prelude::*;
-use bevy_npr_ssao::prelude::*;
+use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 
-use crate::ao_error::{compare, depth_view_ssao, depths_from_debug_view, same_surface};
+use crate::ao_error::{AoError, compare, depth_view_ssao, depths_from_debug_view, same_surface};
 use crate::ao_reference::{BEVY_SSAO_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
+
+/// One of the AO scenes rendered for comparison with the reference: its renderer and
+/// camera, the traced scene and primary rays, the reference AO at Bevy's radius, and
+/// the pixels fit to compare (where the GPU's G-buffer depth saw the reference's
+/// surface). Hold [`gpu_lock`] while it lives.
+pub struct ReferenceScene {
+    pub renderer: HeadlessRenderer,
+    pub camera: Entity,
+    pub scene: RayScene,
+    pub rays: Vec<Option<PrimaryRay>>,
+    pub reference: ReferenceAo,
+    pub mask: Vec<bool>,
+}
+
+impl ReferenceScene {
+    /// Spawns the scene `name` at `size`, reads its G-buffer depth back through the
+    /// debug view and traces the reference.
+    pub fn new(name: &str, size: UVec2) -> Self {
+        let mut renderer = renderer(size);
+        renderer.app_mut().add_plugins(NprPlugin);
+        let target = renderer.target();
+        let world = renderer.app_mut().world_mut();
+        let camera = ao_scenes::scene(name)
+            .unwrap_or_else(|| panic!("no scene {name}"))
+            .spawn_with_camera(world, target);
+        world
+            .entity_mut(camera)
+            .insert((depth_view_ssao(), NprDebugView::Depth));
+        let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
+        let world = renderer.app_mut().world_mut();
+        let scene = RayScene::from_world(world);
+        let rays = camera_rays(world, camera, size);
+        let reference = ReferenceAo::compute(&scene, size, &rays, BEVY_SSAO_RADIUS);
+        let mask = reference.mask(same_surface(&depths_from_debug_view(&depth.rgba)));
+        Self {
+            renderer,
+            camera,
+            scene,
+            rays,
+            reference,
+            mask,
+        }
+    }
+
+    /// Renders the blurred AO with `ssao` (the camera's `TemporalAo` as `temporal`
+    /// says; with it, after its history has filled), saves it as `name`, returns it.
+    pub fn render_ao(&mut self, ssao: Ssao, temporal: bool, name: &str) -> Vec<f32> {
+        let mut entity = self.renderer.app_mut().world_mut().entity_mut(self.camera);
+        entity.insert((ssao, NprDebugView::BlurredAo));
+        if temporal {
+            entity.insert(TemporalAo::default());
+        } else {
+            entity.remove::<TemporalAo>();
+        }
+        let frame = self.renderer.render().unwrap_or_else(|e| panic!("{e}"));
+        frame.save_png(out_path(name)).unwrap();
+        frame.values()
+    }
+
+    /// The error of an AO image against the reference, over the mask.
+    pub fn error(&self, ao: &[f32]) -> AoError {
+        compare(
+            &self.reference.ao,
+            ao,
+            &self.mask,
+            self.reference.size.x as usize,
+        )
+    }
+}
 
 /// The reference AO of a point on a floor at distance `d` from a perpendicular wall
 /// (a 90-degree inner corner), for radius `radius`. Cosine-weighted directions are
@@ -153,35 +222,19 @@ const ROOM_HIGH_RMSE_BOUND: f32 = 0.085;
 #[test]
 fn our_ssao_error_on_the_room_at_high_is_bounded() {
     let size = UVec2::new(320, 240);
-    let room = ao_scenes::scene("room").unwrap();
     let _gpu = gpu_lock();
-    let mut renderer = renderer(size);
-    renderer.app_mut().add_plugins(NprPlugin);
-    let target = renderer.target();
-    let world = renderer.app_mut().world_mut();
-    let camera = room.spawn_with_camera(world, target);
-    world
-        .entity_mut(camera)
-        .insert((depth_view_ssao(), NprDebugView::Depth));
-    let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
-    renderer.app_mut().world_mut().entity_mut(camera).insert((
+    let mut room = ReferenceScene::new("room", size);
+    let ao = room.render_ao(
         Ssao {
             radius: BEVY_SSAO_RADIUS,
             intensity: 1.0,
             ..Ssao::high()
         },
-        NprDebugView::BlurredAo,
-    ));
-    let ao = renderer.render().unwrap_or_else(|e| panic!("{e}"));
-    ao.save_png(out_path("reference_room_high")).unwrap();
-
-    let world = renderer.app_mut().world_mut();
-    let scene = RayScene::from_world(world);
-    let rays = camera_rays(world, camera, size);
-    let reference = ReferenceAo::compute(&scene, size, &rays, BEVY_SSAO_RADIUS);
-    let depths = depths_from_debug_view(&depth.rgba);
-    let mask = reference.mask(same_surface(&depths));
-    let error = compare(&reference.ao, &ao.values(), &mask, size.x as usize);
+        false,
+        "reference_room_high",
+    );
+    let error = room.error(&ao);
+    let (scene, reference) = (&room.scene, &room.reference);
     println!(
         "room, Ssao::high(): {error:?}; reference: {} triangles, {} rays, max standard error {:.4}",
         scene.len(),

@@ -2,12 +2,11 @@
 //! camera's 8 samples over 16 frames are as accurate as 64 samples in one.
 
 use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
-use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
+use bevy_npr_ssao::prelude::*;
 
-use crate::ao_error::{compare, depth_view_ssao, depths_from_debug_view, same_surface};
-use crate::ao_reference::{BEVY_SSAO_RADIUS, RayScene, ReferenceAo, camera_rays};
-use crate::ao_scenes;
+use crate::ao_reference::BEVY_SSAO_RADIUS;
 use crate::common::*;
+use crate::reference::ReferenceScene;
 
 const SIZE: UVec2 = UVec2::new(160, 120);
 
@@ -118,48 +117,24 @@ fn moving_box_leaves_no_trail(msaa: Msaa) {
 /// still camera, against 64 samples without accumulation.
 #[test]
 fn eight_samples_over_sixteen_frames_match_sixty_four() {
-    let room = ao_scenes::scene("room").unwrap();
     let _gpu = gpu_lock();
-    let mut renderer: HeadlessRenderer = renderer(SIZE);
-    renderer.app_mut().add_plugins(NprPlugin);
-    let target = renderer.target();
-    let world = renderer.app_mut().world_mut();
-    let camera = room.spawn_with_camera(world, target);
-    world
-        .entity_mut(camera)
-        .insert((depth_view_ssao(), NprDebugView::Depth));
-    let depth = renderer.render().unwrap_or_else(|e| panic!("{e}"));
-    let world = renderer.app_mut().world_mut();
-    let scene = RayScene::from_world(world);
-    let rays = camera_rays(world, camera, SIZE);
-    let reference = ReferenceAo::compute(&scene, SIZE, &rays, BEVY_SSAO_RADIUS);
-    let mask = reference.mask(same_surface(&depths_from_debug_view(&depth.rgba)));
-    let ssao = |samples| Ssao {
-        radius: BEVY_SSAO_RADIUS,
-        intensity: 1.0,
-        samples,
-        // The hemisphere estimator at full resolution: what this test is about.
-        method: AoMethod::Hemisphere,
-        resolution: AoResolution::Full,
-        ..Ssao::high()
+    let mut room = ReferenceScene::new("room", SIZE);
+    let mut error = |samples, temporal, name| {
+        let ssao = Ssao {
+            radius: BEVY_SSAO_RADIUS,
+            intensity: 1.0,
+            samples,
+            // The hemisphere estimator at full resolution: what this test is about.
+            method: AoMethod::Hemisphere,
+            resolution: AoResolution::Full,
+            ..Ssao::high()
+        };
+        let ao = room.render_ao(ssao, temporal, name);
+        room.error(&ao).rmse
     };
-    let error = |renderer: &mut HeadlessRenderer, samples, temporal: bool, name: &str| {
-        let mut entity = renderer.app_mut().world_mut().entity_mut(camera);
-        entity.insert((ssao(samples), NprDebugView::BlurredAo));
-        let frame = if temporal {
-            entity.insert(TemporalAo::default());
-            renderer.render_after(16)
-        } else {
-            entity.remove::<TemporalAo>();
-            renderer.render()
-        }
-        .unwrap_or_else(|e| panic!("{e}"));
-        frame.save_png(out_path(name)).unwrap();
-        compare(&reference.ao, &frame.values(), &mask, SIZE.x as usize).rmse
-    };
-    let eight = error(&mut renderer, 8, false, "temporal_room_8");
-    let sixty_four = error(&mut renderer, 64, false, "temporal_room_64");
-    let accumulated = error(&mut renderer, 8, true, "temporal_room_8_accumulated");
+    let eight = error(8, false, "temporal_room_8");
+    let sixty_four = error(64, false, "temporal_room_64");
+    let accumulated = error(8, true, "temporal_room_8_accumulated");
     println!(
         "room RMSE: 8 samples {eight:.4}, 64 samples {sixty_four:.4}, 8 samples over 16 \
          frames {accumulated:.4}"
