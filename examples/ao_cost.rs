@@ -26,7 +26,7 @@ struct Args {
     /// Square image sizes, in pixels a side.
     #[arg(long, value_delimiter = ',', default_value = "256,512,1024")]
     sizes: Vec<u32>,
-    /// The scene (statue, room, branches, pebbles).
+    /// The scene (statue, room, branches, pebbles, rocks, field).
     #[arg(long, default_value = "statue")]
     scene: String,
     /// Frames timed per method and round.

@@ -1,5 +1,7 @@
 //! Scenes for measuring AO accuracy: the statue, a box-and-stairs room, a dense
-//! cluster of thin branches and smooth curved bodies resting on a floor. Plain white `StandardMaterial`: AO does not look at it.
+//! cluster of thin branches, smooth curved bodies resting on a floor, fractal rocks
+//! (fine detail, 220k triangles) and a wide open field with small objects far away.
+//! Plain white `StandardMaterial`: AO does not look at it.
 
 use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 
@@ -40,7 +42,7 @@ impl AoScene {
 }
 
 /// Every scene, in the order the sweep runs them.
-pub const SCENES: [AoScene; 4] = [
+pub const SCENES: [AoScene; 6] = [
     AoScene {
         name: "statue",
         spawn: |world| spawn_statue(world, true),
@@ -64,6 +66,18 @@ pub const SCENES: [AoScene; 4] = [
         spawn: spawn_pebbles,
         eye: Vec3::new(1.7, 1.5, 2.4),
         look_at: Vec3::new(0.15, 0.2, 0.0),
+    },
+    AoScene {
+        name: "rocks",
+        spawn: spawn_rocks,
+        eye: Vec3::new(1.9, 1.6, 2.6),
+        look_at: Vec3::new(0.0, 0.35, 0.0),
+    },
+    AoScene {
+        name: "field",
+        spawn: spawn_field,
+        eye: Vec3::new(0.0, 1.7, 6.0),
+        look_at: Vec3::new(0.0, 0.0, -30.0),
     },
 ];
 
@@ -223,5 +237,121 @@ pub fn spawn_pebbles(world: &mut World) {
     ];
     for (mesh, transform) in bodies {
         world.spawn((Mesh3d(mesh), material.clone(), transform));
+    }
+}
+
+/// Height of the rocks' fractal relief at unit direction `p`, in units of the rock's
+/// radius: five octaves of sines along fixed directions, each half the last's amplitude
+/// and twice its frequency (the finest has a wavelength of about a tenth of the radius).
+fn rock_relief(p: Vec3) -> f32 {
+    const DIRECTIONS: [Vec3; 3] = [
+        Vec3::new(0.8, 0.36, 0.48),
+        Vec3::new(-0.28, 0.96, 0.0),
+        Vec3::new(0.36, -0.48, 0.8),
+    ];
+    let mut height = 0.0;
+    let (mut amplitude, mut frequency) = (0.09, 4.0);
+    for octave in 0..5 {
+        for (i, direction) in DIRECTIONS.iter().enumerate() {
+            let phase = 1.7 * (octave * 3 + i) as f32;
+            height += amplitude / 3.0 * (frequency * p.dot(*direction) + phase).sin();
+        }
+        amplitude *= 0.5;
+        frequency *= 2.0;
+    }
+    height
+}
+
+/// A rock: an icosphere of `subdivisions` displaced by [`rock_relief`], with smooth
+/// normals recomputed from the displaced surface.
+fn rock_mesh(subdivisions: u32) -> Mesh {
+    let mut mesh = Sphere::new(1.0)
+        .mesh()
+        .ico(subdivisions)
+        .expect("fewer than 80 subdivisions");
+    if let Some(bevy::mesh::VertexAttributeValues::Float32x3(positions)) =
+        mesh.attribute_mut(Mesh::ATTRIBUTE_POSITION)
+    {
+        for position in positions.iter_mut() {
+            let p = Vec3::from(*position).normalize();
+            *position = (p * (1.0 + rock_relief(p))).into();
+        }
+    }
+    mesh.compute_smooth_normals();
+    mesh
+}
+
+/// Three fractal rocks (74k triangles each, 220k in all) half sunk into the floor:
+/// relief finer than the AO radius, so every pixel has occluders close by, and the
+/// creases between rock and floor are ragged.
+pub fn spawn_rocks(world: &mut World) {
+    let material = spawn_floor_and_sun(world);
+    let rock = world.resource_mut::<Assets<Mesh>>().add(rock_mesh(60));
+    let placements = [
+        (
+            Vec3::new(-0.2, 0.25, -0.3),
+            Vec3::new(0.75, 0.55, 0.65),
+            0.3,
+        ),
+        (Vec3::new(0.75, 0.12, 0.55), Vec3::new(0.35, 0.3, 0.4), 1.9),
+        (Vec3::new(-0.75, 0.08, 0.7), Vec3::new(0.3, 0.2, 0.25), 4.1),
+    ];
+    for (at, scale, turn) in placements {
+        world.spawn((
+            Mesh3d(rock.clone()),
+            material.clone(),
+            Transform::from_translation(at)
+                .with_scale(scale)
+                .with_rotation(Quat::from_rotation_y(turn)),
+        ));
+    }
+}
+
+/// A wide open field seen from eye height: a 240 m floor, trees (trunk and crown) and
+/// boulders scattered from 6 m to 100 m away. Far away an object covers a few pixels and
+/// the AO radius less than one: the estimators' screen-space footprint collapses
+/// there, and the open floor between the objects must stay white.
+pub fn spawn_field(world: &mut World) {
+    let material = white(world);
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(240.0, 0.1, 240.0),
+        Vec3::new(0.0, -0.05, 0.0),
+    );
+    world.spawn((
+        DirectionalLight::default(),
+        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let mut meshes = world.resource_mut::<Assets<Mesh>>();
+    let trunk = meshes.add(Cylinder::new(0.15, 3.0).mesh().resolution(12));
+    let crown = meshes.add(Sphere::new(1.2).mesh().ico(3).expect("ico(3) is valid"));
+    let boulder = meshes.add(Sphere::new(0.4).mesh().ico(2).expect("ico(2) is valid"));
+    // A deterministic scatter (golden-angle spiral) in front of the camera, which
+    // stands at z = 6 looking down -z.
+    for i in 0..48 {
+        let t = (i as f32 + 0.5) / 48.0;
+        let distance = 6.0 + 94.0 * t * t;
+        let angle = 0.5 * ((i as f32 * 2.399_963).sin());
+        let at = Vec3::new(distance * angle.sin(), 0.0, 6.0 - distance * angle.cos());
+        // Near the camera only boulders, so that trees do not fill the view.
+        if i % 3 == 2 || distance < 16.0 {
+            world.spawn((
+                Mesh3d(boulder.clone()),
+                material.clone(),
+                Transform::from_translation(at + Vec3::Y * 0.25),
+            ));
+        } else {
+            world.spawn((
+                Mesh3d(trunk.clone()),
+                material.clone(),
+                Transform::from_translation(at + Vec3::Y * 1.5),
+            ));
+            world.spawn((
+                Mesh3d(crown.clone()),
+                material.clone(),
+                Transform::from_translation(at + Vec3::Y * 3.6),
+            ));
+        }
     }
 }

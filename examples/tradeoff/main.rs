@@ -54,7 +54,7 @@ struct Args {
     /// A small sweep (a few points per scene), to try the pipeline quickly.
     #[arg(long)]
     quick: bool,
-    /// Only these scenes (statue, room, branches, pebbles).
+    /// Only these scenes (statue, room, branches, pebbles, rocks, field).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
     /// Redraw the table and plot from this CSV of an earlier run instead of measuring.
