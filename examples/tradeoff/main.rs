@@ -8,6 +8,9 @@
 //! ```sh
 //! cargo run --features inspector,headless --example tradeoff        # the full sweep, to docs/
 //! cargo run --features inspector,headless --example tradeoff -- --quick --out /tmp/tradeoff
+//! # the presets against Bevy's levels at the paper's size, error on a 256x256 lattice
+//! cargo run --features inspector,headless --example tradeoff -- --presets \
+//!     --size 1024x1024 --reference-stride 4 --out docs/1024
 //! ```
 //!
 //! The GPU times do not depend on the build profile (they are the adapter's); the
@@ -54,6 +57,13 @@ struct Args {
     /// A small sweep (a few points per scene), to try the pipeline quickly.
     #[arg(long)]
     quick: bool,
+    /// Only our presets and Bevy's four levels (for large sizes).
+    #[arg(long)]
+    presets: bool,
+    /// Measure the error on every N-th pixel of every N-th row only (the reference is
+    /// cast there): a 1024x1024 image with 4 costs the ray tracer what 256x256 does.
+    #[arg(long, default_value_t = 1)]
+    reference_stride: u32,
     /// Only these scenes (statue, room, branches, pebbles, rocks, field).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
@@ -80,6 +90,7 @@ fn main() {
             &points,
             &names,
             args.size,
+            args.reference_stride,
             args.frames,
             &args.out.join("tradeoff.md"),
         );
@@ -95,7 +106,11 @@ fn main() {
             .map(|name| ao_scenes::scene(name).unwrap_or_else(|| panic!("no scene {name:?}")))
             .collect()
     };
-    let methods = sweep::sweep(args.quick);
+    let methods = if args.presets {
+        sweep::presets()
+    } else {
+        sweep::sweep(args.quick)
+    };
     let progress = ProgressBar::new((methods.len() * scenes.len()) as u64).with_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} [{elapsed_precise}, ~{eta}] {msg}")
             .unwrap(),
@@ -105,6 +120,7 @@ fn main() {
         points.extend(sweep::run_scene(
             scene,
             args.size,
+            args.reference_stride,
             args.frames,
             &methods,
             &progress,
@@ -118,6 +134,7 @@ fn main() {
         &points,
         &names,
         args.size,
+        args.reference_stride,
         args.frames,
         &args.out.join("tradeoff.md"),
     );

@@ -191,6 +191,30 @@ const HORIZON_COUNTS: [(u32, u32); 10] = [
 /// The horizon grid's (directions, steps) of the quick sweep.
 const HORIZON_COUNTS_QUICK: [(u32, u32); 2] = [(2, 4), (4, 8)];
 
+/// Our presets at Bevy's radius and Bevy's four levels: the points of the sweep at a
+/// large image size.
+pub fn presets() -> Vec<Method> {
+    let mut methods = our_presets();
+    methods.extend(BEVY_QUALITIES.map(|(name, quality)| Method::Bevy(name, quality)));
+    methods
+}
+
+/// Our presets at Bevy's radius, intensity 1 (the estimator itself is measured).
+fn our_presets() -> Vec<Method> {
+    Ssao::PRESETS
+        .into_iter()
+        .map(|(name, preset)| Method::Ours {
+            ssao: Ssao {
+                radius: BEVY_RADIUS,
+                intensity: 1.0,
+                ..preset
+            },
+            preset: Some(name),
+            temporal: false,
+        })
+        .collect()
+}
+
 /// The points of the sweep: a grid of each estimator at Bevy's radius, a radius sweep,
 /// our presets.
 pub fn sweep(quick: bool) -> Vec<Method> {
@@ -243,18 +267,7 @@ pub fn sweep(quick: bool) -> Vec<Method> {
             methods.push(Method::grid(ssao));
         }
     }
-    for (name, preset) in Ssao::PRESETS {
-        let ssao = Ssao {
-            radius: BEVY_RADIUS,
-            intensity: 1.0,
-            ..preset
-        };
-        methods.push(Method::Ours {
-            ssao,
-            preset: Some(name),
-            temporal: false,
-        });
-    }
+    methods.extend(our_presets());
     // Temporal accumulation: few samples a frame, turned and averaged over 8 frames,
     // on the box blur (the presets' blur).
     let temporal_counts: &[(AoMethod, u32)] = if quick {
@@ -349,26 +362,33 @@ impl Bench {
 /// Measures every method on `scene` at `size`, timing `frames` frames each; writes
 /// the reference, `Ssao::high()` and Bevy High side by side to
 /// `out/tradeoff_<scene>.png`.
+///
+/// With `stride > 1` the error is measured on a lattice: every `stride`-th pixel of
+/// every `stride`-th row (the reference is cast there only, and the GPU's image is
+/// read there), so a large image costs the ray tracer no more than a small one.
 pub fn run_scene(
     scene: &AoScene,
     size: UVec2,
+    stride: u32,
     frames: u32,
     methods: &[Method],
     progress: &ProgressBar,
     out: &std::path::Path,
 ) -> Vec<Point> {
     let mut bench = Bench::new(scene, size, frames);
+    let lattice = Lattice::new(size, stride);
     // The GPU's view depth, to mask pixels where it and the reference see different
     // surfaces.
     let depth_ssao = ao_error::depth_view_ssao();
     let depth_frame = bench.show(&Method::grid(depth_ssao), NprDebugView::Depth);
-    let gpu_depths = ao_error::depths_from_debug_view(&depth_frame.rgba);
+    let gpu_depths = lattice.pick(&ao_error::depths_from_debug_view(&depth_frame.rgba));
     let same_surface = ao_error::same_surface(&gpu_depths);
 
     let camera = bench.camera;
     let world = bench.world();
     let ray_scene = RayScene::from_world(world);
-    let rays = camera_rays(world, camera, size);
+    let rays = lattice.pick(&camera_rays(world, camera, size));
+    let size = lattice.size;
 
     let mut references: Vec<(f32, ReferenceAo, Vec<bool>)> = Vec::new();
     let mut points = Vec::new();
@@ -397,7 +417,7 @@ pub fn run_scene(
         }
         let (_, reference, mask) = references.iter().find(|(r, ..)| *r == radius).unwrap();
         progress.set_message(format!("{}: {}", scene.name, method.label()));
-        let values = bench.show(method, NprDebugView::BlurredAo).values();
+        let values = lattice.pick(&bench.show(method, NprDebugView::BlurredAo).values());
         let gpu_ms = bench.time(method);
         let error = compare(&reference.ao, &values, mask, size.x as usize);
         if radius == BEVY_RADIUS && strip.is_empty() {
@@ -434,6 +454,34 @@ pub fn run_scene(
         &out.join(format!("tradeoff_{}.png", scene.name)),
     );
     points
+}
+
+/// Every `stride`-th pixel of every `stride`-th row of an image of `full` pixels.
+struct Lattice {
+    full: UVec2,
+    stride: u32,
+    /// The lattice's own size.
+    size: UVec2,
+}
+
+impl Lattice {
+    fn new(full: UVec2, stride: u32) -> Self {
+        let stride = stride.max(1);
+        Self {
+            full,
+            stride,
+            size: (full + UVec2::splat(stride - 1)) / stride,
+        }
+    }
+
+    /// The lattice's pixels of a row-major image of `full` pixels.
+    fn pick<T: Clone>(&self, image: &[T]) -> Vec<T> {
+        assert_eq!(image.len(), (self.full.x * self.full.y) as usize);
+        (0..self.size.y)
+            .flat_map(|y| (0..self.size.x).map(move |x| (x, y)))
+            .map(|(x, y)| image[(y * self.stride * self.full.x + x * self.stride) as usize].clone())
+            .collect()
+    }
 }
 
 /// AO images side by side, grey levels = AO.

@@ -1,7 +1,7 @@
 // Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
 #import bevy_npr_ssao::prepass::is_sky
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth}
 
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
 
@@ -21,7 +21,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     for (var y = -2; y < 2; y++) {
         for (var x = -2; x < 2; x++) {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
-            if !is_sky(gbuffer_texel(p).w) {
+            if !is_sky(gbuffer_depth(p)) {
                 sum += textureLoad(ao_input, p, 0).r;
                 count += 1.0;
             }

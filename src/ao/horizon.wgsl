@@ -5,7 +5,7 @@
 // computes, (1/pi) * integral of V_R(w) cos(w, n) dw over the hemisphere, for a height
 // field; over a few it is taken relative to the same slices' unoccluded integral.
 #import bevy_npr_ssao::prepass::{view, is_sky, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth, ao_view_position}
 
 const PI: f32 = 3.14159265;
 const HALF_PI: f32 = 1.57079633;
@@ -32,7 +32,7 @@ fn horizon_cos(pixel: vec2<i32>, offset: vec2<f32>, origin: vec3<f32>, normal: v
         return low;
     }
     let sample_pixel = vec2<i32>(floor(at));
-    let sample_depth = gbuffer_texel(sample_pixel).w;
+    let sample_depth = gbuffer_depth(sample_pixel);
     if is_sky(sample_depth) {
         return low;
     }

@@ -33,13 +33,18 @@ use crate::fullscreen::{render_target_texture, texture_bind_group};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, validate};
 
-/// The G-buffer at AO resolution: world-space unit normal in `xyz`, linear view depth
-/// (distance in front of the camera, world units) in `w`. One texture so every blur
-/// tap is one read; 32-bit floats so kilometre scenes keep centimetre depth precision
-/// (16-bit floats keep 11 bits: half a metre at a kilometre). Stored as their bits in
-/// an unsigned-integer texture: WebGL2 can render into `Rgba32Uint` without
-/// extensions, while `Rgba32Float` needs `EXT_color_buffer_float`.
-pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rgba32Uint;
+/// The G-buffer at AO resolution: linear view depth (distance in front of the camera,
+/// world units) as the bits of a 32-bit float in `x`, the world-space unit normal
+/// octahedral-encoded in two 16-bit snorms in `y` (`pack2x16snorm`; about 0.003 degrees
+/// lost). 8 bytes a pixel: every AO and blur tap reads this texture, and halving it from
+/// 16 bytes (normal and depth as four floats) made the AO passes 2-14 % cheaper
+/// (`ao_cost`, statue, 512 and 1024 pixels square, two rounds). Reading Bevy's prepass
+/// directly instead, with no copy pass, was no cheaper at half resolution and 6-10 %
+/// dearer at full (`Ssao::ultra()` at 1024: each tap linearises a device depth). 32-bit
+/// depth so kilometre scenes
+/// keep centimetre precision (16-bit floats keep 11 bits: half a metre at a kilometre).
+/// An unsigned-integer texture: WebGL2 can render into `Rg32Uint` without extensions.
+pub(crate) const GBUFFER_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 /// Ambient visibility in `[0, 1]`; 8 bits are plenty for a multiplier.
 pub(crate) const AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 /// The AO of a view marked [`AoFloatPrecision`]: 32-bit floats keep a NaN a NaN.

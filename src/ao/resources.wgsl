@@ -20,13 +20,30 @@ struct AoSettings {
 
 @group(0) @binding(3) var<uniform> ao: AoSettings;
 
-// The G-buffer as the passes after it read it (group 1): world normal and linear depth
-// as the bits of four floats (`GBUFFER_FORMAT` in `resources.rs` says why).
+// The G-buffer as the passes after it read it (group 1): linear depth as the bits of a
+// float in x, the world normal octahedral-encoded as two 16-bit snorms in y
+// (`GBUFFER_FORMAT` in `resources.rs` says why).
 @group(1) @binding(0) var gbuffer: texture_2d<u32>;
+
+// Inverse of `octahedral_encode` in `gbuffer.wgsl`: a unit vector from a point of the
+// octahedron unfolded onto [-1, 1]^2.
+fn octahedral_decode(e: vec2<f32>) -> vec3<f32> {
+    var n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+    let fold = max(-n.z, 0.0);
+    n.x += select(fold, -fold, n.x >= 0.0);
+    n.y += select(fold, -fold, n.y >= 0.0);
+    return normalize(n);
+}
 
 // World normal in xyz, linear depth in w.
 fn gbuffer_texel(pixel: vec2<i32>) -> vec4<f32> {
-    return bitcast<vec4<f32>>(textureLoad(gbuffer, pixel, 0));
+    let texel = textureLoad(gbuffer, pixel, 0);
+    return vec4(octahedral_decode(unpack2x16snorm(texel.y)), bitcast<f32>(texel.x));
+}
+
+// Linear depth alone: what the AO and blur taps read.
+fn gbuffer_depth(pixel: vec2<i32>) -> f32 {
+    return bitcast<f32>(textureLoad(gbuffer, pixel, 0).x);
 }
 
 // Top-left full-resolution prepass texel of an AO-resolution pixel.

@@ -1,6 +1,6 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
 #import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth, ao_view_position}
 
 
 // Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
@@ -10,8 +10,8 @@ const DEPTH_PRECISION: f32 = 1e-5;
 // Smaller one-sided change of linear depth from `pixel` along `axis`; a sky
 // neighbour gives no step on its side, and sky on both sides counts as no change.
 fn depth_step(pixel: vec2<i32>, axis: vec2<i32>, depth: f32, size: vec2<i32>) -> f32 {
-    let forward = gbuffer_texel(clamp(pixel + axis, vec2(0), size - 1)).w;
-    let backward = gbuffer_texel(clamp(pixel - axis, vec2(0), size - 1)).w;
+    let forward = gbuffer_depth(clamp(pixel + axis, vec2(0), size - 1));
+    let backward = gbuffer_depth(clamp(pixel - axis, vec2(0), size - 1));
     let f = select(abs(forward - depth), sky_depth(), is_sky(forward));
     let b = select(abs(backward - depth), sky_depth(), is_sky(backward));
     return select(min(f, b), 0.0, is_sky(min(f, b)));
@@ -63,7 +63,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
             continue;
         }
         let sample_pixel = clamp(vec2<i32>(uv * ao.ao_size), vec2(0), size - 1);
-        let scene_depth = gbuffer_texel(sample_pixel).w;
+        let scene_depth = gbuffer_depth(sample_pixel);
         if is_sky(scene_depth) {
             continue;
         }

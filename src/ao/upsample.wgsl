@@ -5,7 +5,7 @@
 #define_import_path bevy_npr_ssao::ao_upsample
 
 #import bevy_npr_ssao::prepass::{sky_depth, is_sky, linear_depth_from_device, prepass_depth}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel}
+#import bevy_npr_ssao::ao::{ao, gbuffer_depth}
 
 @group(2) @binding(0) var ao_texture: texture_2d<f32>;
 
@@ -37,7 +37,7 @@ fn applied_ao(target_pixel: vec2<i32>, local: vec2<f32>) -> f32 {
     for (var i = 0; i < 4; i++) {
         let offset = vec2(i & 1, i >> 1u);
         let p = clamp(base + offset, vec2(0), last);
-        let d = gbuffer_texel(p).w;
+        let d = gbuffer_depth(p);
         let value = textureLoad(ao_texture, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
         let difference = select(abs(d - depth) / max(depth, 1e-20), sky_depth(), is_sky(d));

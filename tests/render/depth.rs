@@ -225,3 +225,84 @@ fn gpu_depth_matches_the_cpu_twin_orthographic() {
         100.0,
     );
 }
+
+/// The G-buffer's normals (octahedral, two 16-bit numbers) against the sphere's
+/// analytic normals, on a sphere seen from behind and to the side, so that normals of
+/// both halves of the octahedron (world z < 0 folds over the diagonals, z > 0 does not)
+/// are on screen.
+#[test]
+fn gbuffer_normals_match_the_analytic_sphere() {
+    const RADIUS: f32 = 1.0;
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE).with_float_target();
+    renderer.app_mut().add_plugins(NprPlugin);
+    let target = renderer.target();
+    let camera = Transform::from_xyz(-3.0, 1.2, -0.9).looking_at(Vec3::ZERO, Vec3::Y);
+    let projection = perspective(0.1);
+    let world = renderer.app_mut().world_mut();
+    let sphere = world.resource_mut::<Assets<Mesh>>().add(
+        Sphere::new(RADIUS)
+            .mesh()
+            .ico(40)
+            .expect("ico(40) is valid"),
+    );
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    world.spawn((Mesh3d(sphere), MeshMaterial3d(material)));
+    world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        camera,
+        projection.clone(),
+        Ssao {
+            resolution: AoResolution::Full,
+            ..default()
+        },
+        NprDebugView::Normals,
+        Msaa::Off,
+    ));
+    let frame = renderer
+        .render()
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"));
+    let floats = frame.floats.expect("a float target reads back floats");
+
+    let p = clip_from_view(&projection);
+    let world_from_view = camera.to_matrix();
+    let (mut worst, mut compared, mut folded, mut unfolded) = (0.0f32, 0, 0, 0);
+    for y in 0..SIZE.y {
+        for x in 0..SIZE.x {
+            let ndc = Vec2::new(
+                (x as f32 + 0.5) / SIZE.x as f32 * 2.0 - 1.0,
+                1.0 - (y as f32 + 0.5) / SIZE.y as f32 * 2.0,
+            );
+            let start = world_from_view.transform_point3(view_position(ndc, 0.0, p));
+            let direction =
+                (world_from_view.transform_point3(view_position(ndc, 1.0, p)) - start).normalize();
+            // Ray-sphere hit; skip pixels within a few percent of the outline, where
+            // the mesh's facets and the analytic sphere cover different pixels.
+            let b = start.dot(direction);
+            let discriminant = b * b - (start.length_squared() - RADIUS * RADIUS);
+            if discriminant < 0.1 * RADIUS * RADIUS {
+                continue;
+            }
+            let hit = start + direction * (-b - discriminant.sqrt());
+            let expected = hit / RADIUS;
+            let gpu = floats[(y * SIZE.x + x) as usize].truncate();
+            worst = worst.max(gpu.distance(expected));
+            compared += 1;
+            folded += usize::from(expected.z < -0.2);
+            unfolded += usize::from(expected.z > 0.1);
+        }
+    }
+    println!(
+        "normals: {compared} pixels, {folded} with z < -0.2, {unfolded} with z > 0.1, worst distance {worst:.5}"
+    );
+    assert!(
+        compared > 400 && folded > 100 && unfolded > 100,
+        "too little sphere: {compared}, {folded}, {unfolded}"
+    );
+    // Bevy's prepass stores normals in 10 bits a component (about 0.002) and the mesh
+    // is facetted; the packing must add nothing visible on top.
+    assert!(worst < 0.01, "G-buffer normals off by {worst}");
+}
