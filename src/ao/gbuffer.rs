@@ -1,7 +1,7 @@
 //! The paper's stage 1: normals and depth as textures. Bevy's `DepthPrepass` and
 //! `NormalPrepass` render them; this pass gathers them at the AO resolution into one
-//! 128-bit texture (world normal, linear view depth, 32-bit floats) that the later passes read
-//! with one fetch per tap.
+//! 64-bit texture (linear view depth as a 32-bit float, the normal in two 16-bit
+//! numbers, see `GBUFFER_FORMAT`) that the later passes read with one fetch per tap.
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
