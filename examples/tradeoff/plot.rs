@@ -15,12 +15,16 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
     use plotters::prelude::*;
     // Tall enough for the legend's 17 rows.
     let (panel_w, panel_h) = (520u32, 680u32);
+    // At most three panels a row, so six scenes make a plot that can be read.
+    let columns = scenes.len().clamp(1, 3);
+    let rows = scenes.len().div_ceil(columns);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (panel_w * scenes.len() as u32, panel_h))
-            .into_drawing_area();
+        let root =
+            SVGBackend::with_string(&mut svg, (panel_w * columns as u32, panel_h * rows as u32))
+                .into_drawing_area();
         root.fill(&WHITE).unwrap();
-        let panels = root.split_evenly((1, scenes.len()));
+        let panels = root.split_evenly((rows, columns));
         // Only the variant of an estimator names a family; the horizon's counts here
         // are placeholders.
         let estimators = [AoMethod::Hemisphere, AoMethod::horizon(1, 1)];

@@ -320,13 +320,17 @@ impl Ssao {
     ];
 
     // The presets come from the measured trade of GPU time against error
-    // (`examples/tradeoff`, docs/tradeoff.md, four scenes at 320x240): at half
-    // resolution the horizon method is both cheaper and more accurate than the
-    // hemisphere at full resolution, so three presets use it. `high()`, horizon 4x4 at
-    // half resolution, beats Bevy's High on RMSE and SSIM on all four scenes at
-    // 0.23-0.39 of its time; `ultra()` is the most accurate on three of them.
-    // Temporal accumulation barely moved any point (what error is left is bias, not
-    // noise), so no preset turns it on.
+    // (`examples/tradeoff`, docs/tradeoff.md, six scenes at 320x240, and the presets
+    // alone at 1024x1024 in docs/1024/): at half resolution the horizon method is both
+    // cheaper and more accurate than the hemisphere at full resolution, so three presets
+    // use it. `high()`, horizon 4x4 at half resolution, beats Bevy's High on RMSE and
+    // SSIM on all six scenes at 0.23-0.37 of its time. Horizon 2x8 at the same cost is
+    // more accurate on five scenes (mean RMSE 0.076 vs 0.084) but worse on thin branches
+    // (0.109 vs 0.081), the forest's case, so `high()` keeps the smaller worst case.
+    // `ultra()` is horizon 2x8 at full resolution with the bilateral blur: as accurate
+    // as 4x8 (mean RMSE 0.068 vs 0.070, SSIM higher on every scene) at 0.81 of its
+    // time. Temporal accumulation barely moved any point (what error is left is bias,
+    // not noise), so no preset turns it on.
 
     /// Cheapest: the paper's hemisphere estimator, 16 samples at half resolution, the
     /// paper's 4x4 box blur.
@@ -361,14 +365,15 @@ impl Ssao {
         }
     }
 
-    /// The horizon method, 4 directions of 8 steps (64 reads) at full resolution, box
-    /// blur: the most accurate preset on the statue, the room and the pebbles (RMSE
-    /// 0.064, 0.046, 0.082 at 320x240); on thin branches `high()` is better (0.081 vs
-    /// 0.109: more steps find more thin occluders).
+    /// The horizon method, 2 directions of 8 steps (32 reads) at full resolution,
+    /// bilateral blur: the most accurate preset on five of six scenes (RMSE 0.045 on
+    /// the room, 0.054 on rocks and the open field at 320x240); on thin branches
+    /// `high()` is better (0.081 vs 0.110).
     pub const fn ultra() -> Self {
         Self {
-            method: AoMethod::horizon(4, 8),
+            method: AoMethod::horizon(2, 8),
             resolution: AoResolution::Full,
+            blur: AoBlur::bilateral(),
             ..Self::high()
         }
     }
