@@ -205,7 +205,11 @@ fn camera_settings(
         ui.horizontal(|ui| {
             for (name, preset) in Ssao::PRESETS {
                 if ui.button(name).clicked() {
-                    *ssao = preset;
+                    // A preset sets the quality; the tint is a look, kept.
+                    *ssao = Ssao {
+                        tint: ssao.tint,
+                        ..preset
+                    };
                 }
             }
         });
@@ -216,6 +220,10 @@ fn camera_settings(
         );
         ui.add(egui::Slider::new(&mut ssao.intensity, 0.0..=4.0).text("intensity"));
         ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
+        ui.horizontal(|ui| {
+            color_button(ui, &mut ssao.tint);
+            ui.label("tint");
+        });
         let mut horizon = matches!(ssao.method, AoMethod::Horizon { .. });
         ui.horizontal(|ui| {
             ui.radio_value(&mut horizon, false, "hemisphere");
@@ -343,13 +351,18 @@ fn camera_settings(
     }
 }
 
+/// A colour button editing `color` (sRGB with alpha).
+fn color_button(ui: &mut egui::Ui, color: &mut Color) {
+    let mut rgba = color.to_srgba().to_f32_array();
+    if ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed() {
+        *color = Color::srgba(rgba[0], rgba[1], rgba[2], rgba[3]);
+    }
+}
+
 fn line_style(ui: &mut egui::Ui, enabled: &mut bool, color: &mut Color, width: &mut f32) {
     ui.horizontal(|ui| {
         ui.checkbox(enabled, "on");
-        let mut rgba = color.to_srgba().to_f32_array();
-        if ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed() {
-            *color = Color::srgba(rgba[0], rgba[1], rgba[2], rgba[3]);
-        }
+        color_button(ui, color);
         ui.add(egui::Slider::new(width, 0.0..=Outlines::MAX_WIDTH).text("width"));
     });
 }

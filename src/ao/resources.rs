@@ -229,6 +229,8 @@ pub struct AoSettingsUniform {
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,
+    /// [`Ssao::tint`], linear RGB (alpha unused).
+    tint: Vec4,
     noise: [Vec4; 16],
     kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
 }
@@ -277,6 +279,7 @@ impl AoSettingsUniform {
             blur_spatial_sigma: (blur_radius as f32 * 0.5).max(MIN_SPATIAL_SIGMA),
             depth_sigma,
             normal_sigma,
+            tint: ssao.tint.to_linear().to_vec4(),
             noise,
             kernel,
         }

@@ -14,6 +14,8 @@ struct AoSettings {
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,
+    // The colour full occlusion darkens towards (linear RGB).
+    tint: vec4<f32>,
     noise: array<vec4<f32>, 16>,
     kernel: array<vec4<f32>, #{MAX_SAMPLES}>,
 }

@@ -30,8 +30,9 @@ use crate::validation::{Fixes, Sanitize};
 /// (`2 * directions * steps` with [`AoMethod::Horizon`]),
 /// one or two blur passes, and one blended fullscreen pass over the colour target.
 /// At [`AoResolution::Half`] the first three run on a quarter of the pixels.
-/// Textures at the AO resolution: one 128-bit G-buffer (normal + linear depth)
+/// Textures at the AO resolution: one 64-bit G-buffer (linear depth + packed normal)
 /// and two or three `R8Unorm` AO textures. Cameras without this component pay nothing.
+/// A `tint` costs nothing: the composite blends a colour either way.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(DepthPrepass, NormalPrepass)]
@@ -57,6 +58,11 @@ pub struct Ssao {
     pub resolution: AoResolution,
     /// How the noisy AO is smoothed before it is applied.
     pub blur: AoBlur,
+    /// The colour full occlusion darkens towards: the lit colour is multiplied by
+    /// `mix(tint, white, visibility)`, per channel. Black (the default) is the paper's
+    /// plain darkening; a cool blue makes creases read as painted shade instead of
+    /// dirt. Alpha is ignored.
+    pub tint: Color,
 }
 
 /// Temporal accumulation of a camera's AO: off unless this component is on the camera
@@ -362,6 +368,7 @@ impl Ssao {
             method: AoMethod::horizon(4, 4),
             resolution: AoResolution::Half,
             blur: AoBlur::Box,
+            tint: Color::BLACK,
         }
     }
 
@@ -414,6 +421,7 @@ impl Sanitize for Ssao {
         fixes.count("samples", &mut out.samples, 1, Self::MAX_SAMPLES);
         out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
+        fixes.color("tint", &mut out.tint, defaults.tint);
         (out, fixes.0)
     }
 }
@@ -450,6 +458,7 @@ mod tests {
                 depth_sigma: 0.0,
                 normal_sigma: f32::NAN,
             },
+            tint: Color::linear_rgb(f32::NAN, 0.2, 0.3),
         };
         let (fixed, fields) = wild.sanitized();
         assert_eq!(
@@ -463,9 +472,11 @@ mod tests {
                 "method.steps",
                 "blur.radius",
                 "blur.depth_sigma",
-                "blur.normal_sigma"
+                "blur.normal_sigma",
+                "tint"
             ]
         );
+        assert_eq!(fixed.tint.to_linear(), Color::BLACK.to_linear());
         // Not a number: the default.
         assert_eq!(fixed.radius, 0.5);
         assert_eq!(fixed.bias, 0.05);

@@ -113,3 +113,64 @@ fn bevy_ssao_debug_view_shows_bevys_own_ao() {
         "Bevy's AO: corner {corner_ao}, open floor {open_ao}"
     );
 }
+
+/// Mean linear RGB of the pixels within `radius` of `center`.
+fn mean_rgb(frame: &Frame, center: UVec2, radius: u32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    let mut count = 0.0;
+    for y in center.y.saturating_sub(radius)..=(center.y + radius).min(frame.size.y - 1) {
+        for x in center.x.saturating_sub(radius)..=(center.x + radius).min(frame.size.x - 1) {
+            let [r, g, b, _] = frame.pixel(x, y);
+            sum += Vec3::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b));
+            count += 1.0;
+        }
+    }
+    sum / count
+}
+
+/// `Ssao::tint`: occlusion darkens towards the tint, so the crease of a grey scene
+/// turns blue, while open floor (visibility 1) keeps its colour.
+#[test]
+fn tint_moves_occluded_hue_towards_the_tint() {
+    let view = corner_view();
+    let lit = |tint: Color| {
+        render_scene(
+            SIZE,
+            view,
+            true,
+            |world| spawn_box_on_plane(world, 1.0, true),
+            |camera| {
+                camera.insert(Ssao { tint, ..default() });
+            },
+        )
+    };
+    let plain = lit(Color::BLACK);
+    let tinted = lit(Color::srgb(0.1, 0.25, 0.9));
+    tinted.save_png(out_path("ssao_tint")).unwrap();
+    let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
+    let open = view.project(Vec3::new(1.8, 0.0, 2.0), SIZE);
+    let blueness = |c: Vec3| c.z / (c.x + c.y + c.z).max(1e-6);
+    let (plain_corner, tinted_corner) = (mean_rgb(&plain, corner, 1), mean_rgb(&tinted, corner, 1));
+    let (plain_open, tinted_open) = (mean_rgb(&plain, open, 2), mean_rgb(&tinted, open, 2));
+    println!(
+        "crease blueness {:.3} -> {:.3}; open floor {plain_open} -> {tinted_open}",
+        blueness(plain_corner),
+        blueness(tinted_corner)
+    );
+    // The grey scene's crease is grey without a tint and blue with one.
+    assert!(
+        blueness(plain_corner) < 0.36,
+        "untinted crease {plain_corner}"
+    );
+    assert!(
+        blueness(tinted_corner) > blueness(plain_corner) + 0.1,
+        "tinted crease {tinted_corner} vs {plain_corner}"
+    );
+    // Still shade: not brighter than the open floor.
+    assert!(tinted_corner.element_sum() < tinted_open.element_sum());
+    // Open floor: the same colour within 2/255 a channel.
+    assert!(
+        (tinted_open - plain_open).abs().max_element() < 2.0 / 255.0,
+        "open floor {plain_open} -> {tinted_open}"
+    );
+}
