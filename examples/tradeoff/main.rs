@@ -15,7 +15,7 @@
 //!
 //! The GPU times do not depend on the build profile (they are the adapter's); the
 //! reference's ray casts run in `obvhs`, which the dev profile builds optimised, so
-//! the tests' build serves (the full sweep, four scenes of 131 points, takes about 22
+//! the tests' build serves (the full sweep, six scenes of 131 points, takes about 29
 //! minutes on 2 cores with Mesa's llvmpipe).
 //!
 //! `sweep` measures the points, `report` writes (and reads back) the CSV and writes

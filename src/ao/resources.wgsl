@@ -37,7 +37,7 @@ fn octahedral_decode(e: vec2<f32>) -> vec3<f32> {
     return normalize(n);
 }
 
-// World normal in xyz, linear depth in w.
+// World normal in xyz (decoded), linear depth in w.
 fn gbuffer_texel(pixel: vec2<i32>) -> vec4<f32> {
     let texel = textureLoad(gbuffer, pixel, 0);
     return vec4(octahedral_decode(unpack2x16snorm(texel.y)), bitcast<f32>(texel.x));

@@ -61,7 +61,7 @@ pub struct Ssao {
     /// The colour full occlusion darkens towards: the lit colour is multiplied by
     /// `mix(tint, white, visibility)`, per channel. Black (the default) is the paper's
     /// plain darkening; a cool blue makes creases read as painted shade instead of
-    /// dirt. Alpha is ignored.
+    /// dirt. Channels clamp to `0..=1`; alpha is ignored.
     pub tint: Color,
 }
 
@@ -397,7 +397,9 @@ impl Ssao {
 /// A radius, intensity or bias that is not a number falls back to [`Ssao::high`]'s;
 /// out of range, it clamps: the radius to at least [`Ssao::MIN_RADIUS`], the
 /// intensity to at least 0, the bias to `0..=1`; the sample count to `1..=256`, the
-/// horizon method's directions to `1..=16` and steps to `1..=32`.
+/// horizon method's directions to `1..=16` and steps to `1..=32`; a tint with a
+/// channel that is not a number falls back to black, and its channels clamp to `0..=1`
+/// (above 1 it would brighten creases).
 impl Sanitize for Ssao {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
         let defaults = Self::high();
@@ -422,6 +424,18 @@ impl Sanitize for Ssao {
         out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
         fixes.color("tint", &mut out.tint, defaults.tint);
+        // Occlusion darkens: a tint channel above 1 would brighten creases.
+        let tint = out.tint.to_linear();
+        if tint.red > 1.0 || tint.green > 1.0 || tint.blue > 1.0 {
+            out.tint = LinearRgba::new(
+                tint.red.min(1.0),
+                tint.green.min(1.0),
+                tint.blue.min(1.0),
+                tint.alpha,
+            )
+            .into();
+            fixes.0.push("tint");
+        }
         (out, fixes.0)
     }
 }
@@ -477,6 +491,17 @@ mod tests {
             ]
         );
         assert_eq!(fixed.tint.to_linear(), Color::BLACK.to_linear());
+        // A tint brighter than white would lighten creases: clamped.
+        let bright = Ssao {
+            tint: Color::linear_rgb(2.0, 0.5, 0.0),
+            ..default()
+        };
+        let (bright_fixed, bright_fields) = bright.sanitized();
+        assert_eq!(bright_fields, ["tint"]);
+        assert_eq!(
+            bright_fixed.tint.to_linear(),
+            LinearRgba::rgb(1.0, 0.5, 0.0)
+        );
         // Not a number: the default.
         assert_eq!(fixed.radius, 0.5);
         assert_eq!(fixed.bias, 0.05);
