@@ -9,6 +9,7 @@
 //! cargo run --example statue
 //! cargo run --example statue -- --screenshot statue.png --size 512x512 --debug-view raw-ao
 //! cargo run --example statue -- --screenshot figure.png --figure
+//! cargo run --example statue -- --screenshot tint.png --ao-tint 0.15,0.25,0.6
 //! ```
 
 #[path = "common/mod.rs"]
@@ -36,6 +37,21 @@ struct Args {
     /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
     #[arg(long)]
     standard_material: bool,
+    /// Occlusion darkens towards this sRGB colour (`Ssao::tint`), e.g. 0.15,0.25,0.6.
+    #[arg(long, value_parser = parse_rgb)]
+    ao_tint: Option<Color>,
+}
+
+/// An sRGB colour written `r,g,b`, each in `0..=1`.
+fn parse_rgb(text: &str) -> Result<Color, String> {
+    let channels: Vec<f32> = text
+        .split(',')
+        .map(|c| c.trim().parse::<f32>().map_err(|e| format!("{c:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match channels[..] {
+        [r, g, b] => Ok(Color::srgb(r, g, b)),
+        _ => Err(format!("three channels r,g,b, not {}", channels.len())),
+    }
 }
 
 fn main() {
@@ -65,7 +81,10 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
             Camera3d::default(),
             Name::new("statue camera"),
             camera(),
-            Ssao::high(),
+            Ssao {
+                tint: args.ao_tint.unwrap_or(Color::BLACK),
+                ..Ssao::high()
+            },
             Outlines::default(),
         ));
         return;
