@@ -65,11 +65,25 @@ impl Fixes {
 
     /// A colour by the rule of [`Sanitize`]; colour channels may exceed 1 (HDR).
     pub fn color(&mut self, name: &'static str, value: &mut Color, default: Color) {
+        self.color_up_to(name, value, default, f32::MAX);
+    }
+
+    /// A colour by the rule of [`Sanitize`] whose channels stay within `0..=1`.
+    pub fn unit_color(&mut self, name: &'static str, value: &mut Color, default: Color) {
+        self.color_up_to(name, value, default, 1.0);
+    }
+
+    fn color_up_to(&mut self, name: &'static str, value: &mut Color, default: Color, hi: f32) {
         let linear = value.to_linear();
         let channels = linear.to_f32_array();
         let fixed = if channels.iter().all(|c| c.is_finite()) {
             let [r, g, b, a] = channels;
-            LinearRgba::new(r.max(0.0), g.max(0.0), b.max(0.0), a.clamp(0.0, 1.0))
+            LinearRgba::new(
+                r.clamp(0.0, hi),
+                g.clamp(0.0, hi),
+                b.clamp(0.0, hi),
+                a.clamp(0.0, 1.0),
+            )
         } else {
             default.to_linear()
         };

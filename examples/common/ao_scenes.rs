@@ -114,14 +114,14 @@ fn spawn_cuboid(
     ));
 }
 
-/// An 8x8 floor and a sun (AO does not need the light; the scene is also viewable);
-/// returns the white material.
-fn spawn_floor_and_sun(world: &mut World) -> MeshMaterial3d<StandardMaterial> {
+/// A square floor `side` wide and a sun (AO does not need the light; the scene is
+/// also viewable); returns the white material.
+fn spawn_floor_and_sun(world: &mut World, side: f32) -> MeshMaterial3d<StandardMaterial> {
     let material = white(world);
     spawn_cuboid(
         world,
         &material,
-        Vec3::new(8.0, 0.1, 8.0),
+        Vec3::new(side, 0.1, side),
         Vec3::new(0.0, -0.05, 0.0),
     );
     world.spawn((
@@ -134,7 +134,7 @@ fn spawn_floor_and_sun(world: &mut World) -> MeshMaterial3d<StandardMaterial> {
 /// A corner of a room (floor and two walls) with a box against one wall and a
 /// staircase in the corner: inner corners, step noses, a box-floor crease.
 pub fn spawn_room(world: &mut World) {
-    let material = spawn_floor_and_sun(world);
+    let material = spawn_floor_and_sun(world, 8.0);
     spawn_cuboid(
         world,
         &material,
@@ -168,7 +168,7 @@ pub fn spawn_room(world: &mut World) {
 /// A dense tangle of thin branches over a floor, like the forest's: thin occluders a
 /// screen-space method sees only from one side.
 pub fn spawn_branches(world: &mut World) {
-    let material = spawn_floor_and_sun(world);
+    let material = spawn_floor_and_sun(world, 8.0);
     let branch = world
         .resource_mut::<Assets<Mesh>>()
         .add(Cylinder::new(0.04, 1.6).mesh().resolution(10));
@@ -202,7 +202,7 @@ pub fn spawn_branches(world: &mut World) {
 /// counts what hides behind the body (in screen space) darkens too far, and one that
 /// tolerates the steep depth change along the body's lower edge leaves it white.
 pub fn spawn_pebbles(world: &mut World) {
-    let material = spawn_floor_and_sun(world);
+    let material = spawn_floor_and_sun(world, 8.0);
     let mut meshes = world.resource_mut::<Assets<Mesh>>();
     let bodies = [
         (
@@ -285,7 +285,7 @@ fn rock_mesh(subdivisions: u32) -> Mesh {
 /// relief finer than the AO radius, so every pixel has occluders close by, and the
 /// creases between rock and floor are ragged.
 pub fn spawn_rocks(world: &mut World) {
-    let material = spawn_floor_and_sun(world);
+    let material = spawn_floor_and_sun(world, 8.0);
     let rock = world.resource_mut::<Assets<Mesh>>().add(rock_mesh(60));
     let placements = [
         (
@@ -312,17 +312,7 @@ pub fn spawn_rocks(world: &mut World) {
 /// the AO radius less than one: the estimators' screen-space footprint collapses
 /// there, and the open floor between the objects must stay white.
 pub fn spawn_field(world: &mut World) {
-    let material = white(world);
-    spawn_cuboid(
-        world,
-        &material,
-        Vec3::new(240.0, 0.1, 240.0),
-        Vec3::new(0.0, -0.05, 0.0),
-    );
-    world.spawn((
-        DirectionalLight::default(),
-        Transform::from_xyz(2.0, 5.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
+    let material = spawn_floor_and_sun(world, 240.0);
     let mut meshes = world.resource_mut::<Assets<Mesh>>();
     let trunk = meshes.add(Cylinder::new(0.15, 3.0).mesh().resolution(12));
     let crown = meshes.add(Sphere::new(1.2).mesh().ico(3).expect("ico(3) is valid"));

@@ -423,19 +423,8 @@ impl Sanitize for Ssao {
         fixes.count("samples", &mut out.samples, 1, Self::MAX_SAMPLES);
         out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
-        fixes.color("tint", &mut out.tint, defaults.tint);
         // Occlusion darkens: a tint channel above 1 would brighten creases.
-        let tint = out.tint.to_linear();
-        if tint.red > 1.0 || tint.green > 1.0 || tint.blue > 1.0 {
-            out.tint = LinearRgba::new(
-                tint.red.min(1.0),
-                tint.green.min(1.0),
-                tint.blue.min(1.0),
-                tint.alpha,
-            )
-            .into();
-            fixes.0.push("tint");
-        }
+        fixes.unit_color("tint", &mut out.tint, defaults.tint);
         (out, fixes.0)
     }
 }

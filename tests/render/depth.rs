@@ -75,20 +75,24 @@ fn expected_depths(camera: Transform, projection: &Projection, floor_size: f32) 
     out
 }
 
-/// The G-buffer's linear depth of every pixel, read back as floats.
-fn gpu_depths(camera: Transform, projection: Projection, floor_size: f32) -> Vec<f32> {
+/// What the debug view `view` shows of the G-buffer, read back as raw floats, for
+/// one `mesh` (plain material) seen by a full-resolution, MSAA-off camera.
+fn gbuffer_floats(
+    mesh: Mesh,
+    camera: Transform,
+    projection: Projection,
+    view: NprDebugView,
+) -> Vec<Vec4> {
     let _gpu = gpu_lock();
     let mut renderer = renderer(SIZE).with_float_target();
     renderer.app_mut().add_plugins(NprPlugin);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
-    let floor = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Plane3d::default().mesh().size(floor_size, floor_size));
+    let mesh = world.resource_mut::<Assets<Mesh>>().add(mesh);
     let material = world
         .resource_mut::<Assets<StandardMaterial>>()
         .add(StandardMaterial::default());
-    world.spawn((Mesh3d(floor), MeshMaterial3d(material)));
+    world.spawn((Mesh3d(mesh), MeshMaterial3d(material)));
     world.spawn((
         Camera3d::default(),
         RenderTarget::Image(target.into()),
@@ -99,15 +103,23 @@ fn gpu_depths(camera: Transform, projection: Projection, floor_size: f32) -> Vec
             resolution: AoResolution::Full,
             ..default()
         },
-        NprDebugView::Depth,
+        view,
         // With MSAA the G-buffer holds sample 0, a fraction of a pixel off its centre.
         Msaa::Off,
     ));
     let frame = renderer
         .render()
         .unwrap_or_else(|e| panic!("headless render failed: {e}"));
-    let floats = frame.floats.expect("a float target reads back floats");
-    floats.iter().map(|p| p.x).collect()
+    frame.floats.expect("a float target reads back floats")
+}
+
+/// The G-buffer's linear depth of every pixel, read back as floats.
+fn gpu_depths(camera: Transform, projection: Projection, floor_size: f32) -> Vec<f32> {
+    let floor = Mesh::from(Plane3d::default().mesh().size(floor_size, floor_size));
+    gbuffer_floats(floor, camera, projection, NprDebugView::Depth)
+        .iter()
+        .map(|p| p.x)
+        .collect()
 }
 
 fn check(name: &str, camera: Transform, projection: Projection, floor_size: f32) {
@@ -233,39 +245,13 @@ fn gpu_depth_matches_the_cpu_twin_orthographic() {
 #[test]
 fn gbuffer_normals_match_the_analytic_sphere() {
     const RADIUS: f32 = 1.0;
-    let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE).with_float_target();
-    renderer.app_mut().add_plugins(NprPlugin);
-    let target = renderer.target();
     let camera = Transform::from_xyz(-3.0, 1.2, -0.9).looking_at(Vec3::ZERO, Vec3::Y);
     let projection = perspective(0.1);
-    let world = renderer.app_mut().world_mut();
-    let sphere = world.resource_mut::<Assets<Mesh>>().add(
-        Sphere::new(RADIUS)
-            .mesh()
-            .ico(40)
-            .expect("ico(40) is valid"),
-    );
-    let material = world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::default());
-    world.spawn((Mesh3d(sphere), MeshMaterial3d(material)));
-    world.spawn((
-        Camera3d::default(),
-        RenderTarget::Image(target.into()),
-        camera,
-        projection.clone(),
-        Ssao {
-            resolution: AoResolution::Full,
-            ..default()
-        },
-        NprDebugView::Normals,
-        Msaa::Off,
-    ));
-    let frame = renderer
-        .render()
-        .unwrap_or_else(|e| panic!("headless render failed: {e}"));
-    let floats = frame.floats.expect("a float target reads back floats");
+    let sphere = Sphere::new(RADIUS)
+        .mesh()
+        .ico(40)
+        .expect("ico(40) is valid");
+    let floats = gbuffer_floats(sphere, camera, projection.clone(), NprDebugView::Normals);
 
     let p = clip_from_view(&projection);
     let world_from_view = camera.to_matrix();

@@ -527,49 +527,24 @@ fn degenerate_mesh() -> Mesh {
     .with_inserted_indices(Indices::U32((0..9).collect()))
 }
 
+/// Our warnings for the fields of `settings` (named `name`) that are out of range.
+fn warnings_for<S: Sanitize>(name: &str, settings: Option<&S>) -> Vec<String> {
+    settings.map_or(Vec::new(), |s| {
+        s.sanitized()
+            .1
+            .iter()
+            .map(|f| format!("{name}::{f} is out of range"))
+            .collect()
+    })
+}
+
 /// The fields a case gets wrong, as our warnings name them.
 fn expected_warnings(case: &Case) -> Vec<String> {
-    let mut expected: Vec<String> = Vec::new();
-    if let Some(ssao) = &case.ssao {
-        expected.extend(
-            ssao.sanitized()
-                .1
-                .iter()
-                .map(|f| format!("Ssao::{f} is out of range")),
-        );
-    }
-    if let Some(temporal) = &case.temporal {
-        expected.extend(
-            temporal
-                .sanitized()
-                .1
-                .iter()
-                .map(|f| format!("TemporalAo::{f} is out of range")),
-        );
-    }
-    if let Some(outlines) = &case.outlines {
-        expected.extend(
-            outlines
-                .sanitized()
-                .1
-                .iter()
-                .map(|f| format!("Outlines::{f} is out of range")),
-        );
-    }
-    expected.extend(
-        case.toon
-            .sanitized()
-            .1
-            .iter()
-            .map(|f| format!("ToonShading::{f} is out of range")),
-    );
-    expected.extend(
-        case.light
-            .sanitized()
-            .1
-            .iter()
-            .map(|f| format!("ToonLight::{f} is out of range")),
-    );
+    let mut expected = warnings_for("Ssao", case.ssao.as_ref());
+    expected.extend(warnings_for("TemporalAo", case.temporal.as_ref()));
+    expected.extend(warnings_for("Outlines", case.outlines.as_ref()));
+    expected.extend(warnings_for("ToonShading", Some(&case.toon)));
+    expected.extend(warnings_for("ToonLight", Some(&case.light)));
     expected.extend(case.also_warns.iter().map(|w| w.to_string()));
     expected
 }
