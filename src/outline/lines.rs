@@ -126,12 +126,19 @@ enum OutlinePass {
     Distance {
         radius: u32,
     },
-    /// Onto the main texture, whose format varies (HDR or not).
+    /// Onto the main texture, whose format varies (HDR or not), from the horizontal
+    /// distances (`direct: false`) or straight from the edge flags.
     Lines {
         format: TextureFormat,
         radius: u32,
+        direct: bool,
     },
 }
+
+/// Search radii up to this draw the lines straight from the edge flags, in one pass of
+/// (2r + 1)^2 reads; wider lines take the separable two passes (2 (2r + 1) reads). At
+/// the default widths (radius 1) the direct pass is the cheaper (`forest --bench`).
+const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
 
 impl SpecializedRenderPipeline for OutlinePipeline {
     type Key = (OutlinePass, PrepassKey);
@@ -156,9 +163,17 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 radius_def(radius),
                 ColorTargetState::from(DISTANCE_FORMAT),
             ),
-            OutlinePass::Lines { format, radius } => (
+            OutlinePass::Lines {
+                format,
+                radius,
+                direct,
+            } => (
                 "npr_outline_lines_pipeline",
-                "draw_lines",
+                if direct {
+                    "draw_lines_direct"
+                } else {
+                    "draw_lines"
+                },
                 vec![view, texture_layout()],
                 radius_def(radius),
                 ColorTargetState {
@@ -173,9 +188,14 @@ impl SpecializedRenderPipeline for OutlinePipeline {
     }
 }
 
-/// The pipelines of one view's three outline passes.
+/// The pipelines of one view's outline passes: the horizontal distances only for
+/// lines wider than the direct pass draws.
 #[derive(Component)]
-pub struct OutlinePipelineIds([CachedRenderPipelineId; 3]);
+pub struct OutlinePipelineIds {
+    edges: CachedRenderPipelineId,
+    distance: Option<CachedRenderPipelineId>,
+    lines: CachedRenderPipelineId,
+}
 
 fn prepare_outline_pipelines(
     mut commands: Commands,
@@ -187,16 +207,18 @@ fn prepare_outline_pipelines(
     for (entity, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
         let radius = outlines.0.search_radius();
-        let passes = [
-            OutlinePass::Edges,
-            OutlinePass::Distance { radius },
-            OutlinePass::Lines {
+        let direct = radius <= DIRECT_SEARCH_MAX_RADIUS;
+        let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
+        let ids = OutlinePipelineIds {
+            edges: specialize(OutlinePass::Edges),
+            distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
+            lines: specialize(OutlinePass::Lines {
                 format: target.main_texture_format(),
                 radius,
-            },
-        ];
-        let ids = passes.map(|pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key)));
-        commands.entity(entity).insert(OutlinePipelineIds(ids));
+                direct,
+            }),
+        };
+        commands.entity(entity).insert(ids);
     }
 }
 
@@ -309,10 +331,16 @@ fn outline_node(
     mut ctx: RenderContext,
 ) {
     let (camera, target, textures, bind_groups, ids, view_offset) = view.into_inner();
-    let [Some(edges), Some(horizontal), Some(lines)] =
-        ids.0.map(|id| pipeline_cache.get_render_pipeline(id))
-    else {
+    let pipeline = |id| pipeline_cache.get_render_pipeline(id);
+    let (Some(edges), Some(lines)) = (pipeline(ids.edges), pipeline(ids.lines)) else {
         return;
+    };
+    let distance = match ids.distance {
+        Some(id) => match pipeline(id) {
+            Some(distance) => Some(distance),
+            None => return,
+        },
+        None => None,
     };
     let view_group = (&bind_groups.view, &[view_offset.offset][..]);
     let diagnostics = ctx.diagnostic_recorder();
@@ -325,13 +353,19 @@ fn outline_node(
         edges,
         &[view_group],
     );
-    draw_fullscreen(
-        ctx.command_encoder(),
-        "npr_outline_distance",
-        &textures.distance.default_view,
-        horizontal,
-        &[view_group, (&bind_groups.edges, &[])],
-    );
+    let lines_input = match distance {
+        Some(distance) => {
+            draw_fullscreen(
+                ctx.command_encoder(),
+                "npr_outline_distance",
+                &textures.distance.default_view,
+                distance,
+                &[view_group, (&bind_groups.edges, &[])],
+            );
+            &bind_groups.distance
+        }
+        None => &bind_groups.edges,
+    };
     // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
     // anti-aliased by their coverage ramp.
     draw_over_view(
@@ -340,7 +374,7 @@ fn outline_node(
         target.get_unsampled_color_attachment(),
         camera.viewport.as_ref(),
         lines,
-        &[view_group, (&bind_groups.distance, &[])],
+        &[view_group, (lines_input, &[])],
     );
     span.end(ctx.command_encoder());
 }

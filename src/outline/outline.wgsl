@@ -25,6 +25,8 @@ const SKY_JUMP: f32 = 1.0e4;
 // Horizontal distance stored when no edge is within the search radius: the largest
 // an 8-bit texel holds (distances are whole pixels, at most 32).
 const NO_EDGE: f32 = 255.0;
+// The depth `depth_or_outside` gives a pixel beyond the viewport (depths are >= 0).
+const OUTSIDE: f32 = -1.0;
 
 fn viewport_size() -> vec2<i32> {
     return max(vec2<i32>(view.viewport.zw), vec2(1));
@@ -54,86 +56,111 @@ fn screen_linear(d: f32) -> f32 {
     return select(d, 1.0 / d, is_perspective());
 }
 
-// How much farther the pixel at `local + step` is than the plane through `local` and
-// `local - step` predicts, relative to this pixel's depth (0.1 = 10 % farther). Zero on
-// any plane, however grazing; large where a surface ends in front of another.
-fn farther_jump(local: vec2<i32>, step: vec2<i32>, depth: f32) -> f32 {
-    let next_pixel = local + step;
-    if !inside(next_pixel) {
+// A pixel's depth read once: (linear depth, `screen_linear` of it); the depth is
+// `OUTSIDE` for a pixel beyond the viewport.
+fn tap(local: vec2<i32>) -> vec2<f32> {
+    let depth = select(OUTSIDE, depth_at(local), inside(local));
+    return vec2(depth, screen_linear(depth));
+}
+
+fn is_outside(depth: f32) -> bool {
+    return depth < OUTSIDE * 0.5;
+}
+
+// How much farther `next` (the tap one step away) is than the plane through this
+// pixel (`centre`) and `behind` (one step the other way) predicts, relative to this
+// pixel's depth (0.1 = 10 % farther). Zero on any plane, however grazing; large where a
+// surface ends in front of another.
+fn farther_jump(centre: vec2<f32>, next: vec2<f32>, behind: vec2<f32>) -> f32 {
+    if is_outside(next.x) {
         return 0.0;
     }
-    let next = depth_at(next_pixel);
-    if is_sky(next) {
+    if is_sky(next.x) {
         return SKY_JUMP;
     }
-    let s0 = screen_linear(depth);
-    var predicted = s0;
-    let behind_pixel = local - step;
-    if inside(behind_pixel) {
-        let behind = depth_at(behind_pixel);
-        if !is_sky(behind) {
-            predicted = 2.0 * s0 - screen_linear(behind);
-        }
-    }
-    let jump = (predicted - screen_linear(next)) / max(abs(s0), 1e-30);
+    let behind_surface = !is_outside(behind.x) && !is_sky(behind.x);
+    let predicted = select(centre.y, 2.0 * centre.y - behind.y, behind_surface);
+    let jump = (predicted - next.y) / max(abs(centre.y), 1e-30);
     // 1/d falls with distance, d grows.
     return clamp(select(-jump, jump, is_perspective()), -SKY_JUMP, SKY_JUMP);
 }
 
-// (ridge, valley) flags of the crease between `local` and `local + axis`.
-fn crease(local: vec2<i32>, axis: vec2<i32>, depth: f32, normal: vec3<f32>, position: vec3<f32>) -> vec2<f32> {
-    let other = local + axis;
-    if !inside(other) {
-        return vec2(0.0);
-    }
-    let other_depth = depth_at(other);
-    if is_sky(other_depth) {
-        return vec2(0.0);
-    }
+// (ridge, valley) flags of the crease between this pixel (`local`) and its neighbour
+// one step along `axis`: `jump` is `farther_jump` from here to the neighbour. Normals
+// stay in world space: the crease's angle and whether the normals spread apart along
+// the surface do not depend on the frame they are told in. The cheap tests come first:
+// on most pixels the normals agree and the far tap and positions are never needed.
+fn crease(
+    local: vec2<i32>, axis: vec2<i32>, centre: vec2<f32>, normal: vec3<f32>, jump: f32,
+    other_tap: vec2<f32>,
+) -> vec2<f32> {
     // A depth jump between the two is a silhouette, not a crease.
     let jump_limit = settings.edge_thresholds.x;
-    if abs(farther_jump(local, axis, depth)) > jump_limit
-        || abs(farther_jump(other, -axis, other_depth)) > jump_limit {
+    if is_outside(other_tap.x) || is_sky(other_tap.x) || abs(jump) > jump_limit {
         return vec2(0.0);
     }
-    let other_normal = normal_at(other);
+    let other = local + axis;
+    let other_normal = world_normal(vec2<i32>(view.viewport.xy) + other);
     let cosine = dot(normal, other_normal);
-    let other_position = view_position(ndc_of_pixel(vec2<f32>(other), vec2<f32>(viewport_size())), other_depth);
+    let sharp = vec2(settings.line_widths.y > 0.0, settings.line_widths.z > 0.0)
+        & (vec2(cosine) < settings.edge_thresholds.yz);
+    if !any(sharp) || abs(farther_jump(other_tap, centre, tap(other + axis))) > jump_limit {
+        return vec2(0.0);
+    }
+    let size = vec2<f32>(viewport_size());
+    let position = view_position(ndc_of_pixel(vec2<f32>(local), size), centre.x);
+    let other_position = view_position(ndc_of_pixel(vec2<f32>(other), size), other_tap.x);
+    let along = (view.world_from_view * vec4(other_position - position, 0.0)).xyz;
     // Convex when the normals spread apart along the surface.
-    let convex = dot(other_normal - normal, other_position - position) > 0.0;
-    let ridge = convex && settings.line_widths.y > 0.0 && cosine < settings.edge_thresholds.y;
-    let valley = !convex && settings.line_widths.z > 0.0 && cosine < settings.edge_thresholds.z;
-    return vec2(select(0.0, 1.0, ridge), select(0.0, 1.0, valley));
+    let convex = dot(other_normal - normal, along) > 0.0;
+    return select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));
 }
 
 // Pass 1, into a viewport-sized texture: (silhouette, ridge, valley) flags. A silhouette
 // is flagged on the nearer side only and a crease on one side only, so every edge is
-// one pixel wide before widening.
+// one pixel wide before widening. Reads five depths (this pixel and its four
+// neighbours) and the normals of this pixel and the ones right of and below it, each
+// once; and where a crease is sharp enough, the depth one more step on.
 @fragment
 fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    let depth = depth_at(local);
-    if is_sky(depth) {
+    let centre = tap(local);
+    if is_sky(centre.x) {
         return vec4(0.0);
     }
+    let right = tap(local + vec2(1, 0));
+    let left = tap(local - vec2(1, 0));
+    let down = tap(local + vec2(0, 1));
+    let up = tap(local - vec2(0, 1));
+    let jump_right = farther_jump(centre, right, left);
+    let jump_down = farther_jump(centre, down, up);
     var silhouette = 0.0;
     if settings.line_widths.x > 0.0 {
-        let threshold = settings.edge_thresholds.x;
-        for (var i = 0; i < 4; i++) {
-            let step = select(vec2(1, 0), vec2(0, 1), i >= 2) * select(1, -1, (i & 1) == 1);
-            if farther_jump(local, step, depth) > threshold {
-                silhouette = 1.0;
-            }
-        }
+        let jumps = vec4(jump_right, farther_jump(centre, left, right), jump_down, farther_jump(centre, up, down));
+        silhouette = select(0.0, 1.0, any(jumps > vec4(settings.edge_thresholds.x)));
     }
     var creases = vec2(0.0);
     if settings.line_widths.y > 0.0 || settings.line_widths.z > 0.0 {
-        let normal = normal_at(local);
-        let position = view_position(ndc_of_pixel(vec2<f32>(local), vec2<f32>(viewport_size())), depth);
-        creases = max(crease(local, vec2(1, 0), depth, normal, position),
-                      crease(local, vec2(0, 1), depth, normal, position));
+        let normal = world_normal(vec2<i32>(view.viewport.xy) + local);
+        creases = max(
+            crease(local, vec2(1, 0), centre, normal, jump_right, right),
+            crease(local, vec2(0, 1), centre, normal, jump_down, down),
+        );
     }
     return vec4(silhouette, creases, 1.0);
+}
+
+// The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
+// viewport. A search may clamp: the border pixel it reads instead is also in its
+// window, nearer, so the nearest distance found is the same.
+fn edge_flags(texel: vec2<i32>) -> vec3<f32> {
+    return textureLoad(input, clamp(texel, vec2(0), viewport_size() - 1), 0).rgb;
+}
+
+// `distance` where a flag is set (1), far beyond any search where it is not (0): one
+// multiply-add per class instead of a comparison and a choice.
+fn no_edge_unless(distance: f32, flags: vec3<f32>) -> vec3<f32> {
+    return vec3(distance) + (1.0 - flags) * NO_EDGE * NO_EDGE;
 }
 
 // Pass 2: per class, the distance along the row to the nearest flagged pixel.
@@ -142,15 +169,9 @@ fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) v
     let local = vec2<i32>(floor(position.xy));
     // A constant trip count (see `OutlinePass` in lines.rs).
     let radius = #{SEARCH_RADIUS};
-    let width = viewport_size().x;
     var nearest = vec3(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
-        let x = local.x + dx;
-        if x < 0 || x >= width {
-            continue;
-        }
-        let flags = textureLoad(input, vec2(x, local.y), 0).rgb;
-        nearest = select(nearest, min(nearest, vec3(f32(abs(dx)))), flags > vec3(0.5));
+        nearest = min(nearest, no_edge_unless(f32(abs(dx)), edge_flags(local + vec2(dx, 0))));
     }
     // In whole pixels over 255: exact in the 8-bit texture.
     return vec4(nearest / NO_EDGE, 1.0);
@@ -162,8 +183,25 @@ fn under(colour: vec4<f32>, tint: vec4<f32>, coverage: f32) -> vec4<f32> {
     return vec4(tint.rgb * alpha + colour.rgb * (1.0 - alpha), alpha + colour.a * (1.0 - alpha));
 }
 
-// Pass 3, onto the main texture (premultiplied alpha blending): per class, the
-// Euclidean distance to the nearest flagged pixel, as anti-aliased line coverage.
+// The lines' colour (premultiplied) at a pixel whose nearest flagged pixel of each
+// class is `sqrt(nearest_squared)` pixels away. A pixel whose centre is within
+// width / 2 of an edge pixel's centre is covered, with a one-pixel linear ramp: lines of
+// width w cover w pixels across.
+fn lines_colour(nearest_squared: vec3<f32>) -> vec4<f32> {
+    let widths = settings.line_widths.xyz;
+    let coverage = select(
+        vec3(0.0),
+        clamp(widths * 0.5 - sqrt(nearest_squared) + 0.5, vec3(0.0), vec3(1.0)),
+        widths > vec3(0.0),
+    );
+    var colour = vec4(0.0);
+    colour = under(colour, settings.ridge_color, coverage.y);
+    colour = under(colour, settings.valley_color, coverage.z);
+    return under(colour, settings.silhouette_color, coverage.x);
+}
+
+// Pass 3 after pass 2, onto the main texture (premultiplied alpha blending): per class,
+// the Euclidean distance to the nearest flagged pixel from the rows' distances.
 @fragment
 fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
@@ -179,16 +217,22 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
         let row = round(textureLoad(input, vec2(local.x, y), 0).rgb * NO_EDGE);
         nearest_squared = min(nearest_squared, row * row + f32(dy * dy));
     }
-    let widths = settings.line_widths.xyz;
-    // A pixel whose centre is within width / 2 of an edge pixel's centre is covered,
-    // with a one-pixel linear ramp: lines of width w cover w pixels across.
-    let coverage = select(
-        vec3(0.0),
-        clamp(widths * 0.5 - sqrt(nearest_squared) + 0.5, vec3(0.0), vec3(1.0)),
-        widths > vec3(0.0),
-    );
-    var colour = vec4(0.0);
-    colour = under(colour, settings.ridge_color, coverage.y);
-    colour = under(colour, settings.valley_color, coverage.z);
-    return under(colour, settings.silhouette_color, coverage.x);
+    return lines_colour(nearest_squared);
+}
+
+// Pass 2 alone for narrow lines, straight from the edge flags: the same distances as
+// passes 2 and 3 (the nearest flagged pixel in the same square), in (2r + 1)^2 reads
+// instead of 2 (2r + 1) reads and a pass.
+@fragment
+fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let local = vec2<i32>(floor(position.xy - view.viewport.xy));
+    let radius = #{SEARCH_RADIUS};
+    var nearest_squared = vec3(NO_EDGE * NO_EDGE);
+    for (var dy = -radius; dy <= radius; dy++) {
+        for (var dx = -radius; dx <= radius; dx++) {
+            let flags = edge_flags(local + vec2(dx, dy));
+            nearest_squared = min(nearest_squared, no_edge_unless(f32(dx * dx + dy * dy), flags));
+        }
+    }
+    return lines_colour(nearest_squared);
 }
