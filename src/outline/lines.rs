@@ -229,7 +229,8 @@ type OutlineUniform = StageUniform<OutlineSettingsUniform>;
 #[derive(Component)]
 pub struct OutlineTextures {
     edges: CachedTexture,
-    distance: CachedTexture,
+    /// Only for lines wider than the direct pass draws.
+    distance: Option<CachedTexture>,
 }
 
 fn prepare_outline_resources(
@@ -241,10 +242,11 @@ fn prepare_outline_resources(
         Entity,
         &ExtractedCamera,
         &ExtractedOutlines,
+        &OutlinePipelineIds,
         Option<&mut OutlineUniform>,
     )>,
 ) {
-    for (entity, camera, outlines, uniform) in &mut views {
+    for (entity, camera, outlines, ids, uniform) in &mut views {
         let Some(size) = camera.physical_viewport_size else {
             continue;
         };
@@ -253,7 +255,9 @@ fn prepare_outline_resources(
         };
         let textures = OutlineTextures {
             edges: texture("npr_outline_edges", EDGES_FORMAT),
-            distance: texture("npr_outline_distance", DISTANCE_FORMAT),
+            distance: ids
+                .distance
+                .map(|_| texture("npr_outline_distance", DISTANCE_FORMAT)),
         };
         let mut entity = commands.entity(entity);
         entity.insert(textures);
@@ -275,7 +279,7 @@ fn prepare_outline_resources(
 pub struct OutlineBindGroups {
     view: BindGroup,
     pub edges: BindGroup,
-    distance: BindGroup,
+    distance: Option<BindGroup>,
 }
 
 fn prepare_outline_bind_groups(
@@ -313,7 +317,10 @@ fn prepare_outline_bind_groups(
         commands.entity(entity).insert(OutlineBindGroups {
             view,
             edges: single("npr_outline_edges_bind_group", &textures.edges),
-            distance: single("npr_outline_distance_bind_group", &textures.distance),
+            distance: textures
+                .distance
+                .as_ref()
+                .map(|texture| single("npr_outline_distance_bind_group", texture)),
         });
     }
 }
@@ -335,10 +342,15 @@ fn outline_node(
     let (Some(edges), Some(lines)) = (pipeline(ids.edges), pipeline(ids.lines)) else {
         return;
     };
+    // The horizontal-distance pass, its output and that as the lines' input.
     let distance = match ids.distance {
-        Some(id) => match pipeline(id) {
-            Some(distance) => Some(distance),
-            None => return,
+        Some(id) => match (
+            pipeline(id),
+            textures.distance.as_ref(),
+            bind_groups.distance.as_ref(),
+        ) {
+            (Some(pipeline), Some(texture), Some(group)) => Some((pipeline, texture, group)),
+            _ => return,
         },
         None => None,
     };
@@ -354,15 +366,15 @@ fn outline_node(
         &[view_group],
     );
     let lines_input = match distance {
-        Some(distance) => {
+        Some((distance, texture, group)) => {
             draw_fullscreen(
                 ctx.command_encoder(),
                 "npr_outline_distance",
-                &textures.distance.default_view,
+                &texture.default_view,
                 distance,
                 &[view_group, (&bind_groups.edges, &[])],
             );
-            &bind_groups.distance
+            group
         }
         None => &bind_groups.edges,
     };

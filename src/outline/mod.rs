@@ -1,18 +1,23 @@
 //! The paper's stage 6: lines on silhouettes, ridges and valleys, from the prepass
 //! depth and normals, drawn over the colour before tonemapping.
 //!
-//! Three fullscreen passes at the viewport's resolution (`lines.rs`, `outline.wgsl`):
+//! Fullscreen passes at the viewport's resolution (`lines.rs`, `outline.wgsl`):
 //! 1. **edges**: each pixel is flagged as silhouette (a neighbour is farther than the
 //!    plane through this pixel and its opposite neighbour predicts, by more than a
 //!    relative depth jump: flat floors at grazing angles give no edge), ridge or valley
 //!    (the normals of two neighbours differ by more than an angle; convex when
-//!    `(n_b - n_a) . (p_b - p_a) > 0`).
-//! 2. **horizontal distance**: per class, the distance to the nearest flagged pixel in
-//!    the row (up to the widest line's half-width).
-//! 3. **lines**: per class, the Euclidean distance to the nearest flagged pixel (the
-//!    separable exact distance transform, brute force within the radius) turned into
-//!    anti-aliased coverage of a line of the class's width, alpha-blended onto the
-//!    main texture.
+//!    `(n_b - n_a) . (p_b - p_a) > 0`). Seven depths and three normals a pixel, each
+//!    read once.
+//! 2. **lines**: per class, the Euclidean distance to the nearest flagged pixel within
+//!    half the widest line, turned into anti-aliased coverage of a line of the class's
+//!    width, alpha-blended onto the main texture. For lines up to 4 pixels wide (the
+//!    defaults are 2 and 1.5) a brute-force search of the flags; for wider ones a
+//!    separable exact distance transform: first a pass of distances along each row,
+//!    then the lines from a search down the column of those.
+//!
+//! A fused compute version (one workgroup classifying a tile from shared memory) drew
+//! the same pixels but cost more on Mesa's lavapipe (statue at 1024x1024: 375-399 ms a
+//! frame against 345-355 ms); it is not here.
 
 pub(crate) mod lines;
 mod settings;
