@@ -25,13 +25,17 @@ use bevy::{
     platform::collections::HashSet,
     prelude::*,
     render::{
+        render_asset::RenderAssets,
         render_resource::{
             AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry, BindingResources,
             BufferInitDescriptor, BufferUsages, OwnedBindingResource, RenderPipelineDescriptor,
-            ShaderStages, ShaderType, SpecializedMeshPipelineError, UnpreparedBindGroup,
-            binding_types::uniform_buffer, encase,
+            ShaderStages, ShaderType, SpecializedMeshPipelineError, TextureDescriptor,
+            TextureDimension, TextureSampleType, TextureViewDimension, UnpreparedBindGroup,
+            binding_types::{texture_2d, uniform_buffer},
+            encase,
         },
         renderer::RenderDevice,
+        texture::{FallbackImage, GpuImage},
     },
     shader::ShaderRef,
 };
@@ -85,6 +89,38 @@ pub struct ToonShading {
     pub rim_color: Color,
     /// Width of the rim, `0..=1` of `1 - n.v`.
     pub rim_width: f32,
+    /// Whether each light's diffuse term is banded on its own or the banded lights'
+    /// sum is (see [`ToonBanding`]).
+    pub banding: ToonBanding,
+    /// A 1D gradient (an image of any height; its middle row is read) that replaces
+    /// the uniform bands: the diffuse term `u` in `0..=1` picks texel `u * width`, each
+    /// texel a band of its colour, edges anti-aliased like bands
+    /// (`band_smoothness`). Shadowed surfaces take the first texel. `None`: `bands`
+    /// uniform bands.
+    ///
+    /// Needs a 2D image with a float format (any 8-bit or float colour image); any
+    /// other is ignored with a warning. Costs two texel reads per banded light
+    /// (one per pixel with [`ToonBanding::Summed`]).
+    pub ramp: Option<Handle<Image>>,
+}
+
+/// What [`ToonShading`] bands.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub enum ToonBanding {
+    /// Every banded light's `N.L` is banded alone and the results add: two
+    /// overlapping lights give more levels than `bands` where both reach (the look
+    /// of one band set per light).
+    #[default]
+    PerLight,
+    /// The banded lights' diffuse light is summed first and the sum banded: the
+    /// fraction of the lights' total brightness a pixel receives (0 unlit, 1 every
+    /// banded light head-on) becomes one of `bands` levels (or ramp texels) of the
+    /// lights' summed colour, so any number of lights gives `bands` levels. A
+    /// [`ToonLight`]'s own band count does not apply; smooth lights
+    /// (`ToonLight::banded: false`) still add on top. Shadowed surfaces that face a
+    /// light keep at least the lowest band, as with `PerLight`.
+    Summed,
 }
 
 impl Default for ToonShading {
@@ -98,6 +134,8 @@ impl Default for ToonShading {
             specular_size: 0.1,
             rim_color: Color::BLACK,
             rim_width: 0.2,
+            banding: ToonBanding::PerLight,
+            ramp: None,
         }
     }
 }
@@ -122,6 +160,10 @@ pub struct ToonShadingUniform {
     band_smoothness: f32,
     specular_size: f32,
     rim_width: f32,
+    /// 0: [`ToonBanding::PerLight`], 1: [`ToonBanding::Summed`].
+    banding: u32,
+    /// Texels in the ramp's row; 0 without a (usable) ramp.
+    ramp_width: u32,
 }
 
 /// Counts clamp to their ranges; a float or colour that is not a number falls back to
@@ -185,21 +227,61 @@ impl From<&ToonShading> for ToonShadingUniform {
             band_smoothness: toon.band_smoothness,
             specular_size: toon.specular_size,
             rim_width: toon.rim_width,
+            banding: match toon.banding {
+                ToonBanding::PerLight => 0,
+                ToonBanding::Summed => 1,
+            },
+            // Set where the ramp's image is known (`unprepared_bind_group`).
+            ramp_width: 0,
         }
     }
 }
 
+/// Why a ramp image cannot be bound as `texture_2d<f32>`, if it cannot.
+fn unusable_ramp(descriptor: &TextureDescriptor<'static>) -> Option<&'static str> {
+    if descriptor.dimension != TextureDimension::D2 || descriptor.size.depth_or_array_layers != 1 {
+        Some("it is not a single 2D image")
+    } else if descriptor.sample_count != 1 {
+        Some("it is multisampled")
+    } else if !matches!(
+        descriptor.format.sample_type(None, None),
+        Some(TextureSampleType::Float { .. })
+    ) {
+        Some("its format is not read as floats (an integer or depth format)")
+    } else {
+        None
+    }
+}
+
 /// One warning per material and field, when a `ToonMaterial` is added or changed out
-/// of range.
+/// of range, or its ramp (when it loads) cannot be bound.
 fn warn_invalid_toon_materials(
     mut events: MessageReader<AssetEvent<ToonMaterial>>,
+    mut image_events: MessageReader<AssetEvent<Image>>,
     materials: Res<Assets<ToonMaterial>>,
+    images: Res<Assets<Image>>,
     mut warned: Local<HashSet<(AssetId<ToonMaterial>, &'static str)>>,
 ) {
-    for event in events.read() {
+    let mut changed: HashSet<AssetId<ToonMaterial>> = events
+        .read()
+        .filter_map(|event| match *event {
+            AssetEvent::Added { id } | AssetEvent::Modified { id } => Some(id),
+            _ => None,
+        })
+        .collect();
+    // A ramp that loads after its material is checked when it does.
+    for event in image_events.read() {
         let (AssetEvent::Added { id } | AssetEvent::Modified { id }) = *event else {
             continue;
         };
+        changed.extend(
+            materials
+                .iter()
+                .filter(|(_, m)| m.extension.ramp.as_ref().is_some_and(|r| r.id() == id))
+                .map(|(material, _)| material),
+        );
+    }
+    for id in changed {
         let Some(material) = materials.get(id) else {
             continue;
         };
@@ -210,6 +292,15 @@ fn warn_invalid_toon_materials(
                 );
             }
         }
+        let ramp = material.extension.ramp.as_ref().and_then(|r| images.get(r));
+        if let Some(reason) = ramp.and_then(|image| unusable_ramp(&image.texture_descriptor))
+            && warned.insert((id, "ramp"))
+        {
+            warn!(
+                "ToonMaterial {id}: ToonShading::ramp is ignored ({reason}); it needs a 2D \
+                 image with a colour format, e.g. a PNG; uniform bands are drawn instead"
+            );
+        }
     }
 }
 
@@ -217,12 +308,18 @@ fn warn_invalid_toon_materials(
 const SHADING_BINDING: u32 = 100;
 /// Binding of the plugin's [`light::ToonLightTable`] in `toon.wgsl`.
 const LIGHTS_BINDING: u32 = 101;
+/// Binding of the ramp image (a 1x1 fallback without one) in `toon.wgsl`.
+const RAMP_BINDING: u32 = 102;
 
 /// By hand rather than derived: the derive binds a shared buffer only as storage,
 /// which WebGL2-class devices lack; the light table is a uniform here.
 impl AsBindGroup for ToonShading {
     type Data = ();
-    type Param = Option<SRes<light::ToonLightTable>>;
+    type Param = (
+        Option<SRes<light::ToonLightTable>>,
+        SRes<RenderAssets<GpuImage>>,
+        SRes<FallbackImage>,
+    );
 
     fn label() -> &'static str {
         "ToonShading"
@@ -234,15 +331,29 @@ impl AsBindGroup for ToonShading {
         &self,
         _layout: &BindGroupLayout,
         render_device: &RenderDevice,
-        lights: &mut SystemParamItem<'_, '_, Self::Param>,
+        (lights, images, fallback): &mut SystemParamItem<'_, '_, Self::Param>,
         _force_no_bindless: bool,
     ) -> Result<UnpreparedBindGroup, AsBindGroupError> {
         let Some(lights) = lights else {
             return Err(AsBindGroupError::RetryNextUpdate);
         };
+        let mut uniform = ToonShadingUniform::from(self);
+        // A ramp that cannot be bound is left out (`warn_invalid_toon_materials` says
+        // why); one still loading holds the material back, like a base colour texture.
+        let ramp = match &self.ramp {
+            Some(handle) => match images.get(handle) {
+                Some(image) if unusable_ramp(&image.texture_descriptor).is_none() => {
+                    uniform.ramp_width = image.texture_descriptor.size.width;
+                    image.texture_view.clone()
+                }
+                Some(_) => fallback.d2.texture_view.clone(),
+                None => return Err(AsBindGroupError::RetryNextUpdate),
+            },
+            None => fallback.d2.texture_view.clone(),
+        };
         let mut shading = encase::UniformBuffer::new(Vec::new());
         shading
-            .write(&ToonShadingUniform::from(self))
+            .write(&uniform)
             .expect("a ToonShadingUniform fits its buffer");
         let shading = render_device.create_buffer_with_data(&BufferInitDescriptor {
             label: Some("toon_shading"),
@@ -256,6 +367,10 @@ impl AsBindGroup for ToonShading {
                     LIGHTS_BINDING,
                     OwnedBindingResource::Buffer(lights.buffer().clone()),
                 ),
+                (
+                    RAMP_BINDING,
+                    OwnedBindingResource::TextureView(TextureViewDimension::D2, ramp),
+                ),
             ]),
         })
     }
@@ -268,6 +383,8 @@ impl AsBindGroup for ToonShading {
         vec![
             uniform_buffer::<ToonShadingUniform>(false).build(SHADING_BINDING, visibility),
             uniform_buffer::<light::ToonLightSlots>(false).build(LIGHTS_BINDING, visibility),
+            texture_2d(TextureSampleType::Float { filterable: false })
+                .build(RAMP_BINDING, visibility),
         ]
     }
 }

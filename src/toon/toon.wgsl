@@ -1,6 +1,7 @@
 // Stage 5: toon lighting over Bevy's StandardMaterial inputs. Every light's diffuse
-// term N.L is quantised into bands (anti-aliased with fwidth), received shadows drop
-// it to the lowest lit band, and the base colour can be quantised on L* (hue kept).
+// term N.L (or with Summed banding, the lights' sum) is quantised into bands or a
+// ramp's texels (anti-aliased with fwidth), received shadows drop it to the lowest lit
+// band, and the base colour can be quantised on L* (hue kept).
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::alpha_discard,
@@ -34,6 +35,10 @@ struct ToonShading {
     band_smoothness: f32,
     specular_size: f32,
     rim_width: f32,
+    // 0: each light banded alone; 1: the banded lights' sum banded.
+    banding: u32,
+    // Texels in the ramp's row; 0: uniform bands.
+    ramp_width: u32,
 }
 
 // Per-light ToonLight settings (banded, bands or 0, shadow strength, 0): directional
@@ -45,6 +50,8 @@ struct ToonLights {
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<uniform> toon_lights: ToonLights;
+// The ramp replacing uniform bands (a 1x1 fallback when `ramp_width` is 0).
+@group(#{MATERIAL_BIND_GROUP}) @binding(102) var ramp: texture_2d<f32>;
 
 // Bevy's MAX_DIRECTIONAL_LIGHTS.
 const DIRECTIONAL_SLOTS: u32 = #{TOON_DIRECTIONAL_SLOTS}u;
@@ -65,22 +72,94 @@ const PI: f32 = 3.141592653589793;
 // they are neither jagged nor blurry at any distance. `normal_change` is
 // |fwidth(N)|, which bounds the change of N.L per pixel for any light: derivatives
 // must be taken in uniform control flow, outside the per-light loops.
-fn banded(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>) -> f32 {
-    let shadow = mix(1.0, raw_shadow, settings.z);
-    if settings.x < 0.5 {
-        // This light adds smoothly.
-        return saturate(n_dot_l) * shadow;
-    }
-    let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
+fn band_level(n_dot_l: f32, n: f32, normal_change: f32) -> f32 {
     let scaled = clamp(n_dot_l, 0.0, 1.0) * n;
     let width = clamp(normal_change * n * toon.band_smoothness, 1e-4, 1.0);
     let whole = floor(scaled);
     // Ramp up to the next band over the last `width` of each band.
     let stepped = whole + smoothstep(1.0 - width, 1.0, scaled - whole);
     let terminator = smoothstep(0.0, width, scaled);
-    let level = min(stepped + 1.0, n) / n * terminator;
+    return min(stepped + 1.0, n) / n * terminator;
+}
+
+// The ramp's colour for a diffuse term `u` in [0, 1]: texel floor(u * width) of the
+// middle row, each texel a band, edges blended into the next texel over the same width
+// as bands' edges.
+fn ramp_colour(u: f32, normal_change: f32) -> vec3<f32> {
+    let w = f32(toon.ramp_width);
+    let scaled = clamp(u, 0.0, 1.0) * w;
+    let width = clamp(normal_change * w * toon.band_smoothness, 1e-4, 1.0);
+    let texel = min(floor(scaled), w - 1.0);
+    let blend = smoothstep(1.0 - width, 1.0, scaled - texel);
+    let row = i32(textureDimensions(ramp).y / 2u);
+    let here = textureLoad(ramp, vec2(i32(texel), row), 0).rgb;
+    let next = textureLoad(ramp, vec2(i32(min(texel + 1.0, w - 1.0)), row), 0).rgb;
+    return mix(here, next, blend);
+}
+
+// One light's diffuse level (a colour with a ramp): banded alone, with its ToonLight
+// `settings`; received shadows drop it to the lowest lit band (the ramp's first texel).
+fn light_level(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>) -> vec3<f32> {
+    let shadow = mix(1.0, raw_shadow, settings.z);
+    if settings.x < 0.5 {
+        // This light adds smoothly.
+        return vec3(saturate(n_dot_l) * shadow);
+    }
+    if toon.ramp_width > 0u {
+        return mix(ramp_colour(0.0, normal_change), ramp_colour(n_dot_l, normal_change), shadow);
+    }
+    let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
+    let level = band_level(n_dot_l, n, normal_change);
     // Shadowed: the lowest lit band, not black.
-    return mix(min(level, 1.0 / n), level, shadow);
+    return vec3(mix(min(level, 1.0 / n), level, shadow));
+}
+
+// `ToonBanding::Summed`: what the banded lights of a pixel add up to. `lit` and
+// `arriving` are their luminance-weighted N.L without and with shadows, `total` their
+// luminances, `colour` their colours (times attenuation).
+struct LightSum {
+    colour: vec3<f32>,
+    total: f32,
+    lit: f32,
+    arriving: f32,
+}
+
+fn luminance(c: vec3<f32>) -> f32 {
+    return dot(c, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// Adds one light to `sum`, or returns its own level's contribution: with Summed
+// banding a banded light joins the sum (and contributes nothing alone).
+fn add_light(
+    sum: ptr<function, LightSum>, radiance: vec3<f32>, n_dot_l: f32, raw_shadow: f32,
+    normal_change: f32, settings: vec4<f32>,
+) -> vec3<f32> {
+    if toon.banding == 1u && settings.x > 0.5 {
+        let weight = luminance(radiance);
+        let shadow = mix(1.0, raw_shadow, settings.z);
+        (*sum).colour += radiance;
+        (*sum).total += weight;
+        (*sum).lit += weight * saturate(n_dot_l);
+        (*sum).arriving += weight * saturate(n_dot_l) * shadow;
+        return vec3(0.0);
+    }
+    return radiance * light_level(n_dot_l, raw_shadow, normal_change, settings);
+}
+
+// The summed lights banded: the fraction of their total brightness that arrives, as one
+// of `bands` levels (or a ramp texel) of their summed colour. A pixel facing a light
+// but shadowed keeps the lowest band, as a single banded light's would.
+fn summed_level(sum: LightSum, normal_change: f32) -> vec3<f32> {
+    if sum.total <= 0.0 {
+        return vec3(0.0);
+    }
+    let arriving = sum.arriving / sum.total;
+    if toon.ramp_width > 0u {
+        return sum.colour * ramp_colour(arriving, normal_change);
+    }
+    let n = f32(toon.bands);
+    let lit = band_level(sum.lit / sum.total, n, normal_change);
+    return sum.colour * max(band_level(arriving, n, normal_change), min(lit, 1.0 / n));
 }
 
 fn highlight(n: vec3<f32>, to_light: vec3<f32>, v: vec3<f32>, normal_change: f32) -> f32 {
@@ -119,6 +198,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 
     var diffuse = vec3(0.0);
     var specular = vec3(0.0);
+    var sum = LightSum(vec3(0.0), 0.0, 0.0, 0.0);
 
     for (var i = 0u; i < view_bindings::lights.n_directional_lights; i++) {
         let light = &view_bindings::lights.directional_lights[i];
@@ -127,7 +207,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_directional_shadow(i, position, pbr_input.world_normal, view_z, in.position.xy);
         }
         let to_light = (*light).direction_to_light;
-        diffuse += (*light).color.rgb * banded(dot(n, to_light), shadow, normal_change, light_settings(i));
+        diffuse += add_light(&sum, (*light).color.rgb, dot(n, to_light), shadow, normal_change, light_settings(i));
         specular += (*light).color.rgb * highlight(n, to_light, v, normal_change) * shadow;
     }
 
@@ -159,9 +239,11 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_point_shadow(light_id, position, pbr_input.world_normal, in.position.xy);
         }
         let radiance = (*light).color_inverse_square_range.rgb * attenuation;
-        diffuse += radiance * banded(dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id));
+        diffuse += add_light(&sum, radiance, dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id));
         specular += radiance * highlight(n, to_light, v, normal_change) * shadow;
     }
+
+    diffuse += summed_level(sum, normal_change);
 
     let exposure = view_bindings::view.exposure;
     // Lambert's 1/pi, as StandardMaterial's diffuse, so lights look as bright with both.

@@ -1,5 +1,6 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
-//! `blur`, `outline`, `toon`, `depth` for the shared depth math), and across stages:
+//! `blur`, `outline`, `toon` and `banding` (ramps, summed lights), `depth` for the shared
+//! depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
 //! `first_frame` (right from the first frame after a change), `lifecycle` (hundreds
 //! of spawn/toggle/despawn cycles leave nothing behind), `sweep` (a table of extreme
@@ -22,6 +23,7 @@ mod ao_error;
 mod ao_reference;
 #[path = "../../examples/common/ao_scenes.rs"]
 mod ao_scenes;
+mod banding;
 mod blur;
 #[path = "../../examples/common/chart.rs"]
 mod chart;

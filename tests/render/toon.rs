@@ -9,9 +9,13 @@ use bevy_npr_ssao::{headless::Frame, prelude::*};
 
 use crate::common::*;
 
-const SIZE: UVec2 = UVec2::new(160, 160);
+pub const SIZE: UVec2 = UVec2::new(160, 160);
 
-fn toon(world: &mut World, colour: Color, shading: ToonShading) -> MeshMaterial3d<ToonMaterial> {
+pub fn toon(
+    world: &mut World,
+    colour: Color,
+    shading: ToonShading,
+) -> MeshMaterial3d<ToonMaterial> {
     MeshMaterial3d(
         world
             .resource_mut::<Assets<ToonMaterial>>()
@@ -22,7 +26,7 @@ fn toon(world: &mut World, colour: Color, shading: ToonShading) -> MeshMaterial3
     )
 }
 
-fn test_camera(camera: &mut EntityWorldMut) {
+pub fn test_camera(camera: &mut EntityWorldMut) {
     camera.insert((
         Tonemapping::None,
         DebandDither::Disabled,
@@ -36,7 +40,16 @@ fn test_camera(camera: &mut EntityWorldMut) {
 
 /// A white toon sphere seen head on, without tonemapping (levels map straight to
 /// bytes), lit by `lights` (direction towards the light, optional ToonLight).
-fn lit_sphere(shading: ToonShading, lights: Vec<(Vec3, Option<ToonLight>)>) -> Frame {
+pub fn lit_sphere(shading: ToonShading, lights: Vec<(Vec3, Option<ToonLight>)>) -> Frame {
+    lit_sphere_with(shading, lights, 2_000.0)
+}
+
+/// [`lit_sphere`] with lights of `illuminance` lux.
+pub fn lit_sphere_with(
+    shading: ToonShading,
+    lights: Vec<(Vec3, Option<ToonLight>)>,
+    illuminance: f32,
+) -> Frame {
     let view = View::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
     render_scene(
         SIZE,
@@ -51,7 +64,7 @@ fn lit_sphere(shading: ToonShading, lights: Vec<(Vec3, Option<ToonLight>)>) -> F
             for (towards, toon_light) in lights {
                 let mut light = world.spawn((
                     DirectionalLight {
-                        illuminance: 2_000.0,
+                        illuminance,
                         ..default()
                     },
                     Transform::from_translation(towards).looking_at(Vec3::ZERO, Vec3::Y),
@@ -65,14 +78,14 @@ fn lit_sphere(shading: ToonShading, lights: Vec<(Vec3, Option<ToonLight>)>) -> F
     )
 }
 
-fn is_background(p: &[u8]) -> bool {
+pub fn is_background(p: &[u8]) -> bool {
     p[0] == 255 && p[1] == 0 && p[2] == 255
 }
 
 /// Distinct lit grey levels covering at least 1 % of the sphere pixels in columns
 /// `columns` (band edges are anti-aliased, so a few pixels lie between levels). The
 /// tests use a black shadow colour, so unlit pixels are 0 and not counted.
-fn levels(frame: &Frame, columns: std::ops::Range<u32>) -> Vec<u8> {
+pub fn levels(frame: &Frame, columns: std::ops::Range<u32>) -> Vec<u8> {
     let mut histogram = [0u32; 256];
     let mut total = 0;
     for y in 0..frame.size.y {
@@ -97,7 +110,7 @@ fn levels(frame: &Frame, columns: std::ops::Range<u32>) -> Vec<u8> {
     merged
 }
 
-fn black_floor(bands: u32) -> ToonShading {
+pub fn black_floor(bands: u32) -> ToonShading {
     ToonShading {
         bands,
         shadow_color: Color::BLACK,
