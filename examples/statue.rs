@@ -10,6 +10,8 @@
 //! cargo run --example statue -- --screenshot statue.png --size 512x512 --debug-view raw-ao
 //! cargo run --example statue -- --screenshot figure.png --figure
 //! cargo run --example statue -- --screenshot tint.png --ao-tint 0.15,0.25,0.6
+//! cargo run --example statue -- --screenshot ramp.png --ramp
+//! cargo run --example statue -- --screenshot summed.png --fill-light --summed
 //! ```
 
 #[path = "common/mod.rs"]
@@ -40,6 +42,60 @@ struct Args {
     /// Occlusion darkens towards this sRGB colour (`Ssao::tint`), e.g. 0.15,0.25,0.6.
     #[arg(long, value_parser = parse_rgb)]
     ao_tint: Option<Color>,
+    /// Shade the toon materials with a four-colour ramp (`ToonShading::ramp`): violet
+    /// shade, warm half-tone, light, pale highlight.
+    #[arg(long)]
+    ramp: bool,
+    /// A second, bluish light from the left, half as bright as the sun.
+    #[arg(long)]
+    fill_light: bool,
+    /// Band the lights' sum (`ToonBanding::Summed`) instead of each light alone.
+    #[arg(long)]
+    summed: bool,
+}
+
+/// The `--ramp` gradient: four texels, from the unlit side to the lit.
+fn warm_ramp() -> Image {
+    let texels: [[u8; 4]; 4] = [
+        [92, 78, 140, 255],
+        [196, 150, 128, 255],
+        [240, 222, 196, 255],
+        [255, 250, 236, 255],
+    ];
+    Image::new(
+        bevy::render::render_resource::Extent3d {
+            width: texels.len() as u32,
+            height: 1,
+            depth_or_array_layers: 1,
+        },
+        bevy::render::render_resource::TextureDimension::D2,
+        texels.concat(),
+        bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb,
+        bevy::asset::RenderAssetUsages::default(),
+    )
+}
+
+/// `--ramp`, `--summed` and `--fill-light` applied to the statue's toon materials.
+fn restyle(world: &mut World, args: &Args) {
+    let ramp = args
+        .ramp
+        .then(|| world.resource_mut::<Assets<Image>>().add(warm_ramp()));
+    for (_, material) in world.resource_mut::<Assets<ToonMaterial>>().iter_mut() {
+        material.extension.ramp = ramp.clone();
+        if args.summed {
+            material.extension.banding = ToonBanding::Summed;
+        }
+    }
+    if args.fill_light {
+        world.spawn((
+            DirectionalLight {
+                illuminance: 2_500.0,
+                color: Color::srgb(0.75, 0.85, 1.0),
+                ..default()
+            },
+            Transform::from_xyz(-6.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+        ));
+    }
 }
 
 /// An sRGB colour written `r,g,b`, each in `0..=1`.
@@ -69,6 +125,7 @@ struct Orbit;
 
 fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
     statue_scene::spawn_statue(world, args.standard_material);
+    restyle(world, args);
     let camera = || {
         (
             Transform::from_xyz(5.5, 4.5, 7.5).looking_at(Vec3::new(0.0, 1.6, 0.0), Vec3::Y),

@@ -1,5 +1,6 @@
-//! A tuning panel (feature `inspector`): edit every NPR setting of a camera and its
-//! toon lights live, switch stages and presets, and read frame and per-pass GPU time.
+//! A tuning panel (feature `inspector`): edit every NPR setting of a camera, its toon
+//! lights and toon materials live, switch stages and presets, and read frame and
+//! per-pass GPU time.
 //!
 //! ```no_run
 //! # use bevy::prelude::*;
@@ -52,6 +53,8 @@ pub struct NprInspector {
     pub selected: Option<Entity>,
     /// Frames in which the panel was drawn.
     pub frames_drawn: u64,
+    /// Ramps the panel turned off, by material, to turn back on.
+    pub ramps: bevy::platform::collections::HashMap<AssetId<ToonMaterial>, Handle<Image>>,
 }
 
 /// What the panel asked for, applied after drawing (egui borrows the world's data).
@@ -76,6 +79,7 @@ fn inspector_panel(
     mut state: ResMut<NprInspector>,
     mut cameras: Query<CameraItem, With<Camera3d>>,
     mut lights: Query<(Entity, Option<&Name>, &mut ToonLight)>,
+    mut materials: ResMut<Assets<ToonMaterial>>,
     diagnostics: Res<DiagnosticsStore>,
     mut commands: Commands,
 ) -> Result {
@@ -149,6 +153,9 @@ fn inspector_panel(
                     );
                 }
             });
+            ui.collapsing("toon materials", |ui| {
+                toon_materials(ui, &mut materials, &mut state.ramps);
+            });
         });
     for change in changes {
         match change {
@@ -163,6 +170,69 @@ fn inspector_panel(
     }
     state.frames_drawn += 1;
     Ok(())
+}
+
+/// Every `ToonMaterial`'s shading; an asset is written only when the panel changed it
+/// (writing marks it modified, which re-prepares it).
+fn toon_materials(
+    ui: &mut egui::Ui,
+    materials: &mut Assets<ToonMaterial>,
+    ramps: &mut bevy::platform::collections::HashMap<AssetId<ToonMaterial>, Handle<Image>>,
+) {
+    let ids: Vec<AssetId<ToonMaterial>> = materials.ids().collect();
+    if ids.is_empty() {
+        ui.label("no toon material");
+    }
+    for (index, id) in ids.into_iter().enumerate() {
+        let Some(material) = materials.get(id) else {
+            continue;
+        };
+        let mut toon = material.extension.clone();
+        ui.push_id(id, |ui| {
+            ui.collapsing(format!("material {index}"), |ui| {
+                ui.add(egui::Slider::new(&mut toon.bands, 1..=ToonShading::MAX_BANDS).text("bands"));
+                ui.add(
+                    egui::Slider::new(&mut toon.band_smoothness, 0.0..=ToonShading::MAX_BAND_SMOOTHNESS)
+                        .text("band smoothness"),
+                );
+                ui.add(
+                    egui::Slider::new(&mut toon.texture_levels, 0..=ToonShading::MAX_TEXTURE_LEVELS)
+                        .text("texture L* levels"),
+                );
+                ui.horizontal(|ui| {
+                    ui.label("banding");
+                    ui.radio_value(&mut toon.banding, ToonBanding::PerLight, "per light");
+                    ui.radio_value(&mut toon.banding, ToonBanding::Summed, "summed");
+                });
+                if let Some(ramp) = toon.ramp.clone().or_else(|| ramps.get(&id).cloned()) {
+                    let mut on = toon.ramp.is_some();
+                    ui.checkbox(&mut on, "ramp");
+                    if on {
+                        toon.ramp = Some(ramp);
+                        ramps.remove(&id);
+                    } else {
+                        toon.ramp = None;
+                        ramps.insert(id, ramp);
+                    }
+                }
+                ui.horizontal(|ui| {
+                    ui.label("shadow");
+                    color_button(ui, &mut toon.shadow_color);
+                    ui.label("specular");
+                    color_button(ui, &mut toon.specular_color);
+                    ui.label("rim");
+                    color_button(ui, &mut toon.rim_color);
+                });
+                ui.add(egui::Slider::new(&mut toon.specular_size, 0.0..=1.0).text("specular size"));
+                ui.add(egui::Slider::new(&mut toon.rim_width, 0.0..=1.0).text("rim width"));
+            });
+        });
+        if toon != material.extension
+            && let Some(mut material) = materials.get_mut(id)
+        {
+            material.extension = toon;
+        }
+    }
 }
 
 /// Frame time and the GPU time of every `npr/*` pass.
