@@ -12,6 +12,7 @@
 //! cargo run --example statue -- --screenshot tint.png --ao-tint 0.15,0.25,0.6
 //! cargo run --example statue -- --screenshot ramp.png --ramp
 //! cargo run --example statue -- --screenshot summed.png --fill-light --summed
+//! cargo run --example statue -- --screenshot accent.png --stone-lines accent
 //! ```
 
 #[path = "common/mod.rs"]
@@ -52,6 +53,10 @@ struct Args {
     /// Band the lights' sum (`ToonBanding::Summed`) instead of each light alone.
     #[arg(long)]
     summed: bool,
+    /// Lines on the statue (not the floor), `ToonShading::outline`: drawn, hidden, or
+    /// accent (`Outlines::accent_color`, a warm brown).
+    #[arg(long, default_value = "drawn", value_parser = ["drawn", "hidden", "accent"])]
+    stone_lines: String,
 }
 
 /// The `--ramp` gradient: four texels, from the unlit side to the lit.
@@ -75,15 +80,24 @@ fn warm_ramp() -> Image {
     )
 }
 
-/// `--ramp`, `--summed` and `--fill-light` applied to the statue's toon materials.
+/// `--ramp`, `--summed`, `--stone-lines` and `--fill-light` applied to the statue's toon
+/// materials.
 fn restyle(world: &mut World, args: &Args) {
     let ramp = args
         .ramp
         .then(|| world.resource_mut::<Assets<Image>>().add(warm_ramp()));
+    let stone_lines = match args.stone_lines.as_str() {
+        "hidden" => MaterialOutline::Hidden,
+        "accent" => MaterialOutline::Accent,
+        _ => MaterialOutline::Drawn,
+    };
     for (_, material) in world.resource_mut::<Assets<ToonMaterial>>().iter_mut() {
         material.extension.ramp = ramp.clone();
         if args.summed {
             material.extension.banding = ToonBanding::Summed;
+        }
+        if material.base.base_color == statue_scene::STONE {
+            material.extension.outline = stone_lines;
         }
     }
     if args.fill_light {

@@ -190,19 +190,33 @@ fn toon_materials(
         let mut toon = material.extension.clone();
         ui.push_id(id, |ui| {
             ui.collapsing(format!("material {index}"), |ui| {
-                ui.add(egui::Slider::new(&mut toon.bands, 1..=ToonShading::MAX_BANDS).text("bands"));
                 ui.add(
-                    egui::Slider::new(&mut toon.band_smoothness, 0.0..=ToonShading::MAX_BAND_SMOOTHNESS)
-                        .text("band smoothness"),
+                    egui::Slider::new(&mut toon.bands, 1..=ToonShading::MAX_BANDS).text("bands"),
                 );
                 ui.add(
-                    egui::Slider::new(&mut toon.texture_levels, 0..=ToonShading::MAX_TEXTURE_LEVELS)
-                        .text("texture L* levels"),
+                    egui::Slider::new(
+                        &mut toon.band_smoothness,
+                        0.0..=ToonShading::MAX_BAND_SMOOTHNESS,
+                    )
+                    .text("band smoothness"),
+                );
+                ui.add(
+                    egui::Slider::new(
+                        &mut toon.texture_levels,
+                        0..=ToonShading::MAX_TEXTURE_LEVELS,
+                    )
+                    .text("texture L* levels"),
                 );
                 ui.horizontal(|ui| {
                     ui.label("banding");
                     ui.radio_value(&mut toon.banding, ToonBanding::PerLight, "per light");
                     ui.radio_value(&mut toon.banding, ToonBanding::Summed, "summed");
+                });
+                ui.horizontal(|ui| {
+                    ui.label("outlines");
+                    ui.radio_value(&mut toon.outline, MaterialOutline::Drawn, "drawn");
+                    ui.radio_value(&mut toon.outline, MaterialOutline::Hidden, "hidden");
+                    ui.radio_value(&mut toon.outline, MaterialOutline::Accent, "accent");
                 });
                 if let Some(ramp) = toon.ramp.clone().or_else(|| ramps.get(&id).cloned()) {
                     let mut on = toon.ramp.is_some();
@@ -407,6 +421,10 @@ fn camera_settings(
             );
             ui.add(egui::Slider::new(&mut crease.angle_degrees, 0.0..=180.0).text("angle"));
         }
+        ui.horizontal(|ui| {
+            ui.label("accent materials' lines");
+            color_button(ui, &mut o.accent_color);
+        });
     }
     let mut view = debug_view;
     egui::ComboBox::from_label("debug view")

@@ -8,6 +8,9 @@ use bevy::{
 };
 use bevy_npr_ssao::prelude::*;
 
+/// The statue's colour (the floor's differs).
+pub const STONE: Color = Color::srgb(0.85, 0.82, 0.75);
+
 /// The statue on its floor, and the sun; cameras are up to the example.
 pub fn spawn_statue(world: &mut World, standard_material: bool) {
     let mut meshes = world.resource_mut::<Assets<Mesh>>();
@@ -16,7 +19,7 @@ pub fn spawn_statue(world: &mut World, standard_material: bool) {
     let knot = meshes.add(torus_knot(2, 3, 0.9, 0.28, 256, 24));
     let sphere = meshes.add(Sphere::new(1.0).mesh().ico(4).unwrap());
     let bumpy = meshes.add(displaced_sphere(1.0, 5));
-    let stone = Surface::new(world, Color::srgb(0.85, 0.82, 0.75), standard_material);
+    let stone = Surface::new(world, STONE, standard_material);
     let ground = Surface::new(world, Color::srgb(0.55, 0.6, 0.5), standard_material);
 
     ground.spawn(world, floor, Transform::default());

@@ -1,7 +1,7 @@
 // Stage 6: outlines. Three entry points, one per pass (see outline/mod.rs).
 #import bevy_npr_ssao::prepass::{
     view, is_sky, linear_depth_from_device, view_position, ndc_of_pixel, prepass_depth,
-    world_normal, view_normal,
+    world_normal, outline_mark,
 }
 
 // Mirrors `OutlineSettingsUniform` in `settings.rs`.
@@ -9,6 +9,8 @@ struct OutlineSettings {
     silhouette_color: vec4<f32>,
     ridge_color: vec4<f32>,
     valley_color: vec4<f32>,
+    // The lines' colour on surfaces marked `MaterialOutline::Accent`.
+    accent_color: vec4<f32>,
     // Line widths in pixels (silhouette, ridge, valley; 0 = off), search radius in w.
     line_widths: vec4<f32>,
     // Silhouette relative depth jump; ridge and valley cosines of the crease angle.
@@ -39,10 +41,6 @@ fn inside(local: vec2<i32>) -> bool {
 fn depth_at(local: vec2<i32>) -> f32 {
     let texel = vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
     return linear_depth_from_device(textureLoad(prepass_depth, texel, 0));
-}
-
-fn normal_at(local: vec2<i32>) -> vec3<f32> {
-    return view_normal(world_normal(vec2<i32>(view.viewport.xy) + local));
 }
 
 fn is_perspective() -> bool {
@@ -125,7 +123,8 @@ fn crease(
 fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
     let centre = tap(local);
-    if is_sky(centre.x) {
+    let mark = outline_mark(vec2<i32>(view.viewport.xy) + local);
+    if is_sky(centre.x) || mark == 2u {
         return vec4(0.0);
     }
     let right = tap(local + vec2(1, 0));
@@ -147,34 +146,37 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
             crease(local, vec2(0, 1), centre, normal, jump_down, down),
         );
     }
-    return vec4(silhouette, creases, 1.0);
+    let flags = vec3(silhouette, creases);
+    // Alpha: a flagged pixel of an accent surface (the searches' fourth class).
+    return vec4(flags, select(0.0, 1.0, mark == 1u && any(flags > vec3(0.5))));
 }
 
 // The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
 // viewport. A search may clamp: the border pixel it reads instead is also in its
 // window, nearer, so the nearest distance found is the same.
-fn edge_flags(texel: vec2<i32>) -> vec3<f32> {
-    return textureLoad(input, clamp(texel, vec2(0), viewport_size() - 1), 0).rgb;
+fn edge_flags(texel: vec2<i32>) -> vec4<f32> {
+    return textureLoad(input, clamp(texel, vec2(0), viewport_size() - 1), 0);
 }
 
 // `distance` where a flag is set (1), far beyond any search where it is not (0): one
 // multiply-add per class instead of a comparison and a choice.
-fn no_edge_unless(distance: f32, flags: vec3<f32>) -> vec3<f32> {
-    return vec3(distance) + (1.0 - flags) * NO_EDGE * NO_EDGE;
+fn no_edge_unless(distance: f32, flags: vec4<f32>) -> vec4<f32> {
+    return vec4(distance) + (1.0 - flags) * NO_EDGE * NO_EDGE;
 }
 
-// Pass 2: per class, the distance along the row to the nearest flagged pixel.
+// Pass 2: per class (and for accent edges in alpha), the distance along the row to the
+// nearest flagged pixel.
 @fragment
 fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
     // A constant trip count (see `OutlinePass` in lines.rs).
     let radius = #{SEARCH_RADIUS};
-    var nearest = vec3(NO_EDGE);
+    var nearest = vec4(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
         nearest = min(nearest, no_edge_unless(f32(abs(dx)), edge_flags(local + vec2(dx, 0))));
     }
     // In whole pixels over 255: exact in the 8-bit texture.
-    return vec4(nearest / NO_EDGE, 1.0);
+    return nearest / NO_EDGE;
 }
 
 // `colour` (premultiplied) under a layer of `tint` with coverage `coverage`.
@@ -184,20 +186,23 @@ fn under(colour: vec4<f32>, tint: vec4<f32>, coverage: f32) -> vec4<f32> {
 }
 
 // The lines' colour (premultiplied) at a pixel whose nearest flagged pixel of each
-// class is `sqrt(nearest_squared)` pixels away. A pixel whose centre is within
-// width / 2 of an edge pixel's centre is covered, with a one-pixel linear ramp: lines of
-// width w cover w pixels across.
-fn lines_colour(nearest_squared: vec3<f32>) -> vec4<f32> {
+// class is `sqrt(nearest_squared.xyz)` pixels away, and the nearest accent edge pixel
+// `sqrt(nearest_squared.w)`. A pixel whose centre is within width / 2 of an edge
+// pixel's centre is covered, with a one-pixel linear ramp: lines of width w cover w
+// pixels across. A class's line takes the accent colour where its nearest edge pixel is
+// an accent one.
+fn lines_colour(nearest_squared: vec4<f32>) -> vec4<f32> {
     let widths = settings.line_widths.xyz;
     let coverage = select(
         vec3(0.0),
-        clamp(widths * 0.5 - sqrt(nearest_squared) + 0.5, vec3(0.0), vec3(1.0)),
+        clamp(widths * 0.5 - sqrt(nearest_squared.xyz) + 0.5, vec3(0.0), vec3(1.0)),
         widths > vec3(0.0),
     );
+    let accent = vec3(nearest_squared.w) <= nearest_squared.xyz;
     var colour = vec4(0.0);
-    colour = under(colour, settings.ridge_color, coverage.y);
-    colour = under(colour, settings.valley_color, coverage.z);
-    return under(colour, settings.silhouette_color, coverage.x);
+    colour = under(colour, select(settings.ridge_color, settings.accent_color, accent.y), coverage.y);
+    colour = under(colour, select(settings.valley_color, settings.accent_color, accent.z), coverage.z);
+    return under(colour, select(settings.silhouette_color, settings.accent_color, accent.x), coverage.x);
 }
 
 // Pass 3 after pass 2, onto the main texture (premultiplied alpha blending): per class,
@@ -208,13 +213,13 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
     // A constant trip count (see `OutlinePass` in lines.rs).
     let radius = #{SEARCH_RADIUS};
     let height = viewport_size().y;
-    var nearest_squared = vec3(NO_EDGE * NO_EDGE);
+    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
     for (var dy = -radius; dy <= radius; dy++) {
         let y = local.y + dy;
         if y < 0 || y >= height {
             continue;
         }
-        let row = round(textureLoad(input, vec2(local.x, y), 0).rgb * NO_EDGE);
+        let row = round(textureLoad(input, vec2(local.x, y), 0) * NO_EDGE);
         nearest_squared = min(nearest_squared, row * row + f32(dy * dy));
     }
     return lines_colour(nearest_squared);
@@ -227,7 +232,7 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
 fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
     let radius = #{SEARCH_RADIUS};
-    var nearest_squared = vec3(NO_EDGE * NO_EDGE);
+    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
     for (var dy = -radius; dy <= radius; dy++) {
         for (var dx = -radius; dx <= radius; dx++) {
             let flags = edge_flags(local + vec2(dx, dy));

@@ -16,12 +16,17 @@ use crate::validation::{Fixes, Sanitize};
 /// edges are found from sample 0 of the prepass and the lines drawn on the resolved
 /// image, as anti-aliased as without it.
 ///
+/// A [`ToonMaterial`](crate::prelude::ToonMaterial) may hide its surfaces' lines or draw
+/// them in [`Outlines::accent_color`] (`ToonShading::outline`).
+///
 /// # Cost
-/// Three fullscreen passes: edge detection (9 depth and 5 normal reads per pixel), then
-/// a separable distance search of `2 * ceil(widest / 2) + 1` reads per pixel in each
-/// direction. Textures at the viewport's size: two `Rgba8Unorm`.
+/// Edge detection (7 depth and 3 normal reads and the outline mark per pixel), then the
+/// lines: for lines up to 4 pixels wide (the defaults) one pass of
+/// `(2 * ceil(widest / 2) + 1)^2` reads per pixel, for wider ones a separable distance
+/// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
+/// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines.
 /// Cameras without this component pay nothing.
-#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(DepthPrepass, NormalPrepass)]
 pub struct Outlines {
@@ -31,6 +36,21 @@ pub struct Outlines {
     pub ridge: CreaseStyle,
     /// Lines on concave creases: the surface bends toward the viewer.
     pub valley: CreaseStyle,
+    /// The colour of every class's lines on surfaces whose material is marked
+    /// [`MaterialOutline::Accent`](crate::prelude::MaterialOutline::Accent); its alpha is
+    /// the lines' opacity. Default: a dark warm brown.
+    pub accent_color: Color,
+}
+
+impl Default for Outlines {
+    fn default() -> Self {
+        Self {
+            silhouette: SilhouetteStyle::default(),
+            ridge: CreaseStyle::default(),
+            valley: CreaseStyle::default(),
+            accent_color: Self::DEFAULT_ACCENT,
+        }
+    }
 }
 
 /// How silhouette lines are found and drawn.
@@ -90,6 +110,8 @@ impl Outlines {
     pub const MAX_WIDTH: f32 = 64.0;
     /// Largest supported silhouette depth threshold (a 1000 % jump).
     pub const MAX_DEPTH_THRESHOLD: f32 = 10.0;
+    /// [`Outlines::accent_color`]'s default.
+    pub const DEFAULT_ACCENT: Color = Color::srgb(0.32, 0.16, 0.08);
 }
 
 /// Widths clamp to `0..=64` pixels, the depth threshold to `0..=10`, angles to
@@ -101,6 +123,7 @@ impl Sanitize for Outlines {
         let (silhouette, crease) = (SilhouetteStyle::default(), CreaseStyle::default());
         let s = &mut out.silhouette;
         fixes.color("silhouette.color", &mut s.color, silhouette.color);
+        fixes.color("accent_color", &mut out.accent_color, Self::DEFAULT_ACCENT);
         fixes.float(
             "silhouette.width",
             &mut s.width,
@@ -142,6 +165,8 @@ pub struct OutlineSettingsUniform {
     pub silhouette_color: Vec4,
     pub ridge_color: Vec4,
     pub valley_color: Vec4,
+    /// Linear RGB, alpha = opacity, of lines on accent-marked surfaces.
+    pub accent_color: Vec4,
     /// Line widths in physical pixels (silhouette, ridge, valley; 0 = off) and, in
     /// `w`, the search radius of the distance passes.
     pub line_widths: Vec4,
@@ -180,6 +205,7 @@ impl OutlineSettingsUniform {
             silhouette_color: linear(o.silhouette.color),
             ridge_color: linear(o.ridge.color),
             valley_color: linear(o.valley.color),
+            accent_color: linear(o.accent_color),
             line_widths: widths.extend((widths.max_element() * 0.5).ceil()),
             edge_thresholds: Vec4::new(
                 o.silhouette.depth_threshold,
@@ -213,9 +239,14 @@ mod tests {
                 angle_degrees: f32::INFINITY,
                 ..default()
             },
+            accent_color: Color::linear_rgb(f32::NAN, 0.0, 0.0),
         };
         let (fixed, fields) = wild.sanitized();
-        assert_eq!(fields.len(), 6, "{fields:?}");
+        assert_eq!(fields.len(), 7, "{fields:?}");
+        assert_eq!(
+            fixed.accent_color.to_linear(),
+            Outlines::DEFAULT_ACCENT.to_linear()
+        );
         // Not a number: the default, never the extreme.
         assert_eq!(fixed.silhouette.width, SilhouetteStyle::default().width);
         assert_eq!(

@@ -66,6 +66,13 @@ fn world_normal(texel: vec2<i32>) -> vec3<f32> {
     return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
 }
 
+// The outline mark a ToonMaterial's prepass writes into the normal texture's 2-bit
+// alpha (`MaterialOutline::prepass_alpha`): 2 hidden, 1 accent, 3 (every other
+// material writes 1.0) or 0 drawn.
+fn outline_mark(texel: vec2<i32>) -> u32 {
+    return u32(round(textureLoad(prepass_normals, texel, 0).a * 3.0));
+}
+
 fn view_normal(world: vec3<f32>) -> vec3<f32> {
     let n = (view.view_from_world * vec4(world, 0.0)).xyz;
     let len = length(n);

@@ -102,6 +102,41 @@ pub struct ToonShading {
     /// other is ignored with a warning. Costs two texel reads per banded light
     /// (one per pixel with [`ToonBanding::Summed`]).
     pub ramp: Option<Handle<Image>>,
+    /// Whether this material's surfaces get [`Outlines`](crate::prelude::Outlines)
+    /// lines, and in which colour (see [`MaterialOutline`]). Free: the prepass writes
+    /// it into the normal texture's spare alpha bits.
+    pub outline: MaterialOutline,
+}
+
+/// How the outline stage draws a [`ToonMaterial`]'s surfaces. The material's prepass
+/// writes it into the alpha of Bevy's normal prepass texture (`Rgb10a2Unorm`: two
+/// spare bits; 1 for every other material, which reads as `Drawn`); the outline stage
+/// reads it at each edge pixel. A silhouette belongs to the nearer surface and a crease
+/// to the surface it is flagged on, so a `Hidden` object in front of a drawn one has no
+/// silhouette, and a drawn floor may still show its crease where the object rests.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub enum MaterialOutline {
+    /// Lines in the camera's colours.
+    #[default]
+    Drawn,
+    /// No lines on these surfaces.
+    Hidden,
+    /// Lines of every class in the camera's `Outlines::accent_color` (for example a
+    /// character's warm-brown lines among black ones).
+    Accent,
+}
+
+impl MaterialOutline {
+    /// The normal texture's alpha for this mark: 2-bit levels, `round(alpha * 3)` is
+    /// 3 (drawn), 2 (hidden) or 1 (accent); 0 also reads as drawn.
+    pub fn prepass_alpha(self) -> f32 {
+        match self {
+            Self::Drawn => 1.0,
+            Self::Hidden => 2.0 / 3.0,
+            Self::Accent => 1.0 / 3.0,
+        }
+    }
 }
 
 /// What [`ToonShading`] bands.
@@ -136,6 +171,7 @@ impl Default for ToonShading {
             rim_width: 0.2,
             banding: ToonBanding::PerLight,
             ramp: None,
+            outline: MaterialOutline::Drawn,
         }
     }
 }
@@ -164,6 +200,8 @@ pub struct ToonShadingUniform {
     banding: u32,
     /// Texels in the ramp's row; 0 without a (usable) ramp.
     ramp_width: u32,
+    /// [`MaterialOutline::prepass_alpha`].
+    outline_mark: f32,
 }
 
 /// Counts clamp to their ranges; a float or colour that is not a number falls back to
@@ -233,6 +271,7 @@ impl From<&ToonShading> for ToonShadingUniform {
             },
             // Set where the ramp's image is known (`unprepared_bind_group`).
             ramp_width: 0,
+            outline_mark: toon.outline.prepass_alpha(),
         }
     }
 }
@@ -397,6 +436,14 @@ impl MaterialExtension for ToonShading {
         )
     }
 
+    /// StandardMaterial's normals, with the outline mark in the alpha.
+    fn prepass_fragment_shader() -> ShaderRef {
+        ShaderRef::Path(
+            bevy::asset::AssetPath::from_path_buf(embedded_path!("prepass.wgsl"))
+                .with_source("embedded"),
+        )
+    }
+
     fn specialize(
         _pipeline: &MaterialExtensionPipeline,
         descriptor: &mut RenderPipelineDescriptor,
@@ -415,7 +462,9 @@ pub(crate) struct ToonPlugin;
 impl Plugin for ToonPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "lab.wgsl");
+        bevy::shader::load_shader_library!(app, "bindings.wgsl");
         embedded_asset!(app, "toon.wgsl");
+        embedded_asset!(app, "prepass.wgsl");
         app.add_plugins((
             MaterialPlugin::<ToonMaterial>::default(),
             light::ToonLightPlugin,

@@ -13,6 +13,7 @@
     mesh_types::MESH_FLAGS_SHADOW_RECEIVER_BIT,
 }
 #import bevy_npr_ssao::lab::quantize_linear
+#import bevy_npr_ssao::toon_bindings::toon
 
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::{
@@ -26,20 +27,6 @@
 }
 #endif
 
-struct ToonShading {
-    shadow_color: vec4<f32>,
-    specular_color: vec4<f32>,
-    rim_color: vec4<f32>,
-    bands: u32,
-    texture_levels: u32,
-    band_smoothness: f32,
-    specular_size: f32,
-    rim_width: f32,
-    // 0: each light banded alone; 1: the banded lights' sum banded.
-    banding: u32,
-    // Texels in the ramp's row; 0: uniform bands.
-    ramp_width: u32,
-}
 
 // Per-light ToonLight settings (banded, bands or 0, shadow strength, 0): directional
 // lights first, by index, then clustered lights by id; mirrors `ToonLightSlots` in
@@ -48,7 +35,6 @@ struct ToonLights {
     slots: array<vec4<f32>, #{TOON_LIGHT_SLOTS}>,
 }
 
-@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> toon: ToonShading;
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<uniform> toon_lights: ToonLights;
 // The ramp replacing uniform bands (a 1x1 fallback when `ramp_width` is 0).
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var ramp: texture_2d<f32>;

@@ -1,6 +1,6 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
-//! `blur`, `outline`, `toon` and `banding` (ramps, summed lights), `depth` for the shared
-//! depth math), and across stages:
+//! `blur`, `outline` and `material_lines` (per-material lines), `toon` and `banding`
+//! (ramps, summed lights), `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
 //! `first_frame` (right from the first frame after a change), `lifecycle` (hundreds
 //! of spawn/toggle/despawn cycles leave nothing behind), `sweep` (a table of extreme
@@ -38,6 +38,7 @@ mod first_frame;
 #[cfg(feature = "inspector")]
 mod inspector;
 mod lifecycle;
+mod material_lines;
 mod msaa;
 mod outline;
 mod plain;

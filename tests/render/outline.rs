@@ -258,6 +258,7 @@ fn line_width_matches_the_setting() {
             silhouette: SilhouetteStyle { width, ..default() },
             ridge: off,
             valley: off,
+            ..default()
         };
         let (lined, _) = silhouette_row(Some(outlines));
         lined
@@ -390,6 +391,7 @@ fn extreme_settings_stay_defined() {
             },
             ridge: crease,
             valley: crease,
+            ..default()
         }
     };
     // Width 0: no line at all.

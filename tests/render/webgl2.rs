@@ -26,15 +26,18 @@ fn examples_render_under_webgl2_limits() {
 }
 
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
-/// floors, band counts, edge classes, line widths, MSAA, the depth twin, the horizon method's
+/// floors, band counts, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
 /// inner corner, temporal accumulation without a trail.
-const PROPERTY_TESTS: [&str; 10] = [
+const PROPERTY_TESTS: [&str; 13] = [
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
     "blur::blur_lowers_variance_on_the_floor",
     "toon::lit_sphere_shows_one_level_per_band",
     "toon::box_casts_a_shadow_on_a_toon_floor_per_light",
     "outline::cube_on_floor_edges_are_classified",
+    "material_lines::a_hidden_material_gets_no_silhouette",
+    "banding::a_three_colour_ramp_gives_those_three_colours_on_a_lit_sphere",
+    "banding::summed_banding_gives_bands_levels_under_two_lights",
     "msaa::silhouettes_keep_their_msaa_coverage_with_ssao",
     "depth::gpu_depth_matches_the_cpu_twin_at_near_plane_extremes",
     "curved::horizon_method_matches_the_inner_corner_integral",
