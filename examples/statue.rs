@@ -57,6 +57,10 @@ struct Args {
     /// accent (`Outlines::accent_color`, a warm brown).
     #[arg(long, default_value = "drawn", value_parser = ["drawn", "hidden", "accent"])]
     stone_lines: String,
+    /// Toon materials filter shadows as the camera does (`ToonShadowFilter::Camera`,
+    /// Bevy's Gaussian) instead of one hardware 2x2 sample, to compare looks and cost.
+    #[arg(long)]
+    camera_shadow_filter: bool,
 }
 
 /// The `--ramp` gradient: four texels, from the unlit side to the lit.
@@ -80,8 +84,8 @@ fn warm_ramp() -> Image {
     )
 }
 
-/// `--ramp`, `--summed`, `--stone-lines` and `--fill-light` applied to the statue's toon
-/// materials.
+/// `--ramp`, `--summed`, `--stone-lines`, `--camera-shadow-filter` and `--fill-light` applied to
+/// the statue's toon materials.
 fn restyle(world: &mut World, args: &Args) {
     let ramp = args
         .ramp
@@ -95,6 +99,9 @@ fn restyle(world: &mut World, args: &Args) {
         material.extension.ramp = ramp.clone();
         if args.summed {
             material.extension.banding = ToonBanding::Summed;
+        }
+        if args.camera_shadow_filter {
+            material.extension.shadow_filter = ToonShadowFilter::Camera;
         }
         if material.base.base_color == statue_scene::STONE {
             material.extension.outline = stone_lines;

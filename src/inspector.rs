@@ -213,6 +213,15 @@ fn toon_materials(
                     ui.radio_value(&mut toon.banding, ToonBanding::Summed, "summed");
                 });
                 ui.horizontal(|ui| {
+                    ui.label("shadow filter");
+                    ui.radio_value(&mut toon.shadow_filter, ToonShadowFilter::Hard, "hard");
+                    ui.radio_value(
+                        &mut toon.shadow_filter,
+                        ToonShadowFilter::Camera,
+                        "camera's",
+                    );
+                });
+                ui.horizontal(|ui| {
                     ui.label("outlines");
                     ui.radio_value(&mut toon.outline, MaterialOutline::Drawn, "drawn");
                     ui.radio_value(&mut toon.outline, MaterialOutline::Hidden, "hidden");

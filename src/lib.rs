@@ -58,7 +58,9 @@ pub mod prelude {
     pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
-    pub use crate::toon::{MaterialOutline, ToonBanding, ToonLight, ToonMaterial, ToonShading};
+    pub use crate::toon::{
+        MaterialOutline, ToonBanding, ToonLight, ToonMaterial, ToonShading, ToonShadowFilter,
+    };
     pub use crate::validation::Sanitize;
 }
 

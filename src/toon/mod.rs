@@ -37,7 +37,7 @@ use bevy::{
         renderer::RenderDevice,
         texture::{FallbackImage, GpuImage},
     },
-    shader::ShaderRef,
+    shader::{ShaderDefVal, ShaderRef},
 };
 
 /// A toon-shaded material: a `StandardMaterial` (`base`: colour, textures, normal map,
@@ -102,10 +102,36 @@ pub struct ToonShading {
     /// other is ignored with a warning. Costs two texel reads per banded light
     /// (one per pixel with [`ToonBanding::Summed`]).
     pub ramp: Option<Handle<Image>>,
+    /// How this material filters the shadows it receives (see [`ToonShadowFilter`]).
+    pub shadow_filter: ToonShadowFilter,
     /// Whether this material's surfaces get [`Outlines`](crate::prelude::Outlines)
     /// lines, and in which colour (see [`MaterialOutline`]). Free: the prepass writes
     /// it into the normal texture's spare alpha bits.
     pub outline: MaterialOutline,
+}
+
+/// How a [`ToonMaterial`] filters received shadows.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub enum ToonShadowFilter {
+    /// One hardware 2x2 comparison read per light (Bevy's `Hardware2x2`) whatever the
+    /// camera's filter: a crisp edge a shadow-map texel wide, which the bands quantise
+    /// anyway. The statue at 768x576 differs from `Camera` on 0.4 % of its pixels, at
+    /// shadow edges, by at most 27/255; its opaque pass at 1024x1024 costs 0.74x
+    /// `StandardMaterial`'s on the software driver, against 1.02x with `Camera` (see
+    /// the README).
+    #[default]
+    Hard,
+    /// The camera's `ShadowFilteringMethod`, as `StandardMaterial` does (Bevy's default
+    /// is `Gaussian`: a wider soft edge from many shadow-map reads).
+    Camera,
+}
+
+/// What a [`ToonMaterial`]'s pipelines are specialised on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct ToonPipelineKey {
+    /// [`ToonShadowFilter::Hard`].
+    pub hard_shadows: bool,
 }
 
 /// How the outline stage draws a [`ToonMaterial`]'s surfaces. The material's prepass
@@ -171,6 +197,7 @@ impl Default for ToonShading {
             rim_width: 0.2,
             banding: ToonBanding::PerLight,
             ramp: None,
+            shadow_filter: ToonShadowFilter::Hard,
             outline: MaterialOutline::Drawn,
         }
     }
@@ -353,7 +380,7 @@ const RAMP_BINDING: u32 = 102;
 /// By hand rather than derived: the derive binds a shared buffer only as storage,
 /// which WebGL2-class devices lack; the light table is a uniform here.
 impl AsBindGroup for ToonShading {
-    type Data = ();
+    type Data = ToonPipelineKey;
     type Param = (
         Option<SRes<light::ToonLightTable>>,
         SRes<RenderAssets<GpuImage>>,
@@ -364,7 +391,11 @@ impl AsBindGroup for ToonShading {
         "ToonShading"
     }
 
-    fn bind_group_data(&self) -> Self::Data {}
+    fn bind_group_data(&self) -> Self::Data {
+        ToonPipelineKey {
+            hard_shadows: self.shadow_filter == ToonShadowFilter::Hard,
+        }
+    }
 
     fn unprepared_bind_group(
         &self,
@@ -448,10 +479,20 @@ impl MaterialExtension for ToonShading {
         _pipeline: &MaterialExtensionPipeline,
         descriptor: &mut RenderPipelineDescriptor,
         _layout: &MeshVertexBufferLayoutRef,
-        _key: MaterialExtensionKey<Self>,
+        key: MaterialExtensionKey<Self>,
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
             fragment.shader_defs.extend(light::shader_defs());
+            if key.bind_group_data.hard_shadows {
+                // Bevy's shadow lookups with its cheapest filter, whatever the view's:
+                // the same textures and comparison sampler, one sample.
+                fragment.shader_defs.retain(|def| {
+                    !matches!(def, ShaderDefVal::Bool(name, _) if name.starts_with("SHADOW_FILTER_METHOD_"))
+                });
+                fragment
+                    .shader_defs
+                    .push("SHADOW_FILTER_METHOD_HARDWARE_2X2".into());
+            }
         }
         Ok(())
     }

@@ -200,3 +200,73 @@ fn summed_banding_gives_bands_levels_under_two_lights() {
         "one light, summed vs per light: {worst:?}"
     );
 }
+
+/// A white two-band toon floor with a box on it under a shadow-casting sun, seen from
+/// above, with `filter`.
+fn shadow_edge(filter: ToonShadowFilter) -> Frame {
+    let view = View::new(Vec3::new(0.0, 6.0, 0.5), Vec3::ZERO);
+    render_scene(
+        SIZE,
+        view,
+        true,
+        move |world| {
+            let floor = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Plane3d::default().mesh().size(12.0, 12.0));
+            let cube = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Cuboid::from_length(1.0));
+            let material = crate::toon::toon(
+                world,
+                Color::WHITE,
+                ToonShading {
+                    shadow_filter: filter,
+                    ..black_floor(2)
+                },
+            );
+            world.spawn((Mesh3d(floor), material.clone()));
+            world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
+            world.spawn((
+                DirectionalLight {
+                    illuminance: 2_000.0,
+                    shadow_maps_enabled: true,
+                    ..default()
+                },
+                Transform::from_xyz(2.0, 3.0, 1.0).looking_at(Vec3::ZERO, Vec3::Y),
+            ));
+        },
+        crate::toon::test_camera,
+    )
+}
+
+#[test]
+fn hard_shadows_have_a_narrower_edge_than_the_camera_filter() {
+    // Two bands: the lit floor is the upper, the shadowed floor the lower; pixels
+    // between them are the shadow's soft edge.
+    let between = |frame: &Frame| {
+        let greys: Vec<u8> = frame.rgba.chunks_exact(4).map(|p| p[1]).collect();
+        let (lo, hi) = (*greys.iter().min().unwrap(), *greys.iter().max().unwrap());
+        let soft = greys
+            .iter()
+            .filter(|&&g| g > lo.saturating_add(8) && g < hi.saturating_sub(8))
+            .count();
+        (lo, hi, soft)
+    };
+    let hard = shadow_edge(ToonShadowFilter::Hard);
+    hard.save_png(out_path("toon_shadow_hard")).unwrap();
+    let camera = shadow_edge(ToonShadowFilter::Camera);
+    camera.save_png(out_path("toon_shadow_camera")).unwrap();
+    let (hard_lo, hard_hi, hard_soft) = between(&hard);
+    let (lo, hi, camera_soft) = between(&camera);
+    println!("soft-edge pixels: hard {hard_soft}, camera filter {camera_soft}");
+    // The same two levels, a shadow in both, and a narrower edge with one sample.
+    assert_eq!((hard_lo, hard_hi), (lo, hi));
+    assert!(
+        hi as u32 > lo as u32 + 50,
+        "a visible shadow: levels {lo} and {hi}"
+    );
+    assert!(
+        hard_soft * 3 < camera_soft * 2,
+        "soft-edge pixels: hard {hard_soft}, camera filter {camera_soft}"
+    );
+}
