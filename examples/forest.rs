@@ -39,6 +39,9 @@ struct Args {
     /// frames', turned and averaged).
     #[arg(long)]
     no_temporal: bool,
+    /// Lines keep their width at any distance (no `WidthFalloff`).
+    #[arg(long)]
+    no_falloff: bool,
 }
 
 fn main() {
@@ -280,7 +283,15 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
                 radius: 0.8,
                 ..Ssao::high()
             },
-            Outlines::default(),
+            Outlines {
+                // The camera is 35 m from the middle: lines beyond 25 m thin out, so
+                // the far trees are not drawn as clumps of lines.
+                width_falloff: (!args.no_falloff).then_some(WidthFalloff {
+                    full_width_distance: 25.0,
+                    min_width: 0.75,
+                }),
+                ..default()
+            },
         ));
         if !args.no_temporal {
             camera.insert(TemporalAo::default());

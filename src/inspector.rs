@@ -434,6 +434,19 @@ fn camera_settings(
             ui.label("accent materials' lines");
             color_button(ui, &mut o.accent_color);
         });
+        let mut falloff = o.width_falloff.is_some();
+        ui.checkbox(&mut falloff, "thinner with distance");
+        if falloff {
+            let f = o.width_falloff.get_or_insert_with(WidthFalloff::default);
+            ui.add(
+                egui::Slider::new(&mut f.full_width_distance, 0.1..=500.0)
+                    .logarithmic(true)
+                    .text("full width to (m)"),
+            );
+            ui.add(egui::Slider::new(&mut f.min_width, 0.0..=8.0).text("least width"));
+        } else {
+            o.width_falloff = None;
+        }
     }
     let mut view = debug_view;
     egui::ComboBox::from_label("debug view")

@@ -57,7 +57,7 @@ pub mod prelude {
     pub use crate::NprPlugin;
     pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
-    pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle};
+    pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle, WidthFalloff};
     pub use crate::toon::{
         MaterialOutline, ToonBanding, ToonLight, ToonMaterial, ToonShading, ToonShadowFilter,
     };

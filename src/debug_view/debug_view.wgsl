@@ -30,9 +30,11 @@ fn output(value: vec3<f32>) -> vec4<f32> {
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = position.xy - view.viewport.xy;
 #ifdef EDGES
-    let flags = textureLoad(edges, vec2<i32>(floor(local)), 0).rgb;
+    // Any flag above 0 (with a width falloff a flag is its pixel's width scale).
+    let flagged = textureLoad(edges, vec2<i32>(floor(local)), 0).rgb > vec3(0.5 / 255.0);
+    let flags = select(vec3(0.0), vec3(1.0), flagged);
     // Silhouette red, ridge green, valley blue; a silhouette hides a crease under it.
-    return output(select(flags * vec3(0.0, 1.0, 1.0), vec3(1.0, 0.0, 0.0), flags.r > 0.5));
+    return output(select(flags * vec3(0.0, 1.0, 1.0), vec3(1.0, 0.0, 0.0), flagged.r));
 #else ifdef BEVY_SSAO
     return output(vec3(textureLoad(bevy_ssao, vec2<i32>(floor(local)), 0).r));
 #else

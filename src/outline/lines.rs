@@ -139,6 +139,9 @@ enum OutlinePass {
 /// (2r + 1)^2 reads; wider lines take the separable two passes (2 (2r + 1) reads). At
 /// the default widths (radius 1) the direct pass is the cheaper (`forest --bench`).
 const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
+/// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
+/// 289 reads a pixel); wider lines keep their set widths in the separable passes.
+const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
 
 impl SpecializedRenderPipeline for OutlinePipeline {
     type Key = (OutlinePass, PrepassKey);
@@ -207,7 +210,9 @@ fn prepare_outline_pipelines(
     for (entity, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
         let radius = outlines.0.search_radius();
-        let direct = radius <= DIRECT_SEARCH_MAX_RADIUS;
+        // Widths per edge pixel need the direct search (see `WidthFalloff`).
+        let direct = radius <= DIRECT_SEARCH_MAX_RADIUS
+            || (outlines.0.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS);
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
             edges: specialize(OutlinePass::Edges),

@@ -22,7 +22,7 @@
 pub(crate) mod lines;
 mod settings;
 
-pub use settings::{CreaseStyle, Outlines, SilhouetteStyle};
+pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, WidthFalloff};
 
 use bevy::prelude::*;
 

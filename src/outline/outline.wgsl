@@ -15,6 +15,8 @@ struct OutlineSettings {
     line_widths: vec4<f32>,
     // Silhouette relative depth jump; ridge and valley cosines of the crease angle.
     edge_thresholds: vec4<f32>,
+    // Width falloff: full-width distance (0: none), least width in pixels.
+    falloff: vec4<f32>,
 }
 
 @group(0) @binding(3) var<uniform> settings: OutlineSettings;
@@ -147,8 +149,10 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
         );
     }
     let flags = vec3(silhouette, creases);
-    // Alpha: a flagged pixel of an accent surface (the searches' fourth class).
-    return vec4(flags, select(0.0, 1.0, mark == 1u && any(flags > vec3(0.5))));
+    // A flag is this pixel's width scale (1 without falloff; at least 1/255, so a
+    // flagged pixel never reads 0). Alpha: a flagged pixel of an accent surface.
+    let scale = select(1.0, clamp(settings.falloff.x / centre.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
+    return vec4(flags * scale, select(0.0, 1.0, mark == 1u && any(flags > vec3(0.5))));
 }
 
 // The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
@@ -173,7 +177,9 @@ fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) v
     let radius = #{SEARCH_RADIUS};
     var nearest = vec4(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
-        nearest = min(nearest, no_edge_unless(f32(abs(dx)), edge_flags(local + vec2(dx, 0))));
+        // Flagged or not: this pass keeps set widths (see `WidthFalloff`).
+        let flagged = step(vec4(0.5 / 255.0), edge_flags(local + vec2(dx, 0)));
+        nearest = min(nearest, no_edge_unless(f32(abs(dx)), flagged));
     }
     // In whole pixels over 255: exact in the 8-bit texture.
     return nearest / NO_EDGE;
@@ -185,12 +191,30 @@ fn under(colour: vec4<f32>, tint: vec4<f32>, coverage: f32) -> vec4<f32> {
     return vec4(tint.rgb * alpha + colour.rgb * (1.0 - alpha), alpha + colour.a * (1.0 - alpha));
 }
 
-// The lines' colour (premultiplied) at a pixel whose nearest flagged pixel of each
-// class is `sqrt(nearest_squared.xyz)` pixels away, and the nearest accent edge pixel
-// `sqrt(nearest_squared.w)`. A pixel whose centre is within width / 2 of an edge
-// pixel's centre is covered, with a one-pixel linear ramp: lines of width w cover w
-// pixels across. A class's line takes the accent colour where its nearest edge pixel is
-// an accent one.
+// The lines' colour (premultiplied) at a pixel covered `coverage` by each class's
+// line, in the accent colour where `accent`.
+fn coverage_colour(coverage: vec3<f32>, accent: vec3<bool>) -> vec4<f32> {
+    var colour = vec4(0.0);
+    colour = under(colour, select(settings.ridge_color, settings.accent_color, accent.y), coverage.y);
+    colour = under(colour, select(settings.valley_color, settings.accent_color, accent.z), coverage.z);
+    return under(colour, select(settings.silhouette_color, settings.accent_color, accent.x), coverage.x);
+}
+
+// How much a line of each class covers a pixel `distance` pixels from an edge pixel
+// whose flags (width scales, 0 where not flagged) are `scale`. A pixel whose centre is
+// within width / 2 of an edge pixel's centre is covered, with a one-pixel linear ramp:
+// lines of width w cover w pixels across.
+fn tap_coverage(scale: vec3<f32>, distance: f32) -> vec3<f32> {
+    let widths = settings.line_widths.xyz;
+    let width = max(widths * scale, min(vec3(settings.falloff.y), widths));
+    let coverage = clamp(width * 0.5 - distance + 0.5, vec3(0.0), vec3(1.0));
+    return select(vec3(0.0), coverage, scale > vec3(0.0) & widths > vec3(0.0));
+}
+
+// The lines' colour at a pixel whose nearest flagged pixel of each class is
+// `sqrt(nearest_squared.xyz)` pixels away, and the nearest accent edge pixel
+// `sqrt(nearest_squared.w)`: a class's line takes the accent colour where its nearest
+// edge pixel is an accent one.
 fn lines_colour(nearest_squared: vec4<f32>) -> vec4<f32> {
     let widths = settings.line_widths.xyz;
     let coverage = select(
@@ -198,11 +222,7 @@ fn lines_colour(nearest_squared: vec4<f32>) -> vec4<f32> {
         clamp(widths * 0.5 - sqrt(nearest_squared.xyz) + 0.5, vec3(0.0), vec3(1.0)),
         widths > vec3(0.0),
     );
-    let accent = vec3(nearest_squared.w) <= nearest_squared.xyz;
-    var colour = vec4(0.0);
-    colour = under(colour, select(settings.ridge_color, settings.accent_color, accent.y), coverage.y);
-    colour = under(colour, select(settings.valley_color, settings.accent_color, accent.z), coverage.z);
-    return under(colour, select(settings.silhouette_color, settings.accent_color, accent.x), coverage.x);
+    return coverage_colour(coverage, vec3(nearest_squared.w) <= nearest_squared.xyz);
 }
 
 // Pass 3 after pass 2, onto the main texture (premultiplied alpha blending): per class,
@@ -225,19 +245,22 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
     return lines_colour(nearest_squared);
 }
 
-// Pass 2 alone for narrow lines, straight from the edge flags: the same distances as
-// passes 2 and 3 (the nearest flagged pixel in the same square), in (2r + 1)^2 reads
-// instead of 2 (2r + 1) reads and a pass.
+// Passes 2 and 3 in one for narrow lines (or any with a width falloff), straight from
+// the edge flags: every flagged pixel within the radius, its line's coverage by its own
+// width; (2r + 1)^2 reads instead of 2 (2r + 1) reads and a pass.
 @fragment
 fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
     let radius = #{SEARCH_RADIUS};
-    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
+    var coverage = vec3(0.0);
+    var accent_coverage = vec3(0.0);
     for (var dy = -radius; dy <= radius; dy++) {
         for (var dx = -radius; dx <= radius; dx++) {
             let flags = edge_flags(local + vec2(dx, dy));
-            nearest_squared = min(nearest_squared, no_edge_unless(f32(dx * dx + dy * dy), flags));
+            let covers = tap_coverage(flags.rgb, sqrt(f32(dx * dx + dy * dy)));
+            coverage = max(coverage, covers);
+            accent_coverage = max(accent_coverage, covers * flags.a);
         }
     }
-    return lines_colour(nearest_squared);
+    return coverage_colour(coverage, accent_coverage >= coverage);
 }

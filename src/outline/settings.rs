@@ -40,6 +40,36 @@ pub struct Outlines {
     /// [`MaterialOutline::Accent`](crate::prelude::MaterialOutline::Accent); its alpha is
     /// the lines' opacity. Default: a dark warm brown.
     pub accent_color: Color,
+    /// Lines thinning with distance, so far objects do not turn into clumps of
+    /// lines; `None` (the default): every line has its set width.
+    pub width_falloff: Option<WidthFalloff>,
+}
+
+/// How [`Outlines`]' widths fall off with distance: a line on a surface `d` metres in
+/// front of the camera (along its view axis) is `width * full_width_distance / d` pixels
+/// wide, but never wider than its set width nor thinner than `min_width` (or the set
+/// width, if that is smaller).
+///
+/// # Cost
+/// Widths are per edge pixel, so the line pass takes the direct search (every pixel
+/// within the widest line's reach, `(2 * ceil(widest / 2) + 1)^2` reads) for lines up
+/// to 16 pixels wide; wider lines keep the separable passes and their set widths.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct WidthFalloff {
+    /// Distance in metres up to which lines have their set width, `> 0`.
+    pub full_width_distance: f32,
+    /// The thinnest a line gets, in logical pixels, `0..=64`.
+    pub min_width: f32,
+}
+
+impl Default for WidthFalloff {
+    fn default() -> Self {
+        Self {
+            full_width_distance: 10.0,
+            min_width: 1.0,
+        }
+    }
 }
 
 impl Default for Outlines {
@@ -49,6 +79,7 @@ impl Default for Outlines {
             ridge: CreaseStyle::default(),
             valley: CreaseStyle::default(),
             accent_color: Self::DEFAULT_ACCENT,
+            width_falloff: None,
         }
     }
 }
@@ -124,6 +155,23 @@ impl Sanitize for Outlines {
         let s = &mut out.silhouette;
         fixes.color("silhouette.color", &mut s.color, silhouette.color);
         fixes.color("accent_color", &mut out.accent_color, Self::DEFAULT_ACCENT);
+        if let Some(falloff) = &mut out.width_falloff {
+            let defaults = WidthFalloff::default();
+            fixes.float(
+                "width_falloff.full_width_distance",
+                &mut falloff.full_width_distance,
+                1e-3,
+                1e9,
+                defaults.full_width_distance,
+            );
+            fixes.float(
+                "width_falloff.min_width",
+                &mut falloff.min_width,
+                0.0,
+                Self::MAX_WIDTH,
+                defaults.min_width,
+            );
+        }
         fixes.float(
             "silhouette.width",
             &mut s.width,
@@ -172,12 +220,20 @@ pub struct OutlineSettingsUniform {
     pub line_widths: Vec4,
     /// Silhouette relative depth jump, ridge and valley cosines of the crease angle.
     pub edge_thresholds: Vec4,
+    /// Width falloff: the full-width distance in metres (0: no falloff) and the least
+    /// width in physical pixels.
+    pub falloff: Vec4,
 }
 
 impl OutlineSettingsUniform {
     /// The distance passes' search radius in pixels: half the widest line, rounded up.
     pub fn search_radius(&self) -> u32 {
         self.line_widths.w as u32
+    }
+
+    /// Whether widths fall off with distance.
+    pub fn has_falloff(&self) -> bool {
+        self.falloff.x > 0.0
     }
 
     /// `o`, already sanitized, for a target with `scale_factor` physical pixels per
@@ -213,6 +269,9 @@ impl OutlineSettingsUniform {
                 o.valley.angle_degrees.to_radians().cos(),
                 0.0,
             ),
+            falloff: o.width_falloff.map_or(Vec4::ZERO, |f| {
+                Vec4::new(f.full_width_distance, f.min_width * scale, 0.0, 0.0)
+            }),
         }
     }
 }
@@ -240,6 +299,7 @@ mod tests {
                 ..default()
             },
             accent_color: Color::linear_rgb(f32::NAN, 0.0, 0.0),
+            width_falloff: None,
         };
         let (fixed, fields) = wild.sanitized();
         assert_eq!(fields.len(), 7, "{fields:?}");
@@ -259,6 +319,33 @@ mod tests {
         assert_eq!(fixed.ridge.angle_degrees, 180.0);
         assert_eq!(fixed.valley.width, 0.0);
         assert_eq!(Outlines::default().sanitized().1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn sanitize_clamps_the_width_falloff() {
+        let wild = Outlines {
+            width_falloff: Some(WidthFalloff {
+                full_width_distance: -5.0,
+                min_width: f32::NAN,
+            }),
+            ..default()
+        };
+        let (fixed, fields) = wild.sanitized();
+        assert_eq!(
+            fields,
+            [
+                "width_falloff.full_width_distance",
+                "width_falloff.min_width"
+            ]
+        );
+        let falloff = fixed.width_falloff.unwrap();
+        assert_eq!(falloff.full_width_distance, 1e-3);
+        assert_eq!(falloff.min_width, WidthFalloff::default().min_width);
+        // Physical pixels on a 2x target; no falloff is a zero distance.
+        let u = OutlineSettingsUniform::new(&fixed, 2.0);
+        assert!(u.has_falloff());
+        assert_eq!(u.falloff.y, 2.0);
+        assert!(!OutlineSettingsUniform::new(&Outlines::default(), 1.0).has_falloff());
     }
 
     #[test]

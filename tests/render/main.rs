@@ -38,6 +38,7 @@ mod first_frame;
 #[cfg(feature = "inspector")]
 mod inspector;
 mod lifecycle;
+mod line_width;
 mod material_lines;
 mod msaa;
 mod outline;
