@@ -127,11 +127,14 @@ enum OutlinePass {
         radius: u32,
     },
     /// Onto the main texture, whose format varies (HDR or not), from the horizontal
-    /// distances (`direct: false`) or straight from the edge flags.
+    /// distances (`direct: false`) or straight from the edge flags; `falloff`: widths
+    /// per edge pixel (the direct pass then covers by each tap's own width, which costs
+    /// more arithmetic than the nearest distance alone).
     Lines {
         format: TextureFormat,
         radius: u32,
         direct: bool,
+        falloff: bool,
     },
 }
 
@@ -170,6 +173,7 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 format,
                 radius,
                 direct,
+                falloff,
             } => (
                 "npr_outline_lines_pipeline",
                 if direct {
@@ -178,7 +182,13 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                     "draw_lines"
                 },
                 vec![view, texture_layout()],
-                radius_def(radius),
+                {
+                    let mut defs = radius_def(radius);
+                    if falloff {
+                        defs.push("WIDTH_FALLOFF".into());
+                    }
+                    defs
+                },
                 ColorTargetState {
                     format,
                     blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
@@ -221,6 +231,7 @@ fn prepare_outline_pipelines(
                 format: target.main_texture_format(),
                 radius,
                 direct,
+                falloff: outlines.0.has_falloff(),
             }),
         };
         commands.entity(entity).insert(ids);

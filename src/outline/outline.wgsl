@@ -246,12 +246,14 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
 }
 
 // Passes 2 and 3 in one for narrow lines (or any with a width falloff), straight from
-// the edge flags: every flagged pixel within the radius, its line's coverage by its own
-// width; (2r + 1)^2 reads instead of 2 (2r + 1) reads and a pass.
+// the edge flags: (2r + 1)^2 reads instead of 2 (2r + 1) reads and a pass. With a
+// falloff every flagged pixel within the radius covers by its own width; without, the
+// nearest flagged pixel decides (the same coverage, in less arithmetic).
 @fragment
 fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
     let radius = #{SEARCH_RADIUS};
+#ifdef WIDTH_FALLOFF
     var coverage = vec3(0.0);
     var accent_coverage = vec3(0.0);
     for (var dy = -radius; dy <= radius; dy++) {
@@ -263,4 +265,14 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
         }
     }
     return coverage_colour(coverage, accent_coverage >= coverage);
+#else
+    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
+    for (var dy = -radius; dy <= radius; dy++) {
+        for (var dx = -radius; dx <= radius; dx++) {
+            let flags = edge_flags(local + vec2(dx, dy));
+            nearest_squared = min(nearest_squared, no_edge_unless(f32(dx * dx + dy * dy), flags));
+        }
+    }
+    return lines_colour(nearest_squared);
+#endif
 }
