@@ -1,5 +1,5 @@
 //! The outline passes of one view: `Outlines` extracted and validated, its uniform,
-//! textures and bind groups, and the three fullscreen passes.
+//! textures and bind groups, and its two or three fullscreen passes.
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
@@ -29,7 +29,8 @@ use crate::fullscreen::{
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, validate};
 
-/// Edge flags (silhouette, ridge, valley): 8 bits are plenty for 0 or 1.
+/// Edge flags (silhouette, ridge, valley: 0, or the pixel's width scale in (0, 1]) and,
+/// in alpha, whether a flagged pixel is on an accent surface: 8 bits each.
 const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// Per-class horizontal distances in whole pixels (at most 32, 255 for none), as
 /// `distance / 255`: exact in 8 bits, and WebGL2 renders into `Rgba8Unorm` without
@@ -116,7 +117,7 @@ fn init_outline_pipeline(
     )));
 }
 
-/// One of the three outline passes. The distance passes are specialised on their
+/// One of the outline passes. The distance passes are specialised on their
 /// search radius (half the widest line, 0..=32), so their loops have a constant trip
 /// count: a loop bounded by a uniform made Mesa's lavapipe recompile the lines shader
 /// every frame and keep every copy (1.5 MB a frame; `tests/render/lifecycle.rs`).
@@ -145,6 +146,15 @@ const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
 /// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
 /// 289 reads a pixel); wider lines keep their set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
+
+/// Whether a view's lines are drawn straight from the edge flags (no horizontal
+/// distance pass or texture): narrow lines, and with a width falloff, lines up to 16 px
+/// (widths per edge pixel need the direct search; see `WidthFalloff`).
+fn draws_directly(outlines: &OutlineSettingsUniform) -> bool {
+    let radius = outlines.search_radius();
+    radius <= DIRECT_SEARCH_MAX_RADIUS
+        || (outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS)
+}
 
 impl SpecializedRenderPipeline for OutlinePipeline {
     type Key = (OutlinePass, PrepassKey);
@@ -220,9 +230,7 @@ fn prepare_outline_pipelines(
     for (entity, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
         let radius = outlines.0.search_radius();
-        // Widths per edge pixel need the direct search (see `WidthFalloff`).
-        let direct = radius <= DIRECT_SEARCH_MAX_RADIUS
-            || (outlines.0.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS);
+        let direct = draws_directly(&outlines.0);
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
             edges: specialize(OutlinePass::Edges),
@@ -231,7 +239,7 @@ fn prepare_outline_pipelines(
                 format: target.main_texture_format(),
                 radius,
                 direct,
-                falloff: outlines.0.has_falloff(),
+                falloff: direct && outlines.0.has_falloff(),
             }),
         };
         commands.entity(entity).insert(ids);
@@ -258,11 +266,10 @@ fn prepare_outline_resources(
         Entity,
         &ExtractedCamera,
         &ExtractedOutlines,
-        &OutlinePipelineIds,
         Option<&mut OutlineUniform>,
     )>,
 ) {
-    for (entity, camera, outlines, ids, uniform) in &mut views {
+    for (entity, camera, outlines, uniform) in &mut views {
         let Some(size) = camera.physical_viewport_size else {
             continue;
         };
@@ -271,9 +278,10 @@ fn prepare_outline_resources(
         };
         let textures = OutlineTextures {
             edges: texture("npr_outline_edges", EDGES_FORMAT),
-            distance: ids
-                .distance
-                .map(|_| texture("npr_outline_distance", DISTANCE_FORMAT)),
+            // Decided from the settings, as the pipelines are: this system may run
+            // before this frame's pipeline ids are inserted.
+            distance: (!draws_directly(&outlines.0))
+                .then(|| texture("npr_outline_distance", DISTANCE_FORMAT)),
         };
         let mut entity = commands.entity(entity);
         entity.insert(textures);

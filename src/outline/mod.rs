@@ -13,7 +13,14 @@
 //!    width, alpha-blended onto the main texture. For lines up to 4 pixels wide (the
 //!    defaults are 2 and 1.5) a brute-force search of the flags; for wider ones a
 //!    separable exact distance transform: first a pass of distances along each row,
-//!    then the lines from a search down the column of those.
+//!    then the lines from a search down the column of those. With
+//!    `Outlines::width_falloff` each flag is its pixel's width scale and the
+//!    brute-force search (up to 16 px) covers by each edge pixel's own width.
+//!
+//! A `ToonMaterial` marks its surfaces in the normal prepass's alpha
+//! (`MaterialOutline`): hidden surfaces get no flags (nor creases beside them), and
+//! flags on or beside accent surfaces carry an accent bit (the edge texture's alpha, a
+//! fourth search channel) that colours their lines in `Outlines::accent_color`.
 //!
 //! A fused compute version (one workgroup classifying a tile from shared memory) drew
 //! the same pixels but cost more on Mesa's lavapipe (statue at 1024x1024: 375-399 ms a

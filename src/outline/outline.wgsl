@@ -1,4 +1,6 @@
-// Stage 6: outlines. Three entry points, one per pass (see outline/mod.rs).
+// Stage 6: outlines. An entry point per pass (see outline/mod.rs and lines.rs for which
+// a view runs): edge flags, distances along rows, and lines from those distances or
+// straight from the flags.
 #import bevy_npr_ssao::prepass::{
     view, is_sky, linear_depth_from_device, view_position, ndc_of_pixel, prepass_depth,
     world_normal, outline_mark,
@@ -21,7 +23,8 @@ struct OutlineSettings {
 
 @group(0) @binding(3) var<uniform> settings: OutlineSettings;
 
-// Pass 2 reads the edge flags, pass 3 the horizontal distances.
+// The row-distance pass and the direct line pass read the edge flags, the separable
+// line pass the row distances.
 @group(1) @binding(0) var input: texture_2d<f32>;
 
 // A relative depth jump that stands for "the next surface is the sky".
@@ -29,7 +32,7 @@ const SKY_JUMP: f32 = 1.0e4;
 // Horizontal distance stored when no edge is within the search radius: the largest
 // an 8-bit texel holds (distances are whole pixels, at most 32).
 const NO_EDGE: f32 = 255.0;
-// The depth `depth_or_outside` gives a pixel beyond the viewport (depths are >= 0).
+// The depth `tap` gives a pixel beyond the viewport (depths are >= 0).
 const OUTSIDE: f32 = -1.0;
 
 fn viewport_size() -> vec2<i32> {
@@ -86,26 +89,32 @@ fn farther_jump(centre: vec2<f32>, next: vec2<f32>, behind: vec2<f32>) -> f32 {
 }
 
 // (ridge, valley) flags of the crease between this pixel (`local`) and its neighbour
-// one step along `axis`: `jump` is `farther_jump` from here to the neighbour. Normals
-// stay in world space: the crease's angle and whether the normals spread apart along
-// the surface do not depend on the frame they are told in. The cheap tests come first:
-// on most pixels the normals agree and the far tap and positions are never needed.
+// one step along `axis`, and 1 in z if the neighbour is an accent surface: `jump` is
+// `farther_jump` from here to the neighbour. A crease belongs to both its sides: none
+// where either is hidden (this pixel's own mark is tested by the caller). Normals stay
+// in world space: the crease's angle and whether the normals spread apart along the
+// surface do not depend on the frame they are told in. The cheap tests come first: on
+// most pixels the normals agree and the far tap and positions are never needed.
 fn crease(
     local: vec2<i32>, axis: vec2<i32>, centre: vec2<f32>, normal: vec3<f32>, jump: f32,
     other_tap: vec2<f32>,
-) -> vec2<f32> {
+) -> vec3<f32> {
     // A depth jump between the two is a silhouette, not a crease.
     let jump_limit = settings.edge_thresholds.x;
     if is_outside(other_tap.x) || is_sky(other_tap.x) || abs(jump) > jump_limit {
-        return vec2(0.0);
+        return vec3(0.0);
     }
     let other = local + axis;
+    let other_mark = outline_mark(vec2<i32>(view.viewport.xy) + other);
+    if other_mark == 2u {
+        return vec3(0.0);
+    }
     let other_normal = world_normal(vec2<i32>(view.viewport.xy) + other);
     let cosine = dot(normal, other_normal);
     let sharp = vec2(settings.line_widths.y > 0.0, settings.line_widths.z > 0.0)
         & (vec2(cosine) < settings.edge_thresholds.yz);
     if !any(sharp) || abs(farther_jump(other_tap, centre, tap(other + axis))) > jump_limit {
-        return vec2(0.0);
+        return vec3(0.0);
     }
     let size = vec2<f32>(viewport_size());
     let position = view_position(ndc_of_pixel(vec2<f32>(local), size), centre.x);
@@ -113,7 +122,8 @@ fn crease(
     let along = (view.world_from_view * vec4(other_position - position, 0.0)).xyz;
     // Convex when the normals spread apart along the surface.
     let convex = dot(other_normal - normal, along) > 0.0;
-    return select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));
+    let flags = select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));
+    return vec3(flags, select(0.0, 1.0, other_mark == 1u && any(flags > vec2(0.5))));
 }
 
 // Pass 1, into a viewport-sized texture: (silhouette, ridge, valley) flags. A silhouette
@@ -140,7 +150,8 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
         let jumps = vec4(jump_right, farther_jump(centre, left, right), jump_down, farther_jump(centre, up, down));
         silhouette = select(0.0, 1.0, any(jumps > vec4(settings.edge_thresholds.x)));
     }
-    var creases = vec2(0.0);
+    // (ridge, valley, beside an accent surface) of both creases.
+    var creases = vec3(0.0);
     if settings.line_widths.y > 0.0 || settings.line_widths.z > 0.0 {
         let normal = world_normal(vec2<i32>(view.viewport.xy) + local);
         creases = max(
@@ -148,11 +159,13 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
             crease(local, vec2(0, 1), centre, normal, jump_down, down),
         );
     }
-    let flags = vec3(silhouette, creases);
+    let flags = vec3(silhouette, creases.xy);
     // A flag is this pixel's width scale (1 without falloff; at least 1/255, so a
-    // flagged pixel never reads 0). Alpha: a flagged pixel of an accent surface.
+    // flagged pixel never reads 0). Alpha: a flagged pixel of an accent surface, or a
+    // crease beside one.
     let scale = select(1.0, clamp(settings.falloff.x / centre.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
-    return vec4(flags * scale, select(0.0, 1.0, mark == 1u && any(flags > vec3(0.5))));
+    let accent = (mark == 1u && any(flags > vec3(0.5))) || creases.z > 0.5;
+    return vec4(flags * scale, select(0.0, 1.0, accent));
 }
 
 // The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
@@ -200,15 +213,20 @@ fn coverage_colour(coverage: vec3<f32>, accent: vec3<bool>) -> vec4<f32> {
     return under(colour, select(settings.silhouette_color, settings.accent_color, accent.x), coverage.x);
 }
 
-// How much a line of each class covers a pixel `distance` pixels from an edge pixel
-// whose flags (width scales, 0 where not flagged) are `scale`. A pixel whose centre is
-// within width / 2 of an edge pixel's centre is covered, with a one-pixel linear ramp:
-// lines of width w cover w pixels across.
+// How much lines of `width` cover a pixel `distance` pixels from their edge pixel: a
+// pixel whose centre is within width / 2 of an edge pixel's centre is covered, with a
+// one-pixel linear ramp, so lines of width w cover w pixels across. Width 0 is off.
+fn line_coverage(width: vec3<f32>, distance: vec3<f32>) -> vec3<f32> {
+    let coverage = clamp(width * 0.5 - distance + 0.5, vec3(0.0), vec3(1.0));
+    return select(vec3(0.0), coverage, width > vec3(0.0));
+}
+
+// The coverage of each class's line at `distance` from an edge pixel whose flags (width
+// scales, 0 where not flagged) are `scale`.
 fn tap_coverage(scale: vec3<f32>, distance: f32) -> vec3<f32> {
     let widths = settings.line_widths.xyz;
     let width = max(widths * scale, min(vec3(settings.falloff.y), widths));
-    let coverage = clamp(width * 0.5 - distance + 0.5, vec3(0.0), vec3(1.0));
-    return select(vec3(0.0), coverage, scale > vec3(0.0) & widths > vec3(0.0));
+    return select(vec3(0.0), line_coverage(width, vec3(distance)), scale > vec3(0.0));
 }
 
 // The lines' colour at a pixel whose nearest flagged pixel of each class is
@@ -216,12 +234,7 @@ fn tap_coverage(scale: vec3<f32>, distance: f32) -> vec3<f32> {
 // `sqrt(nearest_squared.w)`: a class's line takes the accent colour where its nearest
 // edge pixel is an accent one.
 fn lines_colour(nearest_squared: vec4<f32>) -> vec4<f32> {
-    let widths = settings.line_widths.xyz;
-    let coverage = select(
-        vec3(0.0),
-        clamp(widths * 0.5 - sqrt(nearest_squared.xyz) + 0.5, vec3(0.0), vec3(1.0)),
-        widths > vec3(0.0),
-    );
+    let coverage = line_coverage(settings.line_widths.xyz, sqrt(nearest_squared.xyz));
     return coverage_colour(coverage, vec3(nearest_squared.w) <= nearest_squared.xyz);
 }
 

@@ -48,7 +48,8 @@ pub struct Outlines {
 /// How [`Outlines`]' widths fall off with distance: a line on a surface `d` metres in
 /// front of the camera (along its view axis) is `width * full_width_distance / d` pixels
 /// wide, but never wider than its set width nor thinner than `min_width` (or the set
-/// width, if that is smaller).
+/// width, if that is smaller). Under an orthographic projection too: there distance does
+/// not shrink objects on screen, but lines still thin with depth.
 ///
 /// # Cost
 /// Widths are per edge pixel, so the line pass takes the direct search (every pixel
@@ -145,9 +146,10 @@ impl Outlines {
     pub const DEFAULT_ACCENT: Color = Color::srgb(0.32, 0.16, 0.08);
 }
 
-/// Widths clamp to `0..=64` pixels, the depth threshold to `0..=10`, angles to
-/// `0..=180`; any of them that is not a number, and a colour with a channel that is
-/// not, falls back to its default.
+/// Widths (and the falloff's least width) clamp to `0..=64` pixels, the depth threshold
+/// to `0..=10`, angles to `0..=180`, the falloff's distance to `1e-3..=1e9` m; any of
+/// them that is not a number, and a colour (the classes' and `accent_color`) with a
+/// channel that is not, falls back to its default.
 impl Sanitize for Outlines {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
         let (mut out, mut fixes) = (*self, Fixes::default());

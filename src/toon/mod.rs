@@ -1,18 +1,25 @@
 //! The paper's stage 5: toon-shaded lit geometry.
 //!
 //! [`ToonMaterial`] is Bevy's `StandardMaterial` extended with [`ToonShading`]: the
-//! standard material keeps textures, normal maps, alpha modes and the depth/normal
-//! prepass working (so SSAO and outlines see toon meshes) with no code of ours, and
-//! the extension replaces the lighting: the diffuse term of every directional, point
-//! and spot light quantised into bands, received shadows dropping to the lowest lit
-//! band, and the texture quantised on L* (hue kept).
+//! standard material keeps textures, normal maps and alpha modes working, and the
+//! extension replaces the lighting: the diffuse term of every directional, point and
+//! spot light (or their sum) quantised into bands or a ramp's texels, received shadows
+//! dropping to the lowest lit band, and the texture quantised on L* (hue kept). Its
+//! prepass (`prepass.wgsl`) writes the normals StandardMaterial's would, so SSAO and
+//! outlines see toon meshes, plus the material's outline mark in the normal's alpha.
 
 pub mod lab;
 pub mod light;
 
-pub use light::ToonLight;
+mod settings;
 
-use crate::validation::{Fixes, Sanitize};
+pub use light::ToonLight;
+pub use settings::{
+    MaterialOutline, ToonBanding, ToonPipelineKey, ToonShading, ToonShadingUniform,
+    ToonShadowFilter,
+};
+
+use crate::validation::Sanitize;
 
 use bevy::{
     asset::{embedded_asset, embedded_path},
@@ -29,8 +36,8 @@ use bevy::{
         render_resource::{
             AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry, BindingResources,
             BufferInitDescriptor, BufferUsages, OwnedBindingResource, RenderPipelineDescriptor,
-            ShaderStages, ShaderType, SpecializedMeshPipelineError, TextureDescriptor,
-            TextureDimension, TextureSampleType, TextureViewDimension, UnpreparedBindGroup,
+            ShaderStages, SpecializedMeshPipelineError, TextureDescriptor, TextureDimension,
+            TextureSampleType, TextureViewDimension, UnpreparedBindGroup,
             binding_types::{texture_2d, uniform_buffer},
             encase,
         },
@@ -57,251 +64,6 @@ use bevy::{
 /// }
 /// ```
 pub type ToonMaterial = ExtendedMaterial<StandardMaterial, ToonShading>;
-
-/// The toon part of a [`ToonMaterial`].
-///
-/// # Cost
-/// One loop over the lights like `StandardMaterial`'s, with cheaper shading per light;
-/// `texture_levels > 0` adds an sRGB -> L*a*b* -> sRGB round trip per pixel.
-///
-/// Bound as two uniform buffers (the material's settings and the plugin's table of
-/// [`ToonLight`] settings), no storage buffer, so it works on WebGL2-class devices.
-#[derive(Asset, Reflect, Debug, Clone, PartialEq)]
-#[reflect(Default, Debug, Clone, PartialEq)]
-pub struct ToonShading {
-    /// Number of discrete lit levels of each light's diffuse term, `1..=16`.
-    pub bands: u32,
-    /// Width of the anti-aliased edge between bands, in screen-space derivatives of the
-    /// banded quantity (`fwidth`): 1 is about one pixel at any distance, 0 is a hard
-    /// (aliased) step, `0..=8` (wider edges stop reading as bands).
-    pub band_smoothness: f32,
-    /// L* levels the base colour (texture times colour) is quantised into, keeping a*
-    /// and b*; 0 leaves it as it is.
-    pub texture_levels: u32,
-    /// Colour multiplied with the base colour where no light reaches: the floor below
-    /// the lowest band.
-    pub shadow_color: Color,
-    /// Colour of the hard specular highlight; black turns it off.
-    pub specular_color: Color,
-    /// Size of the highlight, `0..=1` (fraction of the half-vector cone).
-    pub specular_size: f32,
-    /// Colour of the rim light (grazing angles); black turns it off.
-    pub rim_color: Color,
-    /// Width of the rim, `0..=1` of `1 - n.v`.
-    pub rim_width: f32,
-    /// Whether each light's diffuse term is banded on its own or the banded lights'
-    /// sum is (see [`ToonBanding`]).
-    pub banding: ToonBanding,
-    /// A 1D gradient (an image of any height; its middle row is read) that replaces
-    /// the uniform bands: the diffuse term `u` in `0..=1` picks texel `u * width`, each
-    /// texel a band of its colour, edges anti-aliased like bands
-    /// (`band_smoothness`). Shadowed surfaces take the first texel. `None`: `bands`
-    /// uniform bands.
-    ///
-    /// Needs a 2D image with a float format (any 8-bit or float colour image); any
-    /// other is ignored with a warning. Costs two texel reads per banded light
-    /// (one per pixel with [`ToonBanding::Summed`]).
-    pub ramp: Option<Handle<Image>>,
-    /// How this material filters the shadows it receives (see [`ToonShadowFilter`]).
-    pub shadow_filter: ToonShadowFilter,
-    /// Whether this material's surfaces get [`Outlines`](crate::prelude::Outlines)
-    /// lines, and in which colour (see [`MaterialOutline`]). Free: the prepass writes
-    /// it into the normal texture's spare alpha bits.
-    pub outline: MaterialOutline,
-}
-
-/// How a [`ToonMaterial`] filters received shadows.
-#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[reflect(Default, Debug, Clone, PartialEq)]
-pub enum ToonShadowFilter {
-    /// One hardware 2x2 comparison read per light (Bevy's `Hardware2x2`) whatever the
-    /// camera's filter: a crisp edge a shadow-map texel wide, which the bands quantise
-    /// anyway. The statue at 768x576 differs from `Camera` on 0.4 % of its pixels, at
-    /// shadow edges, by at most 27/255; its opaque pass at 1024x1024 costs 0.74x
-    /// `StandardMaterial`'s on the software driver, against 1.02x with `Camera` (see
-    /// the README).
-    #[default]
-    Hard,
-    /// The camera's `ShadowFilteringMethod`, as `StandardMaterial` does (Bevy's default
-    /// is `Gaussian`: a wider soft edge from many shadow-map reads).
-    Camera,
-}
-
-/// What a [`ToonMaterial`]'s pipelines are specialised on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct ToonPipelineKey {
-    /// [`ToonShadowFilter::Hard`].
-    pub hard_shadows: bool,
-}
-
-/// How the outline stage draws a [`ToonMaterial`]'s surfaces. The material's prepass
-/// writes it into the alpha of Bevy's normal prepass texture (`Rgb10a2Unorm`: two
-/// spare bits; 1 for every other material, which reads as `Drawn`); the outline stage
-/// reads it at each edge pixel. A silhouette belongs to the nearer surface and a crease
-/// to the surface it is flagged on, so a `Hidden` object in front of a drawn one has no
-/// silhouette, and a drawn floor may still show its crease where the object rests.
-#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[reflect(Default, Debug, Clone, PartialEq)]
-pub enum MaterialOutline {
-    /// Lines in the camera's colours.
-    #[default]
-    Drawn,
-    /// No lines on these surfaces.
-    Hidden,
-    /// Lines of every class in the camera's `Outlines::accent_color` (for example a
-    /// character's warm-brown lines among black ones).
-    Accent,
-}
-
-impl MaterialOutline {
-    /// The normal texture's alpha for this mark: 2-bit levels, `round(alpha * 3)` is
-    /// 3 (drawn), 2 (hidden) or 1 (accent); 0 also reads as drawn.
-    pub fn prepass_alpha(self) -> f32 {
-        match self {
-            Self::Drawn => 1.0,
-            Self::Hidden => 2.0 / 3.0,
-            Self::Accent => 1.0 / 3.0,
-        }
-    }
-}
-
-/// What [`ToonShading`] bands.
-#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[reflect(Default, Debug, Clone, PartialEq)]
-pub enum ToonBanding {
-    /// Every banded light's `N.L` is banded alone and the results add: two
-    /// overlapping lights give more levels than `bands` where both reach (the look
-    /// of one band set per light).
-    #[default]
-    PerLight,
-    /// The banded lights' diffuse light is summed first and the sum banded: the
-    /// fraction of the lights' total brightness a pixel receives (0 unlit, 1 every
-    /// banded light head-on) becomes one of `bands` levels (or ramp texels) of the
-    /// lights' summed colour, so any number of lights gives `bands` levels. A
-    /// [`ToonLight`]'s own band count does not apply; smooth lights
-    /// (`ToonLight::banded: false`) still add on top. Shadowed surfaces that face a
-    /// light keep at least the lowest band, as with `PerLight`.
-    Summed,
-}
-
-impl Default for ToonShading {
-    fn default() -> Self {
-        Self {
-            bands: 3,
-            band_smoothness: 1.0,
-            texture_levels: 0,
-            shadow_color: Color::srgb(0.18, 0.18, 0.24),
-            specular_color: Color::BLACK,
-            specular_size: 0.1,
-            rim_color: Color::BLACK,
-            rim_width: 0.2,
-            banding: ToonBanding::PerLight,
-            ramp: None,
-            shadow_filter: ToonShadowFilter::Hard,
-            outline: MaterialOutline::Drawn,
-        }
-    }
-}
-
-impl ToonShading {
-    /// Largest supported band count.
-    pub const MAX_BANDS: u32 = 16;
-    /// Largest supported L* level count.
-    pub const MAX_TEXTURE_LEVELS: u32 = 64;
-    /// Widest band edge, in pixels: past it a band is mostly its ramp.
-    pub const MAX_BAND_SMOOTHNESS: f32 = 8.0;
-}
-
-/// GPU layout of [`ToonShading`]; matches `ToonShading` in `toon.wgsl`.
-#[derive(ShaderType, Clone, Debug)]
-pub struct ToonShadingUniform {
-    shadow_color: Vec4,
-    specular_color: Vec4,
-    rim_color: Vec4,
-    bands: u32,
-    texture_levels: u32,
-    band_smoothness: f32,
-    specular_size: f32,
-    rim_width: f32,
-    /// 0: [`ToonBanding::PerLight`], 1: [`ToonBanding::Summed`].
-    banding: u32,
-    /// Texels in the ramp's row; 0 without a (usable) ramp.
-    ramp_width: u32,
-    /// [`MaterialOutline::prepass_alpha`].
-    outline_mark: f32,
-}
-
-/// Counts clamp to their ranges; a float or colour that is not a number falls back to
-/// [`ToonShading::default`]'s, a finite float out of range clamps to the nearest bound.
-impl Sanitize for ToonShading {
-    fn sanitized(&self) -> (Self, Vec<&'static str>) {
-        let defaults = ToonShading::default();
-        let (mut out, mut fixes) = (self.clone(), Fixes::default());
-        fixes.count("bands", &mut out.bands, 1, Self::MAX_BANDS);
-        fixes.count(
-            "texture_levels",
-            &mut out.texture_levels,
-            0,
-            Self::MAX_TEXTURE_LEVELS,
-        );
-        let smoothness = (Self::MAX_BAND_SMOOTHNESS, defaults.band_smoothness);
-        fixes.float(
-            "band_smoothness",
-            &mut out.band_smoothness,
-            0.0,
-            smoothness.0,
-            smoothness.1,
-        );
-        fixes.float(
-            "specular_size",
-            &mut out.specular_size,
-            0.0,
-            1.0,
-            defaults.specular_size,
-        );
-        fixes.float(
-            "rim_width",
-            &mut out.rim_width,
-            0.0,
-            1.0,
-            defaults.rim_width,
-        );
-        fixes.color("shadow_color", &mut out.shadow_color, defaults.shadow_color);
-        fixes.color(
-            "specular_color",
-            &mut out.specular_color,
-            defaults.specular_color,
-        );
-        fixes.color("rim_color", &mut out.rim_color, defaults.rim_color);
-        (out, fixes.0)
-    }
-}
-
-impl From<&ToonShading> for ToonShadingUniform {
-    /// Sanitized here, not rejected: any value must render (no NaN pixel, no
-    /// out-of-range loop); `warn_invalid_toon_materials` says what was changed.
-    fn from(toon: &ToonShading) -> Self {
-        let (toon, _) = toon.sanitized();
-        let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
-        Self {
-            shadow_color: linear(toon.shadow_color),
-            specular_color: linear(toon.specular_color),
-            rim_color: linear(toon.rim_color),
-            bands: toon.bands,
-            texture_levels: toon.texture_levels,
-            band_smoothness: toon.band_smoothness,
-            specular_size: toon.specular_size,
-            rim_width: toon.rim_width,
-            banding: match toon.banding {
-                ToonBanding::PerLight => 0,
-                ToonBanding::Summed => 1,
-            },
-            // Set where the ramp's image is known (`unprepared_bind_group`).
-            ramp_width: 0,
-            outline_mark: toon.outline.prepass_alpha(),
-        }
-    }
-}
 
 /// Why a ramp image cannot be bound as `texture_2d<f32>`, if it cannot.
 fn unusable_ramp(descriptor: &TextureDescriptor<'static>) -> Option<&'static str> {
@@ -511,69 +273,5 @@ impl Plugin for ToonPlugin {
             light::ToonLightPlugin,
         ))
         .add_systems(PostUpdate, warn_invalid_toon_materials);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn uniform_sanitizes_wild_settings() {
-        let wild = ToonShading {
-            bands: 0,
-            band_smoothness: f32::NAN,
-            texture_levels: 1000,
-            specular_size: -1.0,
-            rim_width: f32::INFINITY,
-            ..default()
-        };
-        let u = ToonShadingUniform::from(&wild);
-        assert_eq!(u.bands, 1);
-        assert_eq!(u.texture_levels, ToonShading::MAX_TEXTURE_LEVELS);
-        assert_eq!(u.band_smoothness, 1.0);
-        assert_eq!(u.specular_size, 0.0);
-        assert_eq!(u.rim_width, 0.2);
-        assert_eq!(
-            ToonShadingUniform::from(&ToonShading {
-                bands: 99,
-                ..default()
-            })
-            .bands,
-            16
-        );
-        let (_, fields) = wild.sanitized();
-        assert_eq!(
-            fields,
-            [
-                "bands",
-                "texture_levels",
-                "band_smoothness",
-                "specular_size",
-                "rim_width"
-            ]
-        );
-        assert_eq!(ToonShading::default().sanitized().1, Vec::<&str>::new());
-    }
-
-    #[test]
-    fn nan_colours_fall_back_to_the_defaults() {
-        let nan = Color::linear_rgb(f32::NAN, 0.5, 0.5);
-        let wild = ToonShading {
-            shadow_color: nan,
-            specular_color: nan,
-            rim_color: Color::linear_rgba(0.5, f32::INFINITY, 0.0, 1.0),
-            ..default()
-        };
-        let u = ToonShadingUniform::from(&wild);
-        for c in [u.shadow_color, u.specular_color, u.rim_color] {
-            assert!(c.is_finite(), "{c}");
-        }
-        let defaults = ToonShadingUniform::from(&ToonShading::default());
-        assert_eq!(u.shadow_color, defaults.shadow_color);
-        assert_eq!(
-            wild.sanitized().1,
-            ["shadow_color", "specular_color", "rim_color"]
-        );
     }
 }

@@ -2,6 +2,8 @@
 // writes it (double-sided faces flipped, the normal map applied), and in the normal
 // texture's alpha the material's outline mark (`MaterialOutline`), which the outline
 // stage reads. Also the shadow passes' fragment shader (alpha discard, depth only).
+// Reads StandardMaterial's bindings directly: ToonMaterial is never bindless (its
+// extension declares no bindless slots), so there is no BINDLESS branch.
 #import bevy_pbr::{
     prepass_io::{VertexOutput, FragmentOutput},
     pbr_prepass_functions,

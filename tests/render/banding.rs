@@ -117,6 +117,8 @@ fn a_three_colour_ramp_gives_those_three_colours_on_a_lit_sphere() {
         .map(|(_, _, v)| (*v.iter().min().unwrap(), *v.iter().max().unwrap()))
         .collect();
     let all: Vec<u8> = values.iter().flat_map(|&(lo, hi)| [lo, hi]).collect();
+    // Not saturated, or every colour would read 255 whatever the ramp.
+    assert!(*all.iter().max().unwrap() < 250, "{values:?}");
     assert!(
         all.iter().max().unwrap() - all.iter().min().unwrap() <= 2,
         "the three colours are not equally bright: {values:?}"
