@@ -1,6 +1,6 @@
 //! Right from the first frame: after a change that resizes the AO textures (Ssao
-//! inserted, a camera spawned, the resolution switched, the target resized), the very
-//! next frame equals the settled one. Pipelines are compiled beforehand, so that what
+//! inserted, a camera spawned, the resolution switched, the target resized) or switches
+//! the outline passes, the very next frame equals the settled one. Pipelines are compiled beforehand, so that what
 //! is measured is the change itself, not shader compilation.
 
 use bevy::{
@@ -184,5 +184,28 @@ fn resize_case(npr: bool) {
             max_difference(&second, &settled)
         );
         assert_first_equals_settled(&format!("{tag}_{name}"), &second, &settled);
+    }
+}
+
+#[test]
+fn outline_width_switched_between_line_passes() {
+    // 2 px lines are drawn straight from the edge flags, 8 px ones through the row
+    // distances (a pass and a texture of their own); both pipelines are compiled first.
+    let _gpu = gpu_lock();
+    let mut renderer = scene();
+    let outlines = |width: f32| Outlines {
+        silhouette: SilhouetteStyle { width, ..default() },
+        ..default()
+    };
+    let camera = spawn_camera(&mut renderer, outlines(8.0));
+    settled(&mut renderer);
+    for (name, width) in [("lines_2", 2.0), ("lines_8", 8.0), ("lines_2_again", 2.0)] {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert(outlines(width));
+        let first = first(&mut renderer);
+        assert_first_equals_settled(name, &first, &settled(&mut renderer));
     }
 }
