@@ -29,9 +29,12 @@ struct OutlineSettings {
 
 // A relative depth jump that stands for "the next surface is the sky".
 const SKY_JUMP: f32 = 1.0e4;
-// Horizontal distance stored when no edge is within the search radius: the largest
-// an 8-bit texel holds (distances are whole pixels, at most 32).
+// The row key stored when no edge is within the search radius: the largest an 8-bit
+// texel holds (keys of flagged pixels are at most 65).
 const NO_EDGE: f32 = 255.0;
+// The search key of a class that is not flagged: beyond any key of a flagged pixel
+// (2 (32^2 + 32^2) + 1 at most), exact in f32.
+const NO_KEY: f32 = 1.0e6;
 // The depth `tap` gives a pixel beyond the viewport (depths are >= 0).
 const OUTSIDE: f32 = -1.0;
 
@@ -175,27 +178,40 @@ fn edge_flags(texel: vec2<i32>) -> vec4<f32> {
     return textureLoad(input, clamp(texel, vec2(0), viewport_size() - 1), 0);
 }
 
-// `distance` where a flag is set (1), far beyond any search where it is not (0): one
-// multiply-add per class instead of a comparison and a choice.
-fn no_edge_unless(distance: f32, flags: vec4<f32>) -> vec4<f32> {
-    return vec4(distance) + (1.0 - flags) * NO_EDGE * NO_EDGE;
+// Per class, the search key of an edge pixel `distance` (whole pixels, or squared)
+// away whose flags (0 or 1) are `flags`: twice the distance, plus 1 unless the pixel is
+// an accent one, so the least key is the nearest pixel (an accent one where two are as
+// near), and far beyond any search where the class is not flagged. One multiply-add
+// per class instead of comparisons and choices.
+fn edge_key(distance: f32, flags: vec4<f32>) -> vec3<f32> {
+    return vec3(2.0 * distance + 1.0 - flags.a) + (1.0 - flags.rgb) * NO_KEY;
 }
 
-// Pass 2: per class (and for accent edges in alpha), the distance along the row to the
-// nearest flagged pixel.
+// The distance a key stands for.
+fn key_distance(key: vec3<f32>) -> vec3<f32> {
+    return floor(key * 0.5);
+}
+
+// Whether a key's edge pixel is an accent one (an even key).
+fn key_accent(key: vec3<f32>) -> vec3<bool> {
+    return key - 2.0 * key_distance(key) < vec3(0.5);
+}
+
+// Pass 2: per class, the key (distance along the row and accent bit) of the nearest
+// flagged pixel, over 255.
 @fragment
 fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
     // A constant trip count (see `OutlinePass` in lines.rs).
     let radius = #{SEARCH_RADIUS};
-    var nearest = vec4(NO_EDGE);
+    var nearest = vec3(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
         // Flagged or not: this pass keeps set widths (see `WidthFalloff`).
         let flagged = step(vec4(0.5 / 255.0), edge_flags(local + vec2(dx, 0)));
-        nearest = min(nearest, no_edge_unless(f32(abs(dx)), flagged));
+        nearest = min(nearest, edge_key(f32(abs(dx)), flagged));
     }
-    // In whole pixels over 255: exact in the 8-bit texture.
-    return nearest / NO_EDGE;
+    // Keys up to 65 (distances up to 32), 255 for none: exact in the 8-bit texture.
+    return vec4(min(nearest, vec3(NO_EDGE)) / NO_EDGE, 1.0);
 }
 
 // `colour` (premultiplied) under a layer of `tint` with coverage `coverage`.
@@ -229,13 +245,12 @@ fn tap_coverage(scale: vec3<f32>, distance: f32) -> vec3<f32> {
     return select(vec3(0.0), line_coverage(width, vec3(distance)), scale > vec3(0.0));
 }
 
-// The lines' colour at a pixel whose nearest flagged pixel of each class is
-// `sqrt(nearest_squared.xyz)` pixels away, and the nearest accent edge pixel
-// `sqrt(nearest_squared.w)`: a class's line takes the accent colour where its nearest
-// edge pixel is an accent one.
-fn lines_colour(nearest_squared: vec4<f32>) -> vec4<f32> {
-    let coverage = line_coverage(settings.line_widths.xyz, sqrt(nearest_squared.xyz));
-    return coverage_colour(coverage, vec3(nearest_squared.w) <= nearest_squared.xyz);
+// The lines' colour at a pixel whose nearest flagged pixel of each class has the key
+// `nearest` (of its squared distance): a class's line takes the accent colour where its
+// nearest edge pixel is an accent one.
+fn lines_colour(nearest: vec3<f32>) -> vec4<f32> {
+    let coverage = line_coverage(settings.line_widths.xyz, sqrt(key_distance(nearest)));
+    return coverage_colour(coverage, key_accent(nearest));
 }
 
 // Pass 3 after pass 2, onto the main texture (premultiplied alpha blending): per class,
@@ -246,16 +261,18 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
     // A constant trip count (see `OutlinePass` in lines.rs).
     let radius = #{SEARCH_RADIUS};
     let height = viewport_size().y;
-    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
+    var nearest = vec3(NO_KEY);
     for (var dy = -radius; dy <= radius; dy++) {
         let y = local.y + dy;
         if y < 0 || y >= height {
             continue;
         }
-        let row = round(textureLoad(input, vec2(local.x, y), 0) * NO_EDGE);
-        nearest_squared = min(nearest_squared, row * row + f32(dy * dy));
+        let row = round(textureLoad(input, vec2(local.x, y), 0).rgb * NO_EDGE);
+        let dx = key_distance(row);
+        // The row's accent bit carried over to the squared distance's key.
+        nearest = min(nearest, 2.0 * (dx * dx + f32(dy * dy)) + (row - 2.0 * dx));
     }
-    return lines_colour(nearest_squared);
+    return lines_colour(nearest);
 }
 
 // Passes 2 and 3 in one for narrow lines (or any with a width falloff), straight from
@@ -279,13 +296,13 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
     }
     return coverage_colour(coverage, accent_coverage >= coverage);
 #else
-    var nearest_squared = vec4(NO_EDGE * NO_EDGE);
+    var nearest = vec3(NO_KEY);
     for (var dy = -radius; dy <= radius; dy++) {
         for (var dx = -radius; dx <= radius; dx++) {
             let flags = edge_flags(local + vec2(dx, dy));
-            nearest_squared = min(nearest_squared, no_edge_unless(f32(dx * dx + dy * dy), flags));
+            nearest = min(nearest, edge_key(f32(dx * dx + dy * dy), flags));
         }
     }
-    return lines_colour(nearest_squared);
+    return lines_colour(nearest);
 #endif
 }
