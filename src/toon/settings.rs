@@ -48,8 +48,8 @@ pub struct ToonShading {
     /// uniform bands.
     ///
     /// Needs a 2D image with a float format (any 8-bit or float colour image); any
-    /// other is ignored with a warning. Costs four texel reads per banded light
-    /// (one per pixel with [`ToonBanding::Summed`]).
+    /// other is ignored with a warning. Costs three texel reads per banded light
+    /// (two per pixel with [`ToonBanding::Summed`]).
     pub ramp: Option<Handle<Image>>,
     /// How this material filters the shadows it receives (see [`ToonShadowFilter`]).
     pub shadow_filter: ToonShadowFilter,

@@ -92,7 +92,9 @@ fn light_level(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4
         return vec3(saturate(n_dot_l) * shadow);
     }
     if toon.ramp_width > 0u {
-        return mix(ramp_colour(0.0, normal_change), ramp_colour(n_dot_l, normal_change), shadow);
+        // Shadowed: the ramp's first texel (what `ramp_colour(0.0)` reads, in one read).
+        let first = textureLoad(ramp, vec2(0, i32(textureDimensions(ramp).y / 2u)), 0).rgb;
+        return mix(first, ramp_colour(n_dot_l, normal_change), shadow);
     }
     let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
     let level = band_level(n_dot_l, n, normal_change);
