@@ -32,9 +32,10 @@ use crate::validation::{Sanitize, validate};
 /// Edge flags (silhouette, ridge, valley: 0, or the pixel's width scale in (0, 1]) and,
 /// in alpha, whether a flagged pixel is on an accent surface: 8 bits each.
 const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
-/// Per-class horizontal distances in whole pixels (at most 32, 255 for none), as
-/// `distance / 255`: exact in 8 bits, and WebGL2 renders into `Rgba8Unorm` without
-/// extensions (a 16-bit float target needs `EXT_color_buffer_float`).
+/// Per-class row keys (twice the horizontal distance in whole pixels, plus 1 unless the
+/// edge pixel is an accent one: at most 65, 255 for none), as `key / 255`: exact in 8
+/// bits, and WebGL2 renders into `Rgba8Unorm` without extensions (a 16-bit float target
+/// needs `EXT_color_buffer_float`).
 const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 
 pub(crate) struct OutlineLinesPlugin;

@@ -137,8 +137,9 @@ fn crease(
 @fragment
 fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
+    let texel = vec2<i32>(view.viewport.xy) + local;
     let centre = tap(local);
-    let mark = outline_mark(vec2<i32>(view.viewport.xy) + local);
+    let mark = outline_mark(texel);
     if is_sky(centre.x) || mark == 2u {
         return vec4(0.0);
     }
@@ -156,7 +157,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     // (ridge, valley, beside an accent surface) of both creases.
     var creases = vec3(0.0);
     if settings.line_widths.y > 0.0 || settings.line_widths.z > 0.0 {
-        let normal = world_normal(vec2<i32>(view.viewport.xy) + local);
+        let normal = world_normal(texel);
         creases = max(
             crease(local, vec2(1, 0), centre, normal, jump_right, right),
             crease(local, vec2(0, 1), centre, normal, jump_down, down),

@@ -77,24 +77,32 @@ fn ramp_colour(u: f32, normal_change: f32) -> vec3<f32> {
     let width = clamp(normal_change * w * toon.band_smoothness, 1e-4, 1.0);
     let texel = min(floor(scaled), w - 1.0);
     let blend = smoothstep(1.0 - width, 1.0, scaled - texel);
+    return mix(ramp_texel(texel), ramp_texel(min(texel + 1.0, w - 1.0)), blend);
+}
+
+// Texel `index` of the ramp's middle row.
+fn ramp_texel(index: f32) -> vec3<f32> {
     let row = i32(textureDimensions(ramp).y / 2u);
-    let here = textureLoad(ramp, vec2(i32(texel), row), 0).rgb;
-    let next = textureLoad(ramp, vec2(i32(min(texel + 1.0, w - 1.0)), row), 0).rgb;
-    return mix(here, next, blend);
+    return textureLoad(ramp, vec2(i32(index), row), 0).rgb;
+}
+
+// How much of a light a received shadow `raw_shadow` lets through, with the light's
+// ToonLight `settings` (shadow strength in z).
+fn light_shadow(raw_shadow: f32, settings: vec4<f32>) -> f32 {
+    return mix(1.0, raw_shadow, settings.z);
 }
 
 // One light's diffuse level (a colour with a ramp): banded alone, with its ToonLight
 // `settings`; received shadows drop it to the lowest lit band (the ramp's first texel).
 fn light_level(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>) -> vec3<f32> {
-    let shadow = mix(1.0, raw_shadow, settings.z);
+    let shadow = light_shadow(raw_shadow, settings);
     if settings.x < 0.5 {
         // This light adds smoothly.
         return vec3(saturate(n_dot_l) * shadow);
     }
     if toon.ramp_width > 0u {
         // Shadowed: the ramp's first texel (what `ramp_colour(0.0)` reads, in one read).
-        let first = textureLoad(ramp, vec2(0, i32(textureDimensions(ramp).y / 2u)), 0).rgb;
-        return mix(first, ramp_colour(n_dot_l, normal_change), shadow);
+        return mix(ramp_texel(0.0), ramp_colour(n_dot_l, normal_change), shadow);
     }
     let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
     let level = band_level(n_dot_l, n, normal_change);
@@ -124,7 +132,7 @@ fn add_light(
 ) -> vec3<f32> {
     if toon.banding == 1u && settings.x > 0.5 {
         let weight = luminance(radiance);
-        let shadow = mix(1.0, raw_shadow, settings.z);
+        let shadow = light_shadow(raw_shadow, settings);
         (*sum).colour += radiance;
         (*sum).total += weight;
         (*sum).lit += weight * saturate(n_dot_l);

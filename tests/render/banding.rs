@@ -9,7 +9,9 @@ use bevy::{
 use bevy_npr_ssao::{headless::Frame, prelude::*};
 
 use crate::common::*;
-use crate::toon::{SIZE, black_floor, is_background, levels, lit_sphere, lit_sphere_with};
+use crate::toon::{
+    SIZE, black_floor, is_background, levels, lit_sphere, lit_sphere_with, spawn_toon_box_on_floor,
+};
 
 /// A `width`x1 image of `texels` (RGBA bytes) in `format`.
 fn ramp_image(world: &mut World, format: TextureFormat, texels: &[[u8; 4]]) -> Handle<Image> {
@@ -212,22 +214,13 @@ fn shadow_edge(filter: ToonShadowFilter) -> Frame {
         view,
         true,
         move |world| {
-            let floor = world
-                .resource_mut::<Assets<Mesh>>()
-                .add(Plane3d::default().mesh().size(12.0, 12.0));
-            let cube = world
-                .resource_mut::<Assets<Mesh>>()
-                .add(Cuboid::from_length(1.0));
-            let material = crate::toon::toon(
+            spawn_toon_box_on_floor(
                 world,
-                Color::WHITE,
                 ToonShading {
                     shadow_filter: filter,
                     ..black_floor(2)
                 },
             );
-            world.spawn((Mesh3d(floor), material.clone()));
-            world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
             world.spawn((
                 DirectionalLight {
                     illuminance: 2_000.0,

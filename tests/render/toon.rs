@@ -190,6 +190,19 @@ fn light_settings_follow_their_light_whatever_the_spawn_order() {
     }
 }
 
+/// A white 12 m toon floor and a unit box on it, both shaded by `shading`.
+pub fn spawn_toon_box_on_floor(world: &mut World, shading: ToonShading) {
+    let floor = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Plane3d::default().mesh().size(12.0, 12.0));
+    let cube = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_length(1.0));
+    let material = toon(world, Color::WHITE, shading);
+    world.spawn((Mesh3d(floor), material.clone()));
+    world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
+}
+
 /// A toon floor with a box on it under `lights` (each shadow-casting, from the given
 /// direction), seen from above; returns the frame and the camera.
 fn shadowed_floor(lights: &[Vec3]) -> (Frame, View) {
@@ -210,22 +223,13 @@ fn shadowed_floor_with(
         view,
         true,
         move |world| {
-            let floor = world
-                .resource_mut::<Assets<Mesh>>()
-                .add(Plane3d::default().mesh().size(12.0, 12.0));
-            let cube = world
-                .resource_mut::<Assets<Mesh>>()
-                .add(Cuboid::from_length(1.0));
-            let material = toon(
+            spawn_toon_box_on_floor(
                 world,
-                Color::WHITE,
                 ToonShading {
                     bands: 2,
                     ..default()
                 },
             );
-            world.spawn((Mesh3d(floor), material.clone()));
-            world.spawn((Mesh3d(cube), material, Transform::from_xyz(0.0, 0.5, 0.0)));
             for towards in lights {
                 let mut light = world.spawn((
                     DirectionalLight {
