@@ -13,6 +13,7 @@
 //! cargo run --example statue -- --screenshot ramp.png --ramp
 //! cargo run --example statue -- --screenshot summed.png --fill-light --summed
 //! cargo run --example statue -- --screenshot accent.png --stone-lines accent
+//! cargo run --example statue -- --screenshot ambient.png --ao-apply ambient-only
 //! ```
 
 #[path = "common/mod.rs"]
@@ -61,6 +62,11 @@ struct Args {
     /// Bevy's Gaussian) instead of one hardware 2x2 sample, to compare looks and cost.
     #[arg(long)]
     camera_shadow_filter: bool,
+    /// How the AO meets the toon bands (`Ssao::apply`): multiply (the paper),
+    /// ambient-only (direct light keeps its brightness) or band-shift (occlusion
+    /// lowers whole bands).
+    #[arg(long, default_value = "multiply", value_parser = ["multiply", "ambient-only", "band-shift"])]
+    ao_apply: String,
 }
 
 /// The `--ramp` gradient: four texels, from the unlit side to the lit.
@@ -161,6 +167,11 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
             camera(),
             Ssao {
                 tint: args.ao_tint.unwrap_or(Color::BLACK),
+                apply: match args.ao_apply.as_str() {
+                    "ambient-only" => AoApply::AmbientOnly,
+                    "band-shift" => AoApply::BandShift,
+                    _ => AoApply::Multiply,
+                },
                 ..Ssao::high()
             },
             Outlines::default(),

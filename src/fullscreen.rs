@@ -115,7 +115,8 @@ pub(crate) fn render_target_texture(
 pub(crate) type BindGroups<'a> = [(&'a BindGroup, &'a [u32])];
 
 /// Draws one fullscreen triangle over the camera's viewport of a target that other
-/// passes also draw (the main texture, the output texture): loaded, not cleared.
+/// passes also draw (the main texture, the output texture), loaded or cleared as the
+/// attachment says.
 pub(crate) fn draw_over_view(
     ctx: &mut RenderContext,
     label: &'static str,

@@ -55,7 +55,7 @@ use bevy::{
 /// Everything a user of the crate needs: the plugin and the components.
 pub mod prelude {
     pub use crate::NprPlugin;
-    pub use crate::ao::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
+    pub use crate::ao::{AoApply, AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle, WidthFalloff};
     pub use crate::toon::{
@@ -77,6 +77,9 @@ pub enum NprSystems {
     Temporal,
     /// The raw AO smoothed.
     Blur,
+    /// The AO drawn for toon materials that apply it themselves (`Ssao::apply` not
+    /// `Multiply`), before Bevy's main pass.
+    MaterialAo,
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
     /// its transparent pass).
     Composite,
@@ -110,7 +113,7 @@ impl Plugin for NprPlugin {
         render_app.configure_sets(
             Core3d,
             (
-                (GBuffer, Ssao, Temporal, Blur)
+                (GBuffer, Ssao, Temporal, Blur, MaterialAo)
                     .chain()
                     .after(Core3dSystems::Prepass)
                     .before(Core3dSystems::MainPass),

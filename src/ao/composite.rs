@@ -2,7 +2,9 @@
 //! opaque geometry, after Bevy's opaque main pass and before transparent geometry.
 //!
 //! A multiplicative blend (`colour = destination * ao`) writes straight onto the main
-//! texture: no copy of the colour target, and it works with any opaque material.
+//! texture: no copy of the colour target, and it works with any opaque material. The
+//! same pipeline, without the blend, draws the AO that toon materials read themselves
+//! (`apply.rs`); a camera that has them do so skips their pixels here.
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
@@ -19,7 +21,7 @@ use bevy::{
 };
 
 use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
-use super::settings::{AoResolution, Ssao};
+use super::settings::{AoApply, AoResolution, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_layout};
 use crate::prepass::PrepassKey;
@@ -44,7 +46,7 @@ impl Plugin for CompositePlugin {
 }
 
 #[derive(Resource)]
-struct CompositePipeline(FullscreenPass);
+pub(super) struct CompositePipeline(FullscreenPass);
 
 fn init_composite_pipeline(
     mut commands: Commands,
@@ -71,13 +73,36 @@ const MULTIPLY: BlendState = BlendState {
     },
 };
 
+/// What a composite pipeline writes.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub(super) enum CompositeOutput {
+    /// The AO (towards the tint) multiplied into the main texture.
+    Multiply,
+    /// As `Multiply`, except on toon materials' pixels (they apply the AO themselves).
+    MultiplyOtherMaterials,
+    /// The AO towards the tint in rgb, alpha 1: what [`AoApply::AmbientOnly`] darkens
+    /// ambient light by.
+    MaterialAmbient,
+    /// White in rgb, the AO in alpha: what [`AoApply::BandShift`] lowers bands by.
+    MaterialBands,
+}
+
+impl CompositeOutput {
+    /// Into the main texture, or into the material AO texture.
+    fn into_main_texture(self) -> bool {
+        matches!(self, Self::Multiply | Self::MultiplyOtherMaterials)
+    }
+}
+
 #[derive(Clone, PartialEq, Eq, Hash)]
-struct CompositeKey {
-    format: TextureFormat,
-    resolution: AoResolution,
-    /// The main texture's samples: with MSAA the AO is multiplied into every sample,
-    /// so edges keep their coverage when the main texture is resolved.
-    samples: u32,
+pub(super) struct CompositeKey {
+    pub format: TextureFormat,
+    pub resolution: AoResolution,
+    /// The camera's samples: with MSAA the AO is multiplied into every sample of the
+    /// main texture, so edges keep their coverage when the main texture is resolved.
+    /// (The material AO texture has one sample; the prepass is read multisampled.)
+    pub samples: u32,
+    pub output: CompositeOutput,
 }
 
 impl SpecializedRenderPipeline for CompositePipeline {
@@ -88,6 +113,13 @@ impl SpecializedRenderPipeline for CompositePipeline {
         if key.resolution == AoResolution::Half {
             defs.push("HALF_RESOLUTION".into());
         }
+        match key.output {
+            CompositeOutput::Multiply => {}
+            CompositeOutput::MultiplyOtherMaterials => defs.push("SKIP_TOON_MATERIALS".into()),
+            CompositeOutput::MaterialAmbient => {}
+            CompositeOutput::MaterialBands => defs.push("AO_IN_ALPHA".into()),
+        }
+        let into_main = key.output.into_main_texture();
         let prepass = PrepassKey {
             multisampled: key.samples > 1,
         };
@@ -100,13 +132,13 @@ impl SpecializedRenderPipeline for CompositePipeline {
             defs,
             ColorTargetState {
                 format: key.format,
-                blend: Some(MULTIPLY),
+                blend: into_main.then_some(MULTIPLY),
                 write_mask: ColorWrites::ALL,
             },
         );
         // The fragment shader runs once per pixel and its result is blended into every
         // covered sample.
-        descriptor.multisample.count = key.samples;
+        descriptor.multisample.count = if into_main { key.samples } else { 1 };
         descriptor
     }
 }
@@ -126,10 +158,15 @@ fn prepare_composite_pipelines(
         commands.entity(entity).remove::<CompositePipelineId>();
     }
     for (entity, ssao, target, msaa) in &views {
+        let output = match ssao.apply {
+            AoApply::Multiply => CompositeOutput::Multiply,
+            AoApply::AmbientOnly | AoApply::BandShift => CompositeOutput::MultiplyOtherMaterials,
+        };
         let key = CompositeKey {
             format: target.main_texture_format(),
             resolution: ssao.resolution,
             samples: msaa.map_or(1, Msaa::samples),
+            output,
         };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(CompositePipelineId(id));

@@ -1,13 +1,26 @@
 // Stage 5 (AO part): multiply the blurred AO (towards `Ssao::tint`) into the lit
 // colour. The pipeline blends colour = destination * source, so this writes straight
 // onto the main texture with no copy of it. Half-resolution AO is upsampled depth-aware (`upsample.wgsl`).
-#import bevy_npr_ssao::prepass::view
+#import bevy_npr_ssao::prepass::{view, outline_mark}
 #import bevy_npr_ssao::ao::ao
 #import bevy_npr_ssao::ao_upsample::applied_ao
 
+// Without a blend (`apply.rs`) the same fragment writes the material AO texture that
+// toon materials read: the darkening in rgb, or (AO_IN_ALPHA) the AO in alpha.
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    let visibility = applied_ao(vec2<i32>(floor(position.xy)), position.xy - view.viewport.xy);
+    let pixel = vec2<i32>(floor(position.xy));
+#ifdef SKIP_TOON_MATERIALS
+    // Toon materials (their prepass writes a mark other than 3) applied it themselves.
+    if outline_mark(pixel) != 3u {
+        return vec4(1.0);
+    }
+#endif
+    let visibility = clamp(applied_ao(pixel, position.xy - view.viewport.xy), 0.0, 1.0);
+#ifdef AO_IN_ALPHA
+    return vec4(1.0, 1.0, 1.0, visibility);
+#else
     // Darkening towards the tint: black gives the plain multiply.
-    return vec4(mix(ao.tint.rgb, vec3(1.0), clamp(visibility, 0.0, 1.0)), 1.0);
+    return vec4(mix(ao.tint.rgb, vec3(1.0), visibility), 1.0);
+#endif
 }

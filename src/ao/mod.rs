@@ -2,9 +2,11 @@
 //! with [`Ssao`], Bevy's prepass is gathered into a G-buffer (`gbuffer.rs`), sampled
 //! into raw AO (`ssao.rs`, on a CPU-generated [`kernel`]), optionally accumulated over
 //! frames (`temporal.rs`), smoothed (`blur.rs`) and
-//! multiplied into the lit colour (`composite.rs`). `resources.rs` holds what the
-//! passes share per view, `settings.rs` the public settings.
+//! multiplied into the lit colour (`composite.rs`), or drawn for toon materials to
+//! apply themselves (`apply.rs`). `resources.rs` holds what the passes share per view,
+//! `settings.rs` the public settings.
 
+pub(crate) mod apply;
 mod blur;
 mod composite;
 mod gbuffer;
@@ -14,7 +16,7 @@ mod settings;
 mod ssao;
 mod temporal;
 
-pub use settings::{AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
+pub use settings::{AoApply, AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
 
 use bevy::prelude::*;
 
@@ -30,6 +32,7 @@ impl Plugin for AoPlugin {
             temporal::TemporalPlugin,
             blur::BlurPlugin,
             composite::CompositePlugin,
+            apply::MaterialAoPlugin,
         ));
     }
 }

@@ -63,6 +63,41 @@ pub struct Ssao {
     /// plain darkening; a cool blue makes creases read as painted shade instead of
     /// dirt. Channels clamp to `0..=1`; alpha is ignored.
     pub tint: Color,
+    /// How the AO meets the lit colour of [`ToonMaterial`](crate::toon::ToonMaterial)
+    /// meshes: multiplied in (the paper, the default), darkening only their ambient
+    /// light, or lowering their bands. Other materials are always multiplied.
+    pub apply: AoApply,
+}
+
+/// How a camera's AO meets the lit colour of its
+/// [`ToonMaterial`](crate::toon::ToonMaterial) meshes. Every other material (Bevy's
+/// `StandardMaterial` too) has its colour multiplied by the AO whatever this says: its
+/// lighting is finished before the AO is applied, so it cannot be split afterwards.
+///
+/// # Cost
+/// [`Multiply`](Self::Multiply) costs nothing more. The other two draw the AO once
+/// more, into an `Rgba8Unorm` texture the size of the largest such camera's target
+/// that toon materials read in the main pass (one read per pixel); while it exists,
+/// every other 3D camera clears it once per frame, so that its toon meshes read "no
+/// occlusion".
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug, Clone, PartialEq, Hash)]
+pub enum AoApply {
+    /// The paper: the lit colour times the AO (towards [`Ssao::tint`]), after the
+    /// opaque pass.
+    #[default]
+    Multiply,
+    /// The AO darkens only light that is not direct: the material's ambient
+    /// (`ToonShading::shadow_color`) and the lowest band that shadowed pixels keep.
+    /// A sun-lit crease stays as bright as without AO; the same crease in shadow
+    /// darkens (towards [`Ssao::tint`]). Bevy's own meaning of AO.
+    AmbientOnly,
+    /// Occlusion lowers a pixel's banded light by whole bands (ramp texels) instead of
+    /// darkening it smoothly: an occlusion of `o` lowers `round(o * bands)` bands, so
+    /// the AO reads as drawn shading and the pixel keeps one of the band colours. The
+    /// ambient and smooth [`ToonLight`](crate::toon::ToonLight)s are left as they are;
+    /// [`Ssao::tint`] has no effect on toon meshes.
+    BandShift,
 }
 
 /// Temporal accumulation of a camera's AO: off unless this component is on the camera
@@ -369,6 +404,7 @@ impl Ssao {
             resolution: AoResolution::Half,
             blur: AoBlur::Box,
             tint: Color::BLACK,
+            apply: AoApply::Multiply,
         }
     }
 

@@ -67,8 +67,8 @@ fn world_normal(texel: vec2<i32>) -> vec3<f32> {
 }
 
 // The outline mark a ToonMaterial's prepass writes into the normal texture's 2-bit
-// alpha (`MaterialOutline::prepass_alpha`): 2 hidden, 1 accent, 3 (every other
-// material writes 1.0) or 0 drawn.
+// alpha (`MaterialOutline::prepass_alpha`): 2 hidden, 1 accent, 0 drawn; every other
+// material writes 1.0 (3), also drawn.
 fn outline_mark(texel: vec2<i32>) -> u32 {
     return u32(round(textureLoad(prepass_normals, texel, 0).a * 3.0));
 }

@@ -19,6 +19,7 @@ pub use settings::{
     ToonShadowFilter,
 };
 
+use crate::ao::apply::{MaterialAo, MaterialAoSize, size_material_ao};
 use crate::validation::Sanitize;
 
 use bevy::{
@@ -138,6 +139,9 @@ const SHADING_BINDING: u32 = 100;
 const LIGHTS_BINDING: u32 = 101;
 /// Binding of the ramp image (a 1x1 fallback without one) in `toon.wgsl`.
 const RAMP_BINDING: u32 = 102;
+/// Binding of the material AO texture (`crate::ao::apply`; a white 1x1 fallback while
+/// no camera has toon materials apply their AO) in `toon.wgsl`.
+const MATERIAL_AO_BINDING: u32 = 103;
 
 /// By hand rather than derived: the derive binds a shared buffer only as storage,
 /// which WebGL2-class devices lack; the light table is a uniform here.
@@ -147,6 +151,7 @@ impl AsBindGroup for ToonShading {
         Option<SRes<light::ToonLightTable>>,
         SRes<RenderAssets<GpuImage>>,
         SRes<FallbackImage>,
+        Option<SRes<MaterialAo>>,
     );
 
     fn label() -> &'static str {
@@ -163,7 +168,7 @@ impl AsBindGroup for ToonShading {
         &self,
         _layout: &BindGroupLayout,
         render_device: &RenderDevice,
-        (lights, images, fallback): &mut SystemParamItem<'_, '_, Self::Param>,
+        (lights, images, fallback, material_ao): &mut SystemParamItem<'_, '_, Self::Param>,
         _force_no_bindless: bool,
     ) -> Result<UnpreparedBindGroup, AsBindGroupError> {
         let Some(lights) = lights else {
@@ -183,6 +188,10 @@ impl AsBindGroup for ToonShading {
             },
             None => fallback.d2.texture_view.clone(),
         };
+        let material_ao = material_ao.as_ref().map_or_else(
+            || fallback.d2.texture_view.clone(),
+            |material_ao| material_ao.view.clone(),
+        );
         let mut shading = encase::UniformBuffer::new(Vec::new());
         shading
             .write(&uniform)
@@ -203,6 +212,10 @@ impl AsBindGroup for ToonShading {
                     RAMP_BINDING,
                     OwnedBindingResource::TextureView(TextureViewDimension::D2, ramp),
                 ),
+                (
+                    MATERIAL_AO_BINDING,
+                    OwnedBindingResource::TextureView(TextureViewDimension::D2, material_ao),
+                ),
             ]),
         })
     }
@@ -217,6 +230,8 @@ impl AsBindGroup for ToonShading {
             uniform_buffer::<light::ToonLightSlots>(false).build(LIGHTS_BINDING, visibility),
             texture_2d(TextureSampleType::Float { filterable: false })
                 .build(RAMP_BINDING, visibility),
+            texture_2d(TextureSampleType::Float { filterable: false })
+                .build(MATERIAL_AO_BINDING, visibility),
         ]
     }
 }
@@ -245,6 +260,16 @@ impl MaterialExtension for ToonShading {
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
             fragment.shader_defs.extend(light::shader_defs());
+            // Blended (transparent) meshes draw after the AO's composite and get none,
+            // whatever `Ssao::apply` says: the AO texture holds what lies behind them.
+            if fragment
+                .targets
+                .first()
+                .and_then(|target| target.as_ref())
+                .is_some_and(|target| target.blend.is_some())
+            {
+                fragment.shader_defs.push("TOON_WITHOUT_AO".into());
+            }
             if key.bind_group_data.hard_shadows {
                 // Bevy's shadow lookups with its cheapest filter, whatever the view's:
                 // the same textures and comparison sampler, one sample.
@@ -272,6 +297,22 @@ impl Plugin for ToonPlugin {
             MaterialPlugin::<ToonMaterial>::default(),
             light::ToonLightPlugin,
         ))
-        .add_systems(PostUpdate, warn_invalid_toon_materials);
+        .add_systems(
+            PostUpdate,
+            (
+                warn_invalid_toon_materials,
+                rebind_material_ao.after(size_material_ao),
+            ),
+        );
+    }
+}
+
+/// Every toon material rebuilds its bind group when the material AO texture is
+/// (re)allocated or dropped, to bind the new one. (It happens when a camera first asks
+/// for it, or a target outgrows it.)
+fn rebind_material_ao(size: Res<MaterialAoSize>, mut materials: ResMut<Assets<ToonMaterial>>) {
+    if size.is_changed() && !size.is_added() {
+        // Iterating mutably marks every material modified.
+        for _ in materials.iter_mut() {}
     }
 }

@@ -85,8 +85,9 @@ pub struct ToonPipelineKey {
 
 /// How the outline stage draws a [`ToonMaterial`](super::ToonMaterial)'s surfaces. The material's prepass
 /// writes it into the alpha of Bevy's normal prepass texture (`Rgb10a2Unorm`: two
-/// spare bits; Bevy's materials write 1, which reads as `Drawn`, as does 0; a custom
-/// material writing another alpha there reads as `Hidden` or `Accent`); the outline
+/// spare bits; a toon `Drawn` writes 0 and Bevy's materials 1, which also reads as
+/// `Drawn`; a custom material writing another alpha there reads as `Hidden` or
+/// `Accent`, and as a toon material to the AO composite); the outline
 /// stage reads it at each edge pixel. A silhouette belongs to the nearer surface and a
 /// crease to both its sides, so a `Hidden` object has no silhouette in front of a drawn
 /// one and no crease where it rests on one; an `Accent` one colours its silhouettes and
@@ -106,10 +107,11 @@ pub enum MaterialOutline {
 
 impl MaterialOutline {
     /// The normal texture's alpha for this mark: 2-bit levels, `round(alpha * 3)` is
-    /// 3 (drawn), 2 (hidden) or 1 (accent); 0 also reads as drawn.
+    /// 0 (drawn), 2 (hidden) or 1 (accent). Every other material writes 3, which also
+    /// reads as drawn: the AO composite tells toon pixels by a mark other than 3.
     pub fn prepass_alpha(self) -> f32 {
         match self {
-            Self::Drawn => 1.0,
+            Self::Drawn => 0.0,
             Self::Hidden => 2.0 / 3.0,
             Self::Accent => 1.0 / 3.0,
         }

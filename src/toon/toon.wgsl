@@ -1,7 +1,9 @@
 // Stage 5: toon lighting over Bevy's StandardMaterial inputs. Every light's diffuse
 // term N.L (or with Summed banding, the lights' sum) is quantised into bands or a
 // ramp's texels (anti-aliased with fwidth), received shadows drop it to the lowest lit
-// band, and the base colour can be quantised on L* (hue kept).
+// band, and the base colour can be quantised on L* (hue kept). Where the camera's
+// `Ssao::apply` says so, the AO darkens the ambient and the lowest band, or lowers
+// bands.
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::alpha_discard,
@@ -38,6 +40,44 @@ struct ToonLights {
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<uniform> toon_lights: ToonLights;
 // The ramp replacing uniform bands (a 1x1 fallback when `ramp_width` is 0).
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var ramp: texture_2d<f32>;
+
+// The AO of the camera drawing, for toon materials that apply it themselves
+// (`ao/apply.rs`): rgb darkens ambient light (AoApply::AmbientOnly), alpha is the AO
+// that lowers bands (AoApply::BandShift); white where the camera multiplies its AO
+// after the main pass, or has none.
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var material_ao: texture_2d<f32>;
+
+// The material AO at a fragment; white for blended meshes (TOON_WITHOUT_AO), which
+// draw after the AO and over what the AO texture describes.
+fn read_material_ao(position: vec2<f32>) -> vec4<f32> {
+#ifdef TOON_WITHOUT_AO
+    return vec4(1.0);
+#else
+    // Clamped: a camera whose target is larger than the texture has none of its AO in
+    // it, and the cleared texture reads white anywhere.
+    let last = vec2<i32>(textureDimensions(material_ao)) - 1;
+    return textureLoad(material_ao, clamp(vec2<i32>(floor(position)), vec2(0), last), 0);
+#endif
+}
+
+// How the AO meets a pixel's light: `ambient` darkens the ambient and the lowest band
+// that shadowed pixels keep, `occlusion` in [0, 1] lowers bands by
+// round(occlusion * bands), `occlusion_change` is its change per pixel (fwidth, taken
+// in uniform control flow) over which that step is smoothed.
+struct Occlusion {
+    ambient: vec3<f32>,
+    occlusion: f32,
+    occlusion_change: f32,
+}
+
+// Whole bands (of `n`) that occlusion lowers a pixel by, the step from one count to the
+// next anti-aliased like band edges.
+fn lowered_bands(n: f32, occlusion: Occlusion) -> f32 {
+    let scaled = occlusion.occlusion * n + 0.5;
+    let width = clamp(occlusion.occlusion_change * n * toon.band_smoothness, 1e-4, 1.0);
+    let whole = floor(scaled);
+    return whole + smoothstep(1.0 - width, 1.0, scaled - whole);
+}
 
 // Bevy's MAX_DIRECTIONAL_LIGHTS.
 const DIRECTIONAL_SLOTS: u32 = #{TOON_DIRECTIONAL_SLOTS}u;
@@ -93,21 +133,27 @@ fn light_shadow(raw_shadow: f32, settings: vec4<f32>) -> f32 {
 }
 
 // One light's diffuse level (a colour with a ramp): banded alone, with its ToonLight
-// `settings`; received shadows drop it to the lowest lit band (the ramp's first texel).
-fn light_level(n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>) -> vec3<f32> {
+// `settings`; received shadows drop it to the lowest lit band (the ramp's first texel),
+// which the AO darkens; occlusion lowers it by whole bands (texels).
+fn light_level(
+    n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>, occlusion: Occlusion,
+) -> vec3<f32> {
     let shadow = light_shadow(raw_shadow, settings);
     if settings.x < 0.5 {
         // This light adds smoothly.
         return vec3(saturate(n_dot_l) * shadow);
     }
     if toon.ramp_width > 0u {
+        let w = f32(toon.ramp_width);
+        let lowered = lowered_bands(w, occlusion) / w;
         // Shadowed: the ramp's first texel (what `ramp_colour(0.0)` reads, in one read).
-        return mix(ramp_texel(0.0), ramp_colour(n_dot_l, normal_change), shadow);
+        return mix(ramp_texel(0.0) * occlusion.ambient, ramp_colour(n_dot_l - lowered, normal_change), shadow);
     }
     let n = select(f32(toon.bands), settings.y, settings.y > 0.5);
     let level = band_level(n_dot_l, n, normal_change);
     // Shadowed: the lowest lit band, not black.
-    return vec3(mix(min(level, 1.0 / n), level, shadow));
+    let banded = mix(min(level, 1.0 / n) * occlusion.ambient, vec3(level), shadow);
+    return max(banded - lowered_bands(n, occlusion) / n, vec3(0.0));
 }
 
 // `ToonBanding::Summed`: what the banded lights of a pixel add up to. `lit` and
@@ -128,7 +174,7 @@ fn luminance(c: vec3<f32>) -> f32 {
 // banding a banded light joins the sum (and contributes nothing alone).
 fn add_light(
     sum: ptr<function, LightSum>, radiance: vec3<f32>, n_dot_l: f32, raw_shadow: f32,
-    normal_change: f32, settings: vec4<f32>,
+    normal_change: f32, settings: vec4<f32>, occlusion: Occlusion,
 ) -> vec3<f32> {
     if toon.banding == 1u && settings.x > 0.5 {
         let weight = luminance(radiance);
@@ -139,23 +185,26 @@ fn add_light(
         (*sum).arriving += weight * saturate(n_dot_l) * shadow;
         return vec3(0.0);
     }
-    return radiance * light_level(n_dot_l, raw_shadow, normal_change, settings);
+    return radiance * light_level(n_dot_l, raw_shadow, normal_change, settings, occlusion);
 }
 
 // The summed lights banded: the fraction of their total brightness that arrives, as one
 // of `bands` levels (or a ramp texel) of their summed colour. A pixel facing a light
 // but shadowed keeps the lowest band, as a single banded light's would.
-fn summed_level(sum: LightSum, normal_change: f32) -> vec3<f32> {
+fn summed_level(sum: LightSum, normal_change: f32, occlusion: Occlusion) -> vec3<f32> {
     if sum.total <= 0.0 {
         return vec3(0.0);
     }
     let arriving = sum.arriving / sum.total;
     if toon.ramp_width > 0u {
-        return sum.colour * ramp_colour(arriving, normal_change);
+        let w = f32(toon.ramp_width);
+        return sum.colour * ramp_colour(arriving - lowered_bands(w, occlusion) / w, normal_change);
     }
     let n = f32(toon.bands);
     let lit = band_level(sum.lit / sum.total, n, normal_change);
-    return sum.colour * max(band_level(arriving, n, normal_change), min(lit, 1.0 / n));
+    // The lowest band a shadowed pixel keeps, darkened by the AO.
+    let banded = max(vec3(band_level(arriving, n, normal_change)), min(lit, 1.0 / n) * occlusion.ambient);
+    return sum.colour * max(banded - lowered_bands(n, occlusion) / n, vec3(0.0));
 }
 
 fn highlight(n: vec3<f32>, to_light: vec3<f32>, v: vec3<f32>, normal_change: f32) -> f32 {
@@ -181,6 +230,8 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     let n = pbr_input.N;
     let v = pbr_input.V;
     let normal_change = length(fwidth(n));
+    let material_ao = read_material_ao(in.position.xy);
+    let occlusion = Occlusion(material_ao.rgb, 1.0 - material_ao.a, fwidth(material_ao.a));
     let rim_x = 1.0 - saturate(dot(n, v));
     let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
     let position = pbr_input.world_position;
@@ -203,7 +254,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_directional_shadow(i, position, pbr_input.world_normal, view_z, in.position.xy);
         }
         let to_light = (*light).direction_to_light;
-        diffuse += add_light(&sum, (*light).color.rgb, dot(n, to_light), shadow, normal_change, light_settings(i));
+        diffuse += add_light(&sum, (*light).color.rgb, dot(n, to_light), shadow, normal_change, light_settings(i), occlusion);
         specular += (*light).color.rgb * highlight(n, to_light, v, normal_change) * shadow;
     }
 
@@ -235,15 +286,15 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
             shadow = shadows::fetch_point_shadow(light_id, position, pbr_input.world_normal, in.position.xy);
         }
         let radiance = (*light).color_inverse_square_range.rgb * attenuation;
-        diffuse += add_light(&sum, radiance, dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id));
+        diffuse += add_light(&sum, radiance, dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id), occlusion);
         specular += radiance * highlight(n, to_light, v, normal_change) * shadow;
     }
 
-    diffuse += summed_level(sum, normal_change);
+    diffuse += summed_level(sum, normal_change, occlusion);
 
     let exposure = view_bindings::view.exposure;
     // Lambert's 1/pi, as StandardMaterial's diffuse, so lights look as bright with both.
-    var colour = base * (toon.shadow_color.rgb + diffuse * exposure / PI);
+    var colour = base * (toon.shadow_color.rgb * occlusion.ambient + diffuse * exposure / PI);
     colour += toon.specular_color.rgb * specular * exposure / PI;
     let rim_edge = 1.0 - toon.rim_width;
     colour += toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);
