@@ -88,9 +88,11 @@ pub enum AoApply {
     #[default]
     Multiply,
     /// The AO darkens only light that is not direct: the material's ambient
-    /// (`ToonShading::shadow_color`) and the lowest band that shadowed pixels keep.
-    /// A sun-lit crease stays as bright as without AO; the same crease in shadow
-    /// darkens (towards [`Ssao::tint`]). Bevy's own meaning of AO.
+    /// (`ToonShading::shadow_color`), by the share of the lights' brightness that does
+    /// not reach the pixel (all of it in the shade of every light, none in full sun),
+    /// and the lowest band that shadowed pixels keep. A sun-lit crease stays as bright
+    /// as without AO; the same crease in shadow darkens (towards [`Ssao::tint`]). Close
+    /// to Bevy's own meaning of AO (which darkens indirect light everywhere).
     AmbientOnly,
     /// Occlusion lowers a pixel's banded light by whole bands (ramp texels) instead of
     /// darkening it smoothly: an occlusion of `o` lowers `round(o * bands)` bands, so

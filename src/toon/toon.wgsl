@@ -60,8 +60,8 @@ fn read_material_ao(position: vec2<f32>) -> vec4<f32> {
 #endif
 }
 
-// How the AO meets a pixel's light: `ambient` darkens the ambient and the lowest band
-// that shadowed pixels keep, `occlusion` in [0, 1] lowers bands by
+// How the AO meets a pixel's light: `ambient` darkens the ambient where direct light
+// does not reach and the lowest band that shadowed pixels keep, `occlusion` in [0, 1] lowers bands by
 // round(occlusion * bands), `occlusion_change` is its change per pixel (fwidth, taken
 // in uniform control flow) over which that step is smoothed.
 struct Occlusion {
@@ -156,14 +156,19 @@ fn light_level(
     return max(banded - lowered_bands(n, occlusion) / n, vec3(0.0));
 }
 
-// `ToonBanding::Summed`: what the banded lights of a pixel add up to. `lit` and
-// `arriving` are their luminance-weighted N.L without and with shadows, `total` their
-// luminances, `colour` their colours (times attenuation).
+// What the lights of a pixel add up to. For `ToonBanding::Summed`, of the banded
+// lights: `lit` and `arriving` are their luminance-weighted N.L without and with
+// shadows, `total` their luminances, `colour` their colours (times attenuation). Of
+// every light: `reached` is the luminance of those that reach the pixel (facing it,
+// not shadowed), `brightness` the luminance of all, so that AoApply::AmbientOnly
+// darkens the ambient only by the share of light that does not arrive directly.
 struct LightSum {
     colour: vec3<f32>,
     total: f32,
     lit: f32,
     arriving: f32,
+    reached: f32,
+    brightness: f32,
 }
 
 fn luminance(c: vec3<f32>) -> f32 {
@@ -176,9 +181,13 @@ fn add_light(
     sum: ptr<function, LightSum>, radiance: vec3<f32>, n_dot_l: f32, raw_shadow: f32,
     normal_change: f32, settings: vec4<f32>, occlusion: Occlusion,
 ) -> vec3<f32> {
+    let weight = luminance(radiance);
+    let shadow = light_shadow(raw_shadow, settings);
+    // Facing the light, the terminator anti-aliased over a pixel's change of N.L.
+    let facing = smoothstep(0.0, max(normal_change * toon.band_smoothness, 1e-4), n_dot_l);
+    (*sum).reached += weight * facing * shadow;
+    (*sum).brightness += weight;
     if toon.banding == 1u && settings.x > 0.5 {
-        let weight = luminance(radiance);
-        let shadow = light_shadow(raw_shadow, settings);
         (*sum).colour += radiance;
         (*sum).total += weight;
         (*sum).lit += weight * saturate(n_dot_l);
@@ -245,7 +254,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 
     var diffuse = vec3(0.0);
     var specular = vec3(0.0);
-    var sum = LightSum(vec3(0.0), 0.0, 0.0, 0.0);
+    var sum = LightSum(vec3(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
 
     for (var i = 0u; i < view_bindings::lights.n_directional_lights; i++) {
         let light = &view_bindings::lights.directional_lights[i];
@@ -294,7 +303,11 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 
     let exposure = view_bindings::view.exposure;
     // Lambert's 1/pi, as StandardMaterial's diffuse, so lights look as bright with both.
-    var colour = base * (toon.shadow_color.rgb * occlusion.ambient + diffuse * exposure / PI);
+    // The AO darkens the ambient by the share of the lights that does not reach here:
+    // a pixel in full sun keeps it, one in the shade of every light takes all of it.
+    let shade = select(1.0, 1.0 - sum.reached / sum.brightness, sum.brightness > 0.0);
+    let ambient = toon.shadow_color.rgb * mix(vec3(1.0), occlusion.ambient, shade);
+    var colour = base * (ambient + diffuse * exposure / PI);
     colour += toon.specular_color.rgb * specular * exposure / PI;
     let rim_edge = 1.0 - toon.rim_width;
     colour += toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);

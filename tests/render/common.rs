@@ -219,6 +219,20 @@ pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
     out
 }
 
+/// Mean linear RGB of the pixels within `radius` of `center`.
+pub fn mean_rgb(frame: &Frame, center: UVec2, radius: u32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    let mut count = 0.0;
+    for y in center.y.saturating_sub(radius)..=(center.y + radius).min(frame.size.y - 1) {
+        for x in center.x.saturating_sub(radius)..=(center.x + radius).min(frame.size.x - 1) {
+            let [r, g, b, _] = frame.pixel(x, y);
+            sum += Vec3::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b));
+            count += 1.0;
+        }
+    }
+    sum / count
+}
+
 /// Linear value of an sRGB-encoded byte.
 pub fn srgb_to_linear(byte: u8) -> f32 {
     bevy_npr_ssao::toon::lab::srgb_to_linear_channel(byte as f32 / 255.0)

@@ -1,4 +1,5 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
+//! `ao_apply` (how the AO meets toon bands),
 //! `blur`, `outline` and `material_lines` (per-material lines), `toon` and `banding`
 //! (ramps, summed lights), `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
@@ -17,6 +18,7 @@ compile_error!(
     "the rendering tests need the `headless` feature: cargo test --features inspector,headless"
 );
 
+mod ao_apply;
 #[path = "../../examples/common/ao_error.rs"]
 mod ao_error;
 #[path = "../../examples/common/ao_reference.rs"]

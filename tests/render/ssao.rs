@@ -114,20 +114,6 @@ fn bevy_ssao_debug_view_shows_bevys_own_ao() {
     );
 }
 
-/// Mean linear RGB of the pixels within `radius` of `center`.
-fn mean_rgb(frame: &Frame, center: UVec2, radius: u32) -> Vec3 {
-    let mut sum = Vec3::ZERO;
-    let mut count = 0.0;
-    for y in center.y.saturating_sub(radius)..=(center.y + radius).min(frame.size.y - 1) {
-        for x in center.x.saturating_sub(radius)..=(center.x + radius).min(frame.size.x - 1) {
-            let [r, g, b, _] = frame.pixel(x, y);
-            sum += Vec3::new(srgb_to_linear(r), srgb_to_linear(g), srgb_to_linear(b));
-            count += 1.0;
-        }
-    }
-    sum / count
-}
-
 /// `Ssao::tint`: occlusion darkens towards the tint, so the crease of a grey scene
 /// turns blue, while open floor (visibility 1) keeps its colour.
 #[test]

@@ -28,7 +28,7 @@ fn examples_render_under_webgl2_limits() {
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
 /// floors, band counts, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
 /// inner corner, temporal accumulation without a trail.
-const PROPERTY_TESTS: [&str; 13] = [
+const PROPERTY_TESTS: [&str; 15] = [
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
     "blur::blur_lowers_variance_on_the_floor",
@@ -42,6 +42,8 @@ const PROPERTY_TESTS: [&str; 13] = [
     "depth::gpu_depth_matches_the_cpu_twin_at_near_plane_extremes",
     "curved::horizon_method_matches_the_inner_corner_integral",
     "temporal::a_moving_box_leaves_no_trail",
+    "ao_apply::ambient_only_keeps_a_sunlit_crease_and_darkens_a_shadowed_one",
+    "ao_apply::band_shift_gives_only_band_colours",
 ];
 
 #[test]

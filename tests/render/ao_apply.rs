@@ -1,0 +1,346 @@
+//! How the AO meets toon bands (`Ssao::apply`): multiplied in, darkening only light
+//! that is not direct (`AmbientOnly`), or lowering whole bands (`BandShift`); other
+//! materials multiplied whatever the mode; and a camera that does not ask for it
+//! after one that does.
+
+use bevy::{prelude::*, render::view::Msaa};
+use bevy_npr_ssao::{headless::Frame, prelude::*};
+
+use crate::common::*;
+use crate::toon::{black_floor, is_background, spawn_toon_box_on_floor, test_camera, toon};
+
+const SIZE: UVec2 = UVec2::new(240, 240);
+
+/// Seen from the +x, +z side: the box's +x and +z faces and the floor at both.
+fn crease_view() -> View {
+    View::new(Vec3::new(3.0, 3.4, 3.8), Vec3::new(0.0, 0.3, 0.0))
+}
+
+/// The light comes from +x and -z: the crease at the box's +x face is sun-lit, the one
+/// at its +z face lies in the box's shadow.
+const TOWARDS_LIGHT: Vec3 = Vec3::new(2.0, 2.0, -1.5);
+/// Floor points just beside the box's +x face (sun-lit) and +z face (shadowed).
+const SUNLIT_CREASE: Vec3 = Vec3::new(0.56, 0.0, -0.1);
+const SHADOWED_CREASE: Vec3 = Vec3::new(-0.1, 0.0, 0.56);
+
+fn sun(world: &mut World) {
+    world.spawn((
+        DirectionalLight {
+            illuminance: 2_000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_translation(TOWARDS_LIGHT).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+}
+
+/// The white toon box on its floor (3 bands, the default grey-blue ambient) under the
+/// sun, with `ssao` (none: no AO) on a camera with `msaa`.
+fn toon_creases(ssao: Option<Ssao>, msaa: Msaa) -> Frame {
+    render_scene(
+        SIZE,
+        crease_view(),
+        true,
+        |world| {
+            spawn_toon_box_on_floor(world, ToonShading::default());
+            sun(world);
+        },
+        move |camera| {
+            test_camera(camera);
+            camera.insert(msaa);
+            if let Some(ssao) = ssao {
+                camera.insert(ssao);
+            }
+        },
+    )
+}
+
+/// Mean sRGB bytes of the 3x3 pixels around a floor point.
+fn bytes_at(frame: &Frame, point: Vec3) -> Vec3 {
+    let pixel = crease_view().project(point, SIZE);
+    let mut sum = Vec3::ZERO;
+    for y in pixel.y - 1..=pixel.y + 1 {
+        for x in pixel.x - 1..=pixel.x + 1 {
+            let [r, g, b, _] = frame.pixel(x, y);
+            sum += Vec3::new(r as f32, g as f32, b as f32);
+        }
+    }
+    sum / 9.0
+}
+
+fn ambient_only(tint: Color) -> Ssao {
+    Ssao {
+        apply: AoApply::AmbientOnly,
+        tint,
+        ..default()
+    }
+}
+
+/// `AmbientOnly`: a sun-lit crease is as bright as without AO (within 2/255) while the
+/// same kind of crease in shadow darkens; the multiply darkens both. With MSAA too.
+#[test]
+fn ambient_only_keeps_a_sunlit_crease_and_darkens_a_shadowed_one() {
+    for (msaa, name) in [(Msaa::Off, "off"), (Msaa::Sample4, "msaa4")] {
+        let without = toon_creases(None, msaa);
+        let multiplied = toon_creases(Some(Ssao::default()), msaa);
+        let ambient = toon_creases(Some(ambient_only(Color::BLACK)), msaa);
+        ambient
+            .save_png(out_path(&format!("ao_apply_ambient_only_{name}")))
+            .unwrap();
+        multiplied
+            .save_png(out_path(&format!("ao_apply_multiply_{name}")))
+            .unwrap();
+        let [lit_without, lit_multiplied, lit_ambient] =
+            [&without, &multiplied, &ambient].map(|f| bytes_at(f, SUNLIT_CREASE));
+        let [shade_without, shade_multiplied, shade_ambient] =
+            [&without, &multiplied, &ambient].map(|f| bytes_at(f, SHADOWED_CREASE));
+        println!(
+            "{name}: sun-lit crease {lit_without} / multiply {lit_multiplied} / ambient-only \
+             {lit_ambient}; shadowed {shade_without} / {shade_multiplied} / {shade_ambient}"
+        );
+        // The sun-lit crease is where the AO is: the multiply darkens it.
+        assert!(
+            lit_multiplied.element_sum() + 3.0 * 8.0 < lit_without.element_sum(),
+            "{name}: the AO does not darken the sun-lit crease"
+        );
+        assert!(
+            (lit_ambient - lit_without).abs().max_element() <= 2.0,
+            "{name}: ambient-only changed the sun-lit crease: {lit_without} -> {lit_ambient}"
+        );
+        assert!(
+            shade_ambient.element_sum() + 3.0 * 4.0 < shade_without.element_sum(),
+            "{name}: ambient-only left the shadowed crease at {shade_ambient} ({shade_without} \
+             without AO)"
+        );
+    }
+}
+
+/// With a tint, ambient-only occlusion darkens towards it: the shadowed crease turns
+/// blue, the sun-lit one stays as without AO.
+#[test]
+fn ambient_only_darkens_towards_the_tint() {
+    let without = toon_creases(None, Msaa::Off);
+    let plain = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
+    let tinted = toon_creases(Some(ambient_only(Color::srgb(0.1, 0.25, 0.9))), Msaa::Off);
+    tinted
+        .save_png(out_path("ao_apply_ambient_only_tint"))
+        .unwrap();
+    let blueness = |c: Vec3| c.z / c.element_sum().max(1e-6);
+    let (plain_shade, tinted_shade) = (
+        bytes_at(&plain, SHADOWED_CREASE),
+        bytes_at(&tinted, SHADOWED_CREASE),
+    );
+    println!("shadowed crease {plain_shade} -> {tinted_shade}");
+    assert!(
+        blueness(tinted_shade) > blueness(plain_shade) + 0.05,
+        "tinted {tinted_shade} vs {plain_shade}"
+    );
+    let (lit_without, lit_tinted) = (
+        bytes_at(&without, SUNLIT_CREASE),
+        bytes_at(&tinted, SUNLIT_CREASE),
+    );
+    assert!(
+        (lit_tinted - lit_without).abs().max_element() <= 2.0,
+        "the tint reached the sun-lit crease: {lit_without} -> {lit_tinted}"
+    );
+}
+
+/// A white toon sphere resting on a white toon floor, black ambient, 3 bands, under a
+/// shadow-casting light from the upper left: every pixel's colour is a band of it.
+fn sphere_on_floor(ssao: Option<Ssao>) -> Frame {
+    let view = View::new(Vec3::new(0.0, 1.6, 4.0), Vec3::new(0.0, 0.7, 0.0));
+    render_scene(
+        SIZE,
+        view,
+        true,
+        |world| {
+            let sphere = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Sphere::new(1.0).mesh().ico(6).unwrap());
+            let floor = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Plane3d::default().mesh().size(12.0, 12.0));
+            let material = toon(world, Color::WHITE, black_floor(3));
+            world.spawn((Mesh3d(floor), material.clone()));
+            world.spawn((Mesh3d(sphere), material, Transform::from_xyz(0.0, 1.0, 0.0)));
+            world.spawn((
+                DirectionalLight {
+                    illuminance: 2_000.0,
+                    shadow_maps_enabled: true,
+                    ..default()
+                },
+                Transform::from_xyz(-1.0, 2.5, 1.5).looking_at(Vec3::ZERO, Vec3::Y),
+            ));
+        },
+        move |camera| {
+            test_camera(camera);
+            if let Some(ssao) = ssao {
+                camera.insert(ssao);
+            }
+        },
+    )
+}
+
+/// Green bytes of the scene's pixels (the background left out).
+fn greens(frame: &Frame) -> Vec<u8> {
+    let mut out = Vec::new();
+    for y in 0..frame.size.y {
+        for x in 0..frame.size.x {
+            let p = frame.pixel(x, y);
+            if !is_background(&p) {
+                out.push(p[1]);
+            }
+        }
+    }
+    out
+}
+
+/// The levels of a frame without AO: green bytes that at least 1 % of the pixels have.
+fn band_levels(frame: &Frame) -> Vec<u8> {
+    let values = greens(frame);
+    let mut histogram = [0usize; 256];
+    for &g in &values {
+        histogram[g as usize] += 1;
+    }
+    (0..=255u8)
+        .filter(|&g| histogram[g as usize] * 100 >= values.len())
+        .collect()
+}
+
+/// Fraction of the scene's pixels within 2 of one of `levels`.
+fn on_levels(frame: &Frame, levels: &[u8]) -> f32 {
+    let values = greens(frame);
+    let on = values
+        .iter()
+        .filter(|&&g| levels.iter().any(|&l| g.abs_diff(l) <= 2))
+        .count();
+    on as f32 / values.len() as f32
+}
+
+/// `BandShift`: occlusion lowers pixels by whole bands, so the frame keeps the band
+/// colours of the frame without AO (a few anti-aliased seams aside), and the crease
+/// where the sphere meets the floor is darker. The multiply, for comparison, fills
+/// the crease with colours between bands.
+#[test]
+fn band_shift_gives_only_band_colours() {
+    let without = sphere_on_floor(None);
+    let shifted = sphere_on_floor(Some(Ssao {
+        apply: AoApply::BandShift,
+        ..default()
+    }));
+    let multiplied = sphere_on_floor(Some(Ssao::default()));
+    without
+        .save_png(out_path("ao_apply_bands_without"))
+        .unwrap();
+    shifted.save_png(out_path("ao_apply_band_shift")).unwrap();
+    let levels = band_levels(&without);
+    let (shifted_on, multiplied_on) = (
+        on_levels(&shifted, &levels),
+        on_levels(&multiplied, &levels),
+    );
+    let changed = greens(&shifted)
+        .iter()
+        .zip(greens(&without))
+        .filter(|(a, b)| a.abs_diff(*b) > 2)
+        .count();
+    println!(
+        "levels without AO {levels:?}; on those levels: band shift {shifted_on:.4}, multiply \
+         {multiplied_on:.4}; pixels the shift changed: {changed}"
+    );
+    // Unlit, the floor's lit level, the sphere's three (one may be the floor's).
+    assert!(
+        (3..=5).contains(&levels.len()),
+        "the frame without AO has levels {levels:?}"
+    );
+    assert!(
+        changed > 100,
+        "the band shift changed only {changed} pixels"
+    );
+    assert!(
+        shifted_on > 0.97,
+        "band shift: {shifted_on} of the pixels on band levels"
+    );
+    assert!(
+        multiplied_on < shifted_on - 0.01,
+        "the multiply ({multiplied_on}) keeps to the bands as well as the shift"
+    );
+}
+
+/// Materials other than toon have their colour multiplied whatever `Ssao::apply` says:
+/// a StandardMaterial crease under `AmbientOnly` is as dark as under `Multiply`.
+#[test]
+fn other_materials_are_multiplied_under_every_mode() {
+    let view = View::new(Vec3::new(3.0, 2.5, 3.8), Vec3::new(0.0, 0.3, 0.0));
+    let render = |ssao: Option<Ssao>| {
+        render_scene(
+            SIZE,
+            view,
+            true,
+            |world| spawn_box_on_plane(world, 1.0, true),
+            move |camera| {
+                test_camera(camera);
+                if let Some(ssao) = ssao {
+                    camera.insert(ssao);
+                }
+            },
+        )
+    };
+    let without = render(None);
+    let multiplied = render(Some(Ssao::default()));
+    let ambient = render(Some(ambient_only(Color::BLACK)));
+    let crease = view.project(Vec3::new(0.56, 0.0, -0.1), SIZE);
+    let [without, multiplied, ambient] =
+        [&without, &multiplied, &ambient].map(|f| mean_rgb(f, crease, 1));
+    println!("StandardMaterial crease: {without} / multiply {multiplied} / ambient-only {ambient}");
+    assert!(multiplied.element_sum() < without.element_sum() * 0.9);
+    assert!(
+        (ambient - multiplied).abs().max_element() < 1.0 / 255.0,
+        "{ambient} vs {multiplied}"
+    );
+}
+
+/// The material AO is one texture for every camera: a camera without `AmbientOnly`
+/// drawing after one with it must not darken its toon meshes with the other's AO.
+#[test]
+fn a_camera_after_one_with_material_ao_reads_none() {
+    let without = toon_creases(None, Msaa::Off);
+    let after = render_scene(
+        SIZE,
+        crease_view(),
+        true,
+        |world| {
+            spawn_toon_box_on_floor(world, ToonShading::default());
+            sun(world);
+        },
+        |camera| {
+            test_camera(camera);
+            // The same view, drawn first into the same target, with ambient-only AO;
+            // this camera then draws over it without AO.
+            let target = camera.get::<bevy::camera::RenderTarget>().unwrap().clone();
+            let transform = *camera.get::<Transform>().unwrap();
+            let projection = camera.get::<Projection>().unwrap().clone();
+            camera.world_scope(|world| {
+                world.spawn((
+                    Camera3d::default(),
+                    Camera {
+                        order: -1,
+                        ..default()
+                    },
+                    target,
+                    transform,
+                    projection,
+                    ambient_only(Color::BLACK),
+                    Msaa::Off,
+                ));
+            });
+        },
+    );
+    let (shade_without, shade_after) = (
+        bytes_at(&without, SHADOWED_CREASE),
+        bytes_at(&after, SHADOWED_CREASE),
+    );
+    assert!(
+        (shade_after - shade_without).abs().max_element() <= 1.0,
+        "the second camera's shadowed crease {shade_after}, without AO {shade_without}"
+    );
+}
