@@ -298,9 +298,11 @@ fn camera_settings(
         ui.horizontal(|ui| {
             for (name, preset) in Ssao::PRESETS {
                 if ui.button(name).clicked() {
-                    // A preset sets the quality; the tint is a look, kept.
+                    // A preset sets the quality; the tint and the apply mode are a
+                    // look, kept.
                     *ssao = Ssao {
                         tint: ssao.tint,
+                        apply: ssao.apply,
                         ..preset
                     };
                 }
@@ -316,6 +318,12 @@ fn camera_settings(
         ui.horizontal(|ui| {
             color_button(ui, &mut ssao.tint);
             ui.label("tint");
+        });
+        ui.label("on toon materials:");
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut ssao.apply, AoApply::Multiply, "multiply");
+            ui.radio_value(&mut ssao.apply, AoApply::AmbientOnly, "ambient only");
+            ui.radio_value(&mut ssao.apply, AoApply::BandShift, "band shift");
         });
         let mut horizon = matches!(ssao.method, AoMethod::Horizon { .. });
         ui.horizontal(|ui| {

@@ -68,4 +68,20 @@ fn passes_run_only_when_asked_for() {
         ["npr/outline"],
         "Outlines alone run no AO pass"
     );
+    assert_eq!(
+        npr_spans(|c| {
+            c.insert(Ssao {
+                apply: AoApply::BandShift,
+                ..Ssao::high()
+            });
+        }),
+        [
+            "npr/blur",
+            "npr/composite",
+            "npr/gbuffer",
+            "npr/material_ao",
+            "npr/ssao"
+        ],
+        "toon materials applying the AO: one more pass (Multiply, above, runs none)"
+    );
 }
