@@ -57,7 +57,9 @@ pub mod prelude {
     pub use crate::NprPlugin;
     pub use crate::ao::{AoApply, AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
-    pub use crate::outline::{CreaseStyle, Outlines, SilhouetteStyle, WidthFalloff};
+    pub use crate::outline::{
+        CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff,
+    };
     pub use crate::toon::{
         MaterialOutline, ToonBanding, ToonLight, ToonMaterial, ToonShading, ToonShadowFilter,
     };

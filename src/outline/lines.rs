@@ -37,6 +37,8 @@ const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// bits, and WebGL2 renders into `Rgba8Unorm` without extensions (a 16-bit float target
 /// needs `EXT_color_buffer_float`).
 const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// Suggestive-contour flags (the pixel's width scale) and their accent bit.
+const SUGGESTIVE_FORMAT: TextureFormat = TextureFormat::Rg8Unorm;
 
 pub(crate) struct OutlineLinesPlugin;
 
@@ -138,6 +140,13 @@ enum OutlinePass {
         direct: bool,
         falloff: bool,
     },
+    /// Suggestive-contour flags (`Outlines::suggestive`).
+    Suggestive,
+    /// Suggestive contours onto the main texture, straight from their flags.
+    SuggestiveLines {
+        format: TextureFormat,
+        radius: u32,
+    },
 }
 
 /// Search radii up to this draw the lines straight from the edge flags, in one pass of
@@ -155,6 +164,15 @@ fn draws_directly(outlines: &OutlineSettingsUniform) -> bool {
     let radius = outlines.search_radius();
     radius <= DIRECT_SEARCH_MAX_RADIUS
         || (outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS)
+}
+
+/// A line pass's target: the main texture, premultiplied alpha blending.
+fn onto_main(format: TextureFormat) -> ColorTargetState {
+    ColorTargetState {
+        format,
+        blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        write_mask: ColorWrites::ALL,
+    }
 }
 
 impl SpecializedRenderPipeline for OutlinePipeline {
@@ -200,11 +218,21 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                     }
                     defs
                 },
-                ColorTargetState {
-                    format,
-                    blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: ColorWrites::ALL,
-                },
+                onto_main(format),
+            ),
+            OutlinePass::Suggestive => (
+                "npr_outline_suggestive_pipeline",
+                "detect_suggestive",
+                vec![view],
+                radius_def(0),
+                ColorTargetState::from(SUGGESTIVE_FORMAT),
+            ),
+            OutlinePass::SuggestiveLines { format, radius } => (
+                "npr_outline_suggestive_lines_pipeline",
+                "draw_suggestive_lines",
+                vec![view, texture_layout()],
+                radius_def(radius),
+                onto_main(format),
             ),
         };
         self.0
@@ -219,6 +247,8 @@ pub struct OutlinePipelineIds {
     edges: CachedRenderPipelineId,
     distance: Option<CachedRenderPipelineId>,
     lines: CachedRenderPipelineId,
+    /// The suggestive contours' flag and line passes, when they are drawn.
+    suggestive: Option<(CachedRenderPipelineId, CachedRenderPipelineId)>,
 }
 
 fn prepare_outline_pipelines(
@@ -242,6 +272,15 @@ fn prepare_outline_pipelines(
                 direct,
                 falloff: direct && outlines.0.has_falloff(),
             }),
+            suggestive: outlines.0.suggestive_radius().map(|radius| {
+                (
+                    specialize(OutlinePass::Suggestive),
+                    specialize(OutlinePass::SuggestiveLines {
+                        format: target.main_texture_format(),
+                        radius,
+                    }),
+                )
+            }),
         };
         commands.entity(entity).insert(ids);
     }
@@ -256,6 +295,8 @@ pub struct OutlineTextures {
     edges: CachedTexture,
     /// Only for lines wider than the direct pass draws.
     distance: Option<CachedTexture>,
+    /// Only with suggestive contours.
+    suggestive: Option<CachedTexture>,
 }
 
 fn prepare_outline_resources(
@@ -283,6 +324,10 @@ fn prepare_outline_resources(
             // before this frame's pipeline ids are inserted.
             distance: (!draws_directly(&outlines.0))
                 .then(|| texture("npr_outline_distance", DISTANCE_FORMAT)),
+            suggestive: outlines
+                .0
+                .suggestive_radius()
+                .map(|_| texture("npr_outline_suggestive", SUGGESTIVE_FORMAT)),
         };
         let mut entity = commands.entity(entity);
         entity.insert(textures);
@@ -305,6 +350,7 @@ pub struct OutlineBindGroups {
     view: BindGroup,
     pub edges: BindGroup,
     distance: Option<BindGroup>,
+    suggestive: Option<BindGroup>,
 }
 
 fn prepare_outline_bind_groups(
@@ -346,6 +392,10 @@ fn prepare_outline_bind_groups(
                 .distance
                 .as_ref()
                 .map(|texture| single("npr_outline_distance_bind_group", texture)),
+            suggestive: textures
+                .suggestive
+                .as_ref()
+                .map(|texture| single("npr_outline_suggestive_bind_group", texture)),
         });
     }
 }
@@ -379,6 +429,20 @@ fn outline_node(
         },
         None => None,
     };
+    let suggestive = match ids.suggestive {
+        Some((flags, lines)) => match (
+            pipeline(flags),
+            pipeline(lines),
+            textures.suggestive.as_ref(),
+            bind_groups.suggestive.as_ref(),
+        ) {
+            (Some(flags), Some(lines), Some(texture), Some(group)) => {
+                Some((flags, lines, texture, group))
+            }
+            _ => return,
+        },
+        None => None,
+    };
     let view_group = (&bind_groups.view, &[view_offset.offset][..]);
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
@@ -404,7 +468,24 @@ fn outline_node(
         None => &bind_groups.edges,
     };
     // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
-    // anti-aliased by their coverage ramp.
+    // anti-aliased by their coverage ramp. Suggestive contours first, under the others.
+    if let Some((flags, lines, texture, group)) = suggestive {
+        draw_fullscreen(
+            ctx.command_encoder(),
+            "npr_outline_suggestive",
+            &texture.default_view,
+            flags,
+            &[view_group],
+        );
+        draw_over_view(
+            &mut ctx,
+            "npr_outline_suggestive_lines",
+            target.get_unsampled_color_attachment(),
+            camera.viewport.as_ref(),
+            lines,
+            &[view_group, (group, &[])],
+        );
+    }
     draw_over_view(
         &mut ctx,
         "npr_outline_lines",

@@ -29,7 +29,7 @@
 pub(crate) mod lines;
 mod settings;
 
-pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, WidthFalloff};
+pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff};
 
 use bevy::prelude::*;
 

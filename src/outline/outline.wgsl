@@ -3,7 +3,7 @@
 // straight from the flags.
 #import bevy_npr_ssao::prepass::{
     view, is_sky, linear_depth_from_device, view_position, ndc_of_pixel, prepass_depth,
-    world_normal, outline_mark,
+    world_normal, view_normal, outline_mark,
 }
 
 // Mirrors `OutlineSettingsUniform` in `settings.rs`.
@@ -19,6 +19,9 @@ struct OutlineSettings {
     edge_thresholds: vec4<f32>,
     // Width falloff: full-width distance (0: none), least width in pixels.
     falloff: vec4<f32>,
+    suggestive_color: vec4<f32>,
+    // Suggestive contours: width in pixels (0: off), least dip of n.v, reach in pixels.
+    suggestive: vec4<f32>,
 }
 
 @group(0) @binding(3) var<uniform> settings: OutlineSettings;
@@ -238,10 +241,9 @@ fn line_coverage(width: vec3<f32>, distance: vec3<f32>) -> vec3<f32> {
     return select(vec3(0.0), coverage, width > vec3(0.0));
 }
 
-// The coverage of each class's line at `distance` from an edge pixel whose flags (width
-// scales, 0 where not flagged) are `scale`.
-fn tap_coverage(scale: vec3<f32>, distance: f32) -> vec3<f32> {
-    let widths = settings.line_widths.xyz;
+// The coverage of each class's line (of set widths `widths`) at `distance` from an edge
+// pixel whose flags (width scales, 0 where not flagged) are `scale`.
+fn tap_coverage(widths: vec3<f32>, scale: vec3<f32>, distance: f32) -> vec3<f32> {
     let width = max(widths * scale, min(vec3(settings.falloff.y), widths));
     return select(vec3(0.0), line_coverage(width, vec3(distance)), scale > vec3(0.0));
 }
@@ -290,7 +292,7 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
     for (var dy = -radius; dy <= radius; dy++) {
         for (var dx = -radius; dx <= radius; dx++) {
             let flags = edge_flags(local + vec2(dx, dy));
-            let covers = tap_coverage(flags.rgb, sqrt(f32(dx * dx + dy * dy)));
+            let covers = tap_coverage(settings.line_widths.xyz, flags.rgb, sqrt(f32(dx * dx + dy * dy)));
             coverage = max(coverage, covers);
             accent_coverage = max(accent_coverage, covers * flags.a);
         }
@@ -306,4 +308,82 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
     }
     return lines_colour(nearest);
 #endif
+}
+
+// How squarely a pixel faces the eye, n.v (its prepass normal against the direction to
+// the eye), and its `tap`; n.v is 2 (no minimum) beyond the viewport and on the sky.
+struct Facing {
+    n_dot_v: f32,
+    depth: vec2<f32>,
+}
+
+fn facing(local: vec2<i32>) -> Facing {
+    let depth = tap(local);
+    if is_outside(depth.x) || is_sky(depth.x) {
+        return Facing(2.0, depth);
+    }
+    let n = view_normal(world_normal(vec2<i32>(view.viewport.xy) + local));
+    let position = view_position(ndc_of_pixel(vec2<f32>(local), vec2<f32>(viewport_size())), depth.x);
+    let to_eye = select(vec3(0.0, 0.0, 1.0), -normalize(position), is_perspective());
+    return Facing(dot(n, to_eye), depth);
+}
+
+// Whether `near` and `far` (one step and `reach` steps along a direction) lie on the
+// same smooth surface as the centre: their depth follows the line through the centre
+// and the opposite tap within the silhouette threshold.
+fn on_surface(centre: Facing, side: Facing, opposite: Facing) -> bool {
+    return side.n_dot_v < 1.5 && abs(farther_jump(centre.depth, side.depth, opposite.depth)) < settings.edge_thresholds.x;
+}
+
+// Pass 1b (`Outlines::suggestive`), into an Rg8Unorm texture: the suggestive-contour
+// flag (the pixel's width scale, as the other classes') and the accent bit. A pixel is
+// flagged where, along one of four directions, its n.v is no larger than its two
+// neighbours' and below both values `reach` pixels away by at least `min_dip`, every
+// tap on the same smooth surface.
+@fragment
+fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let local = vec2<i32>(floor(position.xy));
+    let mark = outline_mark(vec2<i32>(view.viewport.xy) + local);
+    let centre = facing(local);
+    if centre.n_dot_v > 1.5 || mark == 2u {
+        return vec4(0.0);
+    }
+    let reach = i32(settings.suggestive.z);
+    var directions = array(vec2(1, 0), vec2(0, 1), vec2(1, 1), vec2(1, -1));
+    var flagged = false;
+    for (var i = 0; i < 4; i++) {
+        let d = directions[i];
+        let near_a = facing(local + d);
+        let near_b = facing(local - d);
+        let far_a = facing(local + d * reach);
+        let far_b = facing(local - d * reach);
+        let minimum = centre.n_dot_v <= min(near_a.n_dot_v, near_b.n_dot_v);
+        let dip = min(far_a.n_dot_v, far_b.n_dot_v) - centre.n_dot_v;
+        let smooth_surface = on_surface(centre, near_a, near_b) && on_surface(centre, near_b, near_a)
+            && on_surface(centre, far_a, far_b) && on_surface(centre, far_b, far_a);
+        flagged = flagged || (minimum && dip >= settings.suggestive.y && smooth_surface);
+    }
+    let scale = select(1.0, clamp(settings.falloff.x / centre.depth.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
+    return vec4(select(0.0, scale, flagged), select(0.0, 1.0, flagged && mark == 1u), 0.0, 1.0);
+}
+
+// Pass 3b, onto the main texture before the other lines: suggestive contours from
+// their flags, each flagged pixel within the radius covering by its own width.
+@fragment
+fn draw_suggestive_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let local = vec2<i32>(floor(position.xy - view.viewport.xy));
+    let radius = #{SEARCH_RADIUS};
+    let width = vec3(settings.suggestive.x, 0.0, 0.0);
+    var coverage = 0.0;
+    var accent_coverage = 0.0;
+    for (var dy = -radius; dy <= radius; dy++) {
+        for (var dx = -radius; dx <= radius; dx++) {
+            let flags = edge_flags(local + vec2(dx, dy));
+            let covers = tap_coverage(width, vec3(flags.r, 0.0, 0.0), sqrt(f32(dx * dx + dy * dy))).x;
+            coverage = max(coverage, covers);
+            accent_coverage = max(accent_coverage, covers * flags.g);
+        }
+    }
+    let colour = select(settings.suggestive_color, settings.accent_color, accent_coverage >= coverage && coverage > 0.0);
+    return under(vec4(0.0), colour, coverage);
 }

@@ -43,6 +43,58 @@ pub struct Outlines {
     /// Lines thinning with distance, so far objects do not turn into clumps of
     /// lines; `None` (the default): every line has its set width.
     pub width_falloff: Option<WidthFalloff>,
+    /// Suggestive contours: lines where a smooth surface almost turns away (off by
+    /// default).
+    pub suggestive: SuggestiveStyle,
+}
+
+/// Suggestive contours (DeCarlo et al. 2003), found in screen space: a pixel is on one
+/// where the surface's facing ratio `n . v` (normal against the direction to the eye)
+/// has a minimum across a smooth surface, below the values `reach` pixels away on both
+/// sides by at least `min_dip`, along one of four directions. They draw the lines that
+/// would continue a contour where it fades out (inside a bunny's ear, the inner side of
+/// a torus), where neither a silhouette nor a crease fires; a plane has none. Styled
+/// like the other classes (colour, width, `width_falloff`, accent and hidden
+/// materials).
+///
+/// # Cost
+/// Nothing while `enabled` is false. On: one more fullscreen pass of 17 depth and
+/// normal reads per pixel into an `Rg8Unorm` texture, and one line pass of
+/// `(2 * ceil(width / 2) + 1)^2` reads per pixel.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct SuggestiveStyle {
+    /// Whether suggestive contours are drawn. Default false (today's look).
+    pub enabled: bool,
+    /// Line colour; alpha is opacity.
+    pub color: Color,
+    /// Line width in logical pixels, `0..=8`.
+    pub width: f32,
+    /// How far below the facing ratio `reach` pixels away on both sides a pixel's must
+    /// be, `0..=1`: larger finds only pronounced folds.
+    pub min_dip: f32,
+    /// How many logical pixels away the sides are compared, `1..=16`: wider finds
+    /// broader folds.
+    pub reach: u32,
+}
+
+impl Default for SuggestiveStyle {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            color: Color::BLACK,
+            width: 1.5,
+            min_dip: 0.05,
+            reach: 3,
+        }
+    }
+}
+
+impl SuggestiveStyle {
+    /// Widest suggestive line, in pixels.
+    pub const MAX_WIDTH: f32 = 8.0;
+    /// Farthest comparison, in pixels.
+    pub const MAX_REACH: u32 = 16;
 }
 
 /// How [`Outlines`]' widths fall off with distance: a line on a surface `d` metres in
@@ -81,6 +133,7 @@ impl Default for Outlines {
             valley: CreaseStyle::default(),
             accent_color: Self::DEFAULT_ACCENT,
             width_falloff: None,
+            suggestive: SuggestiveStyle::default(),
         }
     }
 }
@@ -157,6 +210,29 @@ impl Sanitize for Outlines {
         let s = &mut out.silhouette;
         fixes.color("silhouette.color", &mut s.color, silhouette.color);
         fixes.color("accent_color", &mut out.accent_color, Self::DEFAULT_ACCENT);
+        let suggestive = SuggestiveStyle::default();
+        let g = &mut out.suggestive;
+        fixes.color("suggestive.color", &mut g.color, suggestive.color);
+        fixes.float(
+            "suggestive.width",
+            &mut g.width,
+            0.0,
+            SuggestiveStyle::MAX_WIDTH,
+            suggestive.width,
+        );
+        fixes.float(
+            "suggestive.min_dip",
+            &mut g.min_dip,
+            0.0,
+            1.0,
+            suggestive.min_dip,
+        );
+        fixes.count(
+            "suggestive.reach",
+            &mut g.reach,
+            1,
+            SuggestiveStyle::MAX_REACH,
+        );
         if let Some(falloff) = &mut out.width_falloff {
             let defaults = WidthFalloff::default();
             fixes.float(
@@ -225,6 +301,11 @@ pub struct OutlineSettingsUniform {
     /// Width falloff: the full-width distance in metres (0: no falloff) and the least
     /// width in physical pixels.
     pub falloff: Vec4,
+    /// Linear RGB, alpha = opacity, of suggestive contours.
+    pub suggestive_color: Vec4,
+    /// Suggestive contours: width in physical pixels (0: off), least dip of `n . v`,
+    /// reach in physical pixels, search radius of their line pass.
+    pub suggestive: Vec4,
 }
 
 impl OutlineSettingsUniform {
@@ -236,6 +317,11 @@ impl OutlineSettingsUniform {
     /// Whether widths fall off with distance.
     pub fn has_falloff(&self) -> bool {
         self.falloff.x > 0.0
+    }
+
+    /// The search radius of the suggestive contours' line pass, if they are drawn.
+    pub fn suggestive_radius(&self) -> Option<u32> {
+        (self.suggestive.x > 0.0).then_some(self.suggestive.w as u32)
     }
 
     /// `o`, already sanitized, for a target with `scale_factor` physical pixels per
@@ -274,6 +360,15 @@ impl OutlineSettingsUniform {
             falloff: o.width_falloff.map_or(Vec4::ZERO, |f| {
                 Vec4::new(f.full_width_distance, f.min_width * scale, 0.0, 0.0)
             }),
+            suggestive_color: linear(o.suggestive.color),
+            suggestive: {
+                let g = &o.suggestive;
+                let width = width(g.enabled, g.width).min(SuggestiveStyle::MAX_WIDTH * scale);
+                let reach = (g.reach as f32 * scale)
+                    .round()
+                    .clamp(1.0, SuggestiveStyle::MAX_REACH as f32 * 4.0);
+                Vec4::new(width, g.min_dip, reach, (width * 0.5).ceil())
+            },
         }
     }
 }
@@ -302,6 +397,7 @@ mod tests {
             },
             accent_color: Color::linear_rgb(f32::NAN, 0.0, 0.0),
             width_falloff: None,
+            suggestive: SuggestiveStyle::default(),
         };
         let (fixed, fields) = wild.sanitized();
         assert_eq!(fields.len(), 7, "{fields:?}");
@@ -321,6 +417,40 @@ mod tests {
         assert_eq!(fixed.ridge.angle_degrees, 180.0);
         assert_eq!(fixed.valley.width, 0.0);
         assert_eq!(Outlines::default().sanitized().1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn sanitize_clamps_the_suggestive_contours() {
+        let wild = Outlines {
+            suggestive: SuggestiveStyle {
+                enabled: true,
+                color: Color::linear_rgb(0.0, f32::NAN, 0.0),
+                width: 100.0,
+                min_dip: f32::NAN,
+                reach: 0,
+            },
+            ..default()
+        };
+        let (fixed, fields) = wild.sanitized();
+        assert_eq!(
+            fields,
+            [
+                "suggestive.color",
+                "suggestive.width",
+                "suggestive.min_dip",
+                "suggestive.reach"
+            ]
+        );
+        let g = fixed.suggestive;
+        assert_eq!(g.width, SuggestiveStyle::MAX_WIDTH);
+        assert_eq!(g.min_dip, SuggestiveStyle::default().min_dip);
+        assert_eq!(g.reach, 1);
+        // Off: no width, so no pass; on, the search radius covers half the width.
+        let off = OutlineSettingsUniform::new(&Outlines::default(), 1.0);
+        assert_eq!(off.suggestive_radius(), None);
+        let on = OutlineSettingsUniform::new(&fixed, 2.0);
+        assert_eq!(on.suggestive_radius(), Some(8));
+        assert_eq!(on.suggestive.z, 2.0);
     }
 
     #[test]

@@ -49,6 +49,7 @@ mod reference;
 mod ssao;
 #[path = "../../examples/common/statue_scene.rs"]
 mod statue_scene;
+mod suggestive;
 mod sweep;
 mod temporal;
 mod toon;
