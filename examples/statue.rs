@@ -14,6 +14,7 @@
 //! cargo run --example statue -- --screenshot summed.png --fill-light --summed
 //! cargo run --example statue -- --screenshot accent.png --stone-lines accent
 //! cargo run --example statue -- --screenshot ambient.png --ao-apply ambient-only
+//! cargo run --example statue -- --screenshot suggestive.png --suggestive
 //! ```
 
 #[path = "common/mod.rs"]
@@ -67,6 +68,9 @@ struct Args {
     /// lowers whole bands).
     #[arg(long, default_value = "multiply", value_parser = ["multiply", "ambient-only", "band-shift"])]
     ao_apply: String,
+    /// Also draw suggestive contours (`Outlines::suggestive`).
+    #[arg(long)]
+    suggestive: bool,
 }
 
 /// The `--ramp` gradient: four texels, from the unlit side to the lit.
@@ -174,7 +178,13 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
                 },
                 ..Ssao::high()
             },
-            Outlines::default(),
+            Outlines {
+                suggestive: SuggestiveStyle {
+                    enabled: args.suggestive,
+                    ..default()
+                },
+                ..default()
+            },
         ));
         return;
     }

@@ -438,6 +438,11 @@ fn camera_settings(
             );
             ui.add(egui::Slider::new(&mut crease.angle_degrees, 0.0..=180.0).text("angle"));
         }
+        ui.label("suggestive contours");
+        let g = &mut o.suggestive;
+        line_style(ui, &mut g.enabled, &mut g.color, &mut g.width);
+        ui.add(egui::Slider::new(&mut g.min_dip, 0.0..=1.0).text("least dip of n.v"));
+        ui.add(egui::Slider::new(&mut g.reach, 1..=SuggestiveStyle::MAX_REACH).text("reach (px)"));
         ui.horizontal(|ui| {
             ui.label("accent materials' lines");
             color_button(ui, &mut o.accent_color);

@@ -1,5 +1,6 @@
-//! The paper's stage 6: lines on silhouettes, ridges and valleys, from the prepass
-//! depth and normals, drawn over the colour before tonemapping.
+//! The paper's stage 6: lines on silhouettes, ridges and valleys (and optionally
+//! suggestive contours), from the prepass depth and normals, drawn over the colour
+//! before tonemapping.
 //!
 //! Fullscreen passes at the viewport's resolution (`lines.rs`, `outline.wgsl`):
 //! 1. **edges**: each pixel is flagged as silhouette (a neighbour is farther than the
@@ -16,6 +17,10 @@
 //!    then the lines from a search down the column of those. With
 //!    `Outlines::width_falloff` each flag is its pixel's width scale and the
 //!    brute-force search (up to 16 px) covers by each edge pixel's own width.
+//!
+//! With `Outlines::suggestive`, two more passes draw suggestive contours: flags where
+//! `n . v` has a minimum across a smooth surface (their own `Rg8Unorm` texture: the
+//! edge texture's four channels are taken), then their lines, under the others.
 //!
 //! A `ToonMaterial` marks its surfaces in the normal prepass's alpha
 //! (`MaterialOutline`): hidden surfaces get no flags (nor creases beside them), and

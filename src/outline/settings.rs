@@ -25,6 +25,7 @@ use crate::validation::{Fixes, Sanitize};
 /// `(2 * ceil(widest / 2) + 1)^2` reads per pixel, for wider ones a separable distance
 /// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
 /// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines.
+/// [`SuggestiveStyle`] adds two passes and an `Rg8Unorm` texture when enabled.
 /// Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]

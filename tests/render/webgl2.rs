@@ -28,7 +28,7 @@ fn examples_render_under_webgl2_limits() {
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
 /// floors, band counts, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
 /// inner corner, temporal accumulation without a trail.
-const PROPERTY_TESTS: [&str; 15] = [
+const PROPERTY_TESTS: [&str; 16] = [
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
     "blur::blur_lowers_variance_on_the_floor",
@@ -44,6 +44,7 @@ const PROPERTY_TESTS: [&str; 15] = [
     "temporal::a_moving_box_leaves_no_trail",
     "ao_apply::ambient_only_keeps_a_sunlit_crease_and_darkens_a_shadowed_one",
     "ao_apply::band_shift_gives_only_band_colours",
+    "suggestive::a_torus_gets_suggestive_contours_and_a_plane_none",
 ];
 
 #[test]
