@@ -11,7 +11,10 @@ use bevy::{
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
-        render_resource::{binding_types::uniform_buffer, *},
+        render_resource::{
+            binding_types::{texture_2d, uniform_buffer},
+            *,
+        },
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
         sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
@@ -39,6 +42,25 @@ const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// Suggestive-contour flags (the pixel's width scale) and their accent bit.
 const SUGGESTIVE_FORMAT: TextureFormat = TextureFormat::Rg8Unorm;
+/// Every pixel's `n . v` and screen-linear depth as the bits of two 32-bit floats, for
+/// the suggestive-contour flags: an integer texture, which WebGL2 renders into without
+/// extensions (as the AO G-buffer). Computed once a pixel rather than at each of the
+/// flag pass's 17 taps: on the statue at 1024x1024 (llvmpipe) the three suggestive
+/// passes cost 12 (facing), 24 (flags) and 15 ms (lines), where the first version, with
+/// `n . v` at every tap, added 113 ms.
+const FACING_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
+
+/// The layout of the flag pass's group 1: the facing texture at binding 1 (binding 0
+/// is the other passes' float input, and one shader module declares both).
+fn facing_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_outline_facing_layout",
+        &BindGroupLayoutEntries::with_indices(
+            ShaderStages::FRAGMENT,
+            ((1, texture_2d(TextureSampleType::Uint)),),
+        ),
+    )
+}
 
 pub(crate) struct OutlineLinesPlugin;
 
@@ -140,6 +162,8 @@ enum OutlinePass {
         direct: bool,
         falloff: bool,
     },
+    /// Every pixel's `n . v` and depth, for the suggestive-contour flags.
+    Facing,
     /// Suggestive-contour flags (`Outlines::suggestive`).
     Suggestive,
     /// Suggestive contours onto the main texture, straight from their flags.
@@ -220,10 +244,17 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 },
                 onto_main(format),
             ),
+            OutlinePass::Facing => (
+                "npr_outline_facing_pipeline",
+                "facing_ratio",
+                vec![view],
+                radius_def(0),
+                ColorTargetState::from(FACING_FORMAT),
+            ),
             OutlinePass::Suggestive => (
                 "npr_outline_suggestive_pipeline",
                 "detect_suggestive",
-                vec![view],
+                vec![view, facing_layout()],
                 radius_def(0),
                 ColorTargetState::from(SUGGESTIVE_FORMAT),
             ),
@@ -247,8 +278,8 @@ pub struct OutlinePipelineIds {
     edges: CachedRenderPipelineId,
     distance: Option<CachedRenderPipelineId>,
     lines: CachedRenderPipelineId,
-    /// The suggestive contours' flag and line passes, when they are drawn.
-    suggestive: Option<(CachedRenderPipelineId, CachedRenderPipelineId)>,
+    /// The suggestive contours' facing, flag and line passes, when they are drawn.
+    suggestive: Option<[CachedRenderPipelineId; 3]>,
 }
 
 fn prepare_outline_pipelines(
@@ -273,13 +304,14 @@ fn prepare_outline_pipelines(
                 falloff: direct && outlines.0.has_falloff(),
             }),
             suggestive: outlines.0.suggestive_radius().map(|radius| {
-                (
+                [
+                    specialize(OutlinePass::Facing),
                     specialize(OutlinePass::Suggestive),
                     specialize(OutlinePass::SuggestiveLines {
                         format: target.main_texture_format(),
                         radius,
                     }),
-                )
+                ]
             }),
         };
         commands.entity(entity).insert(ids);
@@ -295,8 +327,8 @@ pub struct OutlineTextures {
     edges: CachedTexture,
     /// Only for lines wider than the direct pass draws.
     distance: Option<CachedTexture>,
-    /// Only with suggestive contours.
-    suggestive: Option<CachedTexture>,
+    /// Only with suggestive contours: their facing texture and flags.
+    suggestive: Option<[CachedTexture; 2]>,
 }
 
 fn prepare_outline_resources(
@@ -324,10 +356,12 @@ fn prepare_outline_resources(
             // before this frame's pipeline ids are inserted.
             distance: (!draws_directly(&outlines.0))
                 .then(|| texture("npr_outline_distance", DISTANCE_FORMAT)),
-            suggestive: outlines
-                .0
-                .suggestive_radius()
-                .map(|_| texture("npr_outline_suggestive", SUGGESTIVE_FORMAT)),
+            suggestive: outlines.0.suggestive_radius().map(|_| {
+                [
+                    texture("npr_outline_facing", FACING_FORMAT),
+                    texture("npr_outline_suggestive", SUGGESTIVE_FORMAT),
+                ]
+            }),
         };
         let mut entity = commands.entity(entity);
         entity.insert(textures);
@@ -350,7 +384,8 @@ pub struct OutlineBindGroups {
     view: BindGroup,
     pub edges: BindGroup,
     distance: Option<BindGroup>,
-    suggestive: Option<BindGroup>,
+    /// The facing texture for the flag pass, the flags for the line pass.
+    suggestive: Option<[BindGroup; 2]>,
 }
 
 fn prepare_outline_bind_groups(
@@ -392,10 +427,16 @@ fn prepare_outline_bind_groups(
                 .distance
                 .as_ref()
                 .map(|texture| single("npr_outline_distance_bind_group", texture)),
-            suggestive: textures
-                .suggestive
-                .as_ref()
-                .map(|texture| single("npr_outline_suggestive_bind_group", texture)),
+            suggestive: textures.suggestive.as_ref().map(|[facing, flags]| {
+                [
+                    render_device.create_bind_group(
+                        "npr_outline_facing_bind_group",
+                        &pipeline_cache.get_bind_group_layout(&facing_layout()),
+                        &BindGroupEntries::with_indices(((1, &facing.default_view),)),
+                    ),
+                    single("npr_outline_suggestive_bind_group", flags),
+                ]
+            }),
         });
     }
 }
@@ -430,14 +471,15 @@ fn outline_node(
         None => None,
     };
     let suggestive = match ids.suggestive {
-        Some((flags, lines)) => match (
+        Some([facing, flags, lines]) => match (
+            pipeline(facing),
             pipeline(flags),
             pipeline(lines),
             textures.suggestive.as_ref(),
             bind_groups.suggestive.as_ref(),
         ) {
-            (Some(flags), Some(lines), Some(texture), Some(group)) => {
-                Some((flags, lines, texture, group))
+            (Some(facing), Some(flags), Some(lines), Some(textures), Some(groups)) => {
+                Some(([facing, flags, lines], textures, groups))
             }
             _ => return,
         },
@@ -469,13 +511,25 @@ fn outline_node(
     };
     // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
     // anti-aliased by their coverage ramp. Suggestive contours first, under the others.
-    if let Some((flags, lines, texture, group)) = suggestive {
+    if let Some((
+        [facing, flags, lines],
+        [facing_texture, flags_texture],
+        [facing_group, flags_group],
+    )) = suggestive
+    {
+        draw_fullscreen(
+            ctx.command_encoder(),
+            "npr_outline_facing",
+            &facing_texture.default_view,
+            facing,
+            &[view_group],
+        );
         draw_fullscreen(
             ctx.command_encoder(),
             "npr_outline_suggestive",
-            &texture.default_view,
+            &flags_texture.default_view,
             flags,
-            &[view_group],
+            &[view_group, (facing_group, &[])],
         );
         draw_over_view(
             &mut ctx,
@@ -483,7 +537,7 @@ fn outline_node(
             target.get_unsampled_color_attachment(),
             camera.viewport.as_ref(),
             lines,
-            &[view_group, (group, &[])],
+            &[view_group, (flags_group, &[])],
         );
     }
     draw_over_view(

@@ -310,60 +310,81 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
 #endif
 }
 
-// How squarely a pixel faces the eye, n.v (its prepass normal against the direction to
-// the eye), and its `tap`; n.v is 2 (no minimum) beyond the viewport and on the sky.
+// How squarely a pixel faces the eye: n.v of its prepass normal against the direction
+// to the eye, 2 (no surface) beyond the viewport and on the sky; and `screen_linear` of
+// its depth (where the same-surface test compares depths).
 struct Facing {
     n_dot_v: f32,
-    depth: vec2<f32>,
+    depth: f32,
 }
 
 fn facing(local: vec2<i32>) -> Facing {
     let depth = tap(local);
     if is_outside(depth.x) || is_sky(depth.x) {
-        return Facing(2.0, depth);
+        return Facing(2.0, 0.0);
     }
     let n = view_normal(world_normal(vec2<i32>(view.viewport.xy) + local));
     let position = view_position(ndc_of_pixel(vec2<f32>(local), vec2<f32>(viewport_size())), depth.x);
     let to_eye = select(vec3(0.0, 0.0, 1.0), -normalize(position), is_perspective());
-    return Facing(dot(n, to_eye), depth);
+    return Facing(dot(n, to_eye), depth.y);
 }
 
-// Whether `near` and `far` (one step and `reach` steps along a direction) lie on the
-// same smooth surface as the centre: their depth follows the line through the centre
-// and the opposite tap within the silhouette threshold.
-fn on_surface(centre: Facing, side: Facing, opposite: Facing) -> bool {
-    return side.n_dot_v < 1.5 && abs(farther_jump(centre.depth, side.depth, opposite.depth)) < settings.edge_thresholds.x;
+// The facing pass's output (`facing_ratio`), read by `detect_suggestive`: the bits of
+// `Facing`'s two floats. Binding 1, so it never meets `input`'s type.
+@group(1) @binding(1) var facing_input: texture_2d<u32>;
+
+// Pass 1b of suggestive contours, into an Rg32Uint texture: every pixel's `facing`,
+// computed once (the flag pass reads 17 of them a pixel).
+@fragment
+fn facing_ratio(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {
+    let f = facing(vec2<i32>(floor(position.xy)));
+    return vec4(bitcast<u32>(f.n_dot_v), bitcast<u32>(f.depth), 0u, 0u);
 }
 
-// Pass 1b (`Outlines::suggestive`), into an Rg8Unorm texture: the suggestive-contour
-// flag (the pixel's width scale, as the other classes') and the accent bit. A pixel is
-// flagged where, along one of four directions, its n.v is no larger than its two
-// neighbours' and below both values `reach` pixels away by at least `min_dip`, every
-// tap on the same smooth surface.
+// `facing` as the facing pass stored it; no surface beyond the viewport.
+fn stored_facing(local: vec2<i32>) -> Facing {
+    if !inside(local) {
+        return Facing(2.0, 0.0);
+    }
+    let stored = textureLoad(facing_input, local, 0);
+    return Facing(bitcast<f32>(stored.x), bitcast<f32>(stored.y));
+}
+
+// Whether the pixel `centre` at `local` is on a suggestive contour along direction `d`:
+// its n.v no larger than both neighbours' and below both values `reach` steps away by
+// `min_dip`, all five taps on one smooth surface (each pair's depths on the line
+// through the centre within the silhouette threshold, as `farther_jump` measures).
+fn dips(local: vec2<i32>, d: vec2<i32>, centre: Facing, reach: i32) -> bool {
+    let a = stored_facing(local + d);
+    let b = stored_facing(local - d);
+    let far_a = stored_facing(local + d * reach);
+    let far_b = stored_facing(local - d * reach);
+    let minimum = centre.n_dot_v <= min(a.n_dot_v, b.n_dot_v);
+    let dip = min(far_a.n_dot_v, far_b.n_dot_v) - centre.n_dot_v;
+    let limit = settings.edge_thresholds.x * abs(centre.depth);
+    let surfaces = max(max(a.n_dot_v, b.n_dot_v), max(far_a.n_dot_v, far_b.n_dot_v)) < 1.5;
+    let smooth_surface = surfaces && abs(a.depth + b.depth - 2.0 * centre.depth) < limit
+        && abs(far_a.depth + far_b.depth - 2.0 * centre.depth) < limit;
+    return minimum && dip >= settings.suggestive.y && smooth_surface;
+}
+
+// Pass 1c (`Outlines::suggestive`), into an Rg8Unorm texture: the suggestive-contour
+// flag (the pixel's width scale, as the other classes') and the accent bit, where the
+// pixel `dips` along one of four directions.
 @fragment
 fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
     let mark = outline_mark(vec2<i32>(view.viewport.xy) + local);
-    let centre = facing(local);
+    let centre = stored_facing(local);
     if centre.n_dot_v > 1.5 || mark == 2u {
         return vec4(0.0);
     }
     let reach = i32(settings.suggestive.z);
-    var directions = array(vec2(1, 0), vec2(0, 1), vec2(1, 1), vec2(1, -1));
-    var flagged = false;
-    for (var i = 0; i < 4; i++) {
-        let d = directions[i];
-        let near_a = facing(local + d);
-        let near_b = facing(local - d);
-        let far_a = facing(local + d * reach);
-        let far_b = facing(local - d * reach);
-        let minimum = centre.n_dot_v <= min(near_a.n_dot_v, near_b.n_dot_v);
-        let dip = min(far_a.n_dot_v, far_b.n_dot_v) - centre.n_dot_v;
-        let smooth_surface = on_surface(centre, near_a, near_b) && on_surface(centre, near_b, near_a)
-            && on_surface(centre, far_a, far_b) && on_surface(centre, far_b, far_a);
-        flagged = flagged || (minimum && dip >= settings.suggestive.y && smooth_surface);
-    }
-    let scale = select(1.0, clamp(settings.falloff.x / centre.depth.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
+    let flagged = dips(local, vec2(1, 0), centre, reach) || dips(local, vec2(0, 1), centre, reach)
+        || dips(local, vec2(1, 1), centre, reach) || dips(local, vec2(1, -1), centre, reach);
+    // The linear depth back from `screen_linear`'s (1/d under a perspective projection).
+    let depth = select(centre.depth, 1.0 / centre.depth, is_perspective());
+    let scale = select(1.0, clamp(settings.falloff.x / depth, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
     return vec4(select(0.0, scale, flagged), select(0.0, 1.0, flagged && mark == 1u), 0.0, 1.0);
 }
 

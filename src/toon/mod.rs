@@ -301,7 +301,10 @@ impl Plugin for ToonPlugin {
             PostUpdate,
             (
                 warn_invalid_toon_materials,
-                rebind_material_ao.after(size_material_ao),
+                // Before the asset events go out, so the materials rebind this frame.
+                rebind_material_ao
+                    .after(size_material_ao)
+                    .before(bevy::asset::AssetEventSystems),
             ),
         );
     }

@@ -1,6 +1,7 @@
 //! Right from the first frame: after a change that resizes the AO textures (Ssao
 //! inserted, a camera spawned, the resolution switched, the target resized) or switches
-//! the outline passes, the very next frame equals the settled one. Pipelines are compiled beforehand, so that what
+//! the outline passes or how the AO meets toon bands, the very next frame equals the
+//! settled one. Pipelines are compiled beforehand, so that what
 //! is measured is the change itself, not shader compilation.
 
 use bevy::{
@@ -130,6 +131,65 @@ fn resolution_switched_both_ways() {
         let first = first(&mut renderer);
         assert_first_equals_settled(name, &first, &settled(&mut renderer));
     }
+}
+
+/// `Ssao::apply` switched from the multiply to toon materials applying the AO and back:
+/// the material AO texture is allocated (dropped) and every toon material rebinds in
+/// the frame of the switch.
+#[test]
+fn ao_apply_switched_both_ways() {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    renderer.app_mut().add_plugins(NprPlugin);
+    let world = renderer.app_mut().world_mut();
+    crate::toon::spawn_toon_box_on_floor(world, ToonShading::default());
+    world.spawn((
+        DirectionalLight {
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let multiply = Ssao::high();
+    let ambient = Ssao {
+        apply: AoApply::AmbientOnly,
+        ..multiply
+    };
+    let bands = Ssao {
+        apply: AoApply::BandShift,
+        ..multiply
+    };
+    let camera = spawn_camera(&mut renderer, multiply);
+    settled(&mut renderer);
+    // Compile every mode's pipelines first.
+    for ssao in [ambient, bands, multiply] {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert(ssao);
+        settled(&mut renderer);
+    }
+    let mut frames = Vec::new();
+    for (name, ssao) in [
+        ("ambient_only", ambient),
+        ("band_shift", bands),
+        ("multiply", multiply),
+        ("ambient_only_again", ambient),
+    ] {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert(ssao);
+        let first = first(&mut renderer);
+        let settled = settled(&mut renderer);
+        assert_first_equals_settled(name, &first, &settled);
+        frames.push(settled);
+    }
+    // The modes differ (the test would not see a mode that did nothing).
+    assert!(max_difference(&frames[0], &frames[2]) > 4);
+    assert!(max_difference(&frames[1], &frames[2]) > 4);
 }
 
 /// Bevy itself takes one frame to notice that an image target changed size (its camera
