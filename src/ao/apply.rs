@@ -120,27 +120,23 @@ fn prepare_material_ao_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<CompositePipeline>>,
     pipeline: Res<CompositePipeline>,
-    views: Query<(
-        Entity,
-        Option<&Ssao>,
-        Option<&Msaa>,
-        Has<MaterialAoPipelineId>,
-    )>,
+    views: Query<(Entity, &Ssao, Option<&Msaa>)>,
+    stale: Query<(Entity, Option<&Ssao>), With<MaterialAoPipelineId>>,
 ) {
-    for (entity, ssao, msaa, has_pipeline) in &views {
-        let output = match ssao.map(|ssao| ssao.apply) {
-            Some(AoApply::AmbientOnly) => CompositeOutput::MaterialAmbient,
-            Some(AoApply::BandShift) => CompositeOutput::MaterialBands,
-            _ => {
-                if has_pipeline {
-                    commands.entity(entity).remove::<MaterialAoPipelineId>();
-                }
-                continue;
-            }
+    for (entity, ssao) in &stale {
+        if ssao.is_none_or(|ssao| ssao.apply == AoApply::Multiply) {
+            commands.entity(entity).remove::<MaterialAoPipelineId>();
+        }
+    }
+    for (entity, ssao, msaa) in &views {
+        let output = match ssao.apply {
+            AoApply::Multiply => continue,
+            AoApply::AmbientOnly => CompositeOutput::MaterialAmbient,
+            AoApply::BandShift => CompositeOutput::MaterialBands,
         };
         let key = CompositeKey {
             format: MATERIAL_AO_FORMAT,
-            resolution: ssao.map(|ssao| ssao.resolution).unwrap_or_default(),
+            resolution: ssao.resolution,
             samples: msaa.map_or(1, Msaa::samples),
             output,
         };
@@ -149,15 +145,17 @@ fn prepare_material_ao_pipelines(
     }
 }
 
+/// What a view that draws its AO for its toon materials has.
+type MaterialAoInputs = (
+    &'static MaterialAoPipelineId,
+    &'static AoBindGroups,
+    &'static ViewUniformOffset,
+);
+
 /// While the material AO texture exists: every 3D camera clears it to white and, if
 /// its toon materials apply its AO, draws the AO over its viewport.
 fn material_ao_node(
-    view: ViewQuery<(
-        &ExtractedCamera,
-        Option<&MaterialAoPipelineId>,
-        Option<&AoBindGroups>,
-        Option<&ViewUniformOffset>,
-    )>,
+    view: ViewQuery<(&ExtractedCamera, Option<MaterialAoInputs>)>,
     material_ao: Option<Res<MaterialAo>>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
@@ -165,7 +163,7 @@ fn material_ao_node(
     let Some(material_ao) = material_ao else {
         return;
     };
-    let (camera, pipeline_id, bind_groups, view_offset) = view.into_inner();
+    let (camera, inputs) = view.into_inner();
     let attachment = RenderPassColorAttachment {
         view: &material_ao.view,
         depth_slice: None,
@@ -175,10 +173,14 @@ fn material_ao_node(
             store: StoreOp::Store,
         },
     };
-    let pipeline = pipeline_id.and_then(|id| pipeline_cache.get_render_pipeline(id.0));
-    let (Some(pipeline), Some(bind_groups), Some(view_offset)) =
-        (pipeline, bind_groups, view_offset)
-    else {
+    let drawn = inputs.and_then(|(id, bind_groups, view_offset)| {
+        Some((
+            pipeline_cache.get_render_pipeline(id.0)?,
+            bind_groups,
+            view_offset,
+        ))
+    });
+    let Some((pipeline, bind_groups, view_offset)) = drawn else {
         // No AO of this camera's for its toon meshes: they read white.
         ctx.begin_tracked_render_pass(RenderPassDescriptor {
             label: Some("npr_material_ao_clear"),

@@ -500,6 +500,7 @@ mod tests {
                 normal_sigma: f32::NAN,
             },
             tint: Color::linear_rgb(f32::NAN, 0.2, 0.3),
+            apply: AoApply::Multiply,
         };
         let (fixed, fields) = wild.sanitized();
         assert_eq!(

@@ -244,8 +244,9 @@ fn band_shift_gives_only_band_colours() {
         .filter(|(a, b)| a.abs_diff(*b) > 2)
         .count();
     println!(
-        "levels without AO {levels:?}; on those levels: band shift {shifted_on:.4}, multiply \
-         {multiplied_on:.4}; pixels the shift changed: {changed}"
+        "levels without AO {levels:?}, with the shift {:?}; on those levels: band shift \
+         {shifted_on:.4}, multiply {multiplied_on:.4}; pixels the shift changed: {changed}",
+        band_levels(&shifted)
     );
     // Unlit, the floor's lit level, the sphere's three (one may be the floor's).
     assert!(
@@ -255,6 +256,14 @@ fn band_shift_gives_only_band_colours() {
     assert!(
         changed > 100,
         "the band shift changed only {changed} pixels"
+    );
+    // Counted: every level that 1 % of the shifted frame's pixels have is a band level.
+    let shifted_levels = band_levels(&shifted);
+    assert!(
+        shifted_levels
+            .iter()
+            .all(|&l| levels.iter().any(|&band| l.abs_diff(band) <= 2)),
+        "band shift levels {shifted_levels:?}, bands {levels:?}"
     );
     assert!(
         shifted_on > 0.97,
