@@ -36,6 +36,7 @@ mod fullscreen;
 pub mod headless;
 #[cfg(feature = "inspector")]
 pub mod inspector;
+mod material_ao;
 pub mod outline;
 pub mod prepass;
 pub mod toon;
@@ -103,6 +104,7 @@ impl Plugin for NprPlugin {
         }
         app.add_plugins((
             prepass::PrepassPlugin,
+            material_ao::MaterialAoPlugin,
             ao::AoPlugin,
             outline::OutlinePlugin,
             toon::ToonPlugin,

@@ -24,6 +24,7 @@ use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_lay
 use super::settings::{AoApply, AoResolution, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_layout};
+use crate::material_ao::MATERIAL_AO_FORMAT;
 use crate::prepass::PrepassKey;
 
 pub(crate) struct CompositePlugin;
@@ -46,7 +47,7 @@ impl Plugin for CompositePlugin {
 }
 
 #[derive(Resource)]
-pub(super) struct CompositePipeline(FullscreenPass);
+struct CompositePipeline(FullscreenPass);
 
 fn init_composite_pipeline(
     mut commands: Commands,
@@ -75,7 +76,7 @@ const MULTIPLY: BlendState = BlendState {
 
 /// What a composite pipeline writes.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub(super) enum CompositeOutput {
+enum CompositeOutput {
     /// The AO (towards the tint) multiplied into the main texture.
     Multiply,
     /// As `Multiply`, except on toon materials' pixels (they apply the AO themselves).
@@ -95,14 +96,14 @@ impl CompositeOutput {
 }
 
 #[derive(Clone, PartialEq, Eq, Hash)]
-pub(super) struct CompositeKey {
-    pub format: TextureFormat,
-    pub resolution: AoResolution,
+struct CompositeKey {
+    format: TextureFormat,
+    resolution: AoResolution,
     /// The camera's samples: with MSAA the AO is multiplied into every sample of the
     /// main texture, so edges keep their coverage when the main texture is resolved.
     /// (The material AO texture has one sample; the prepass is read multisampled.)
-    pub samples: u32,
-    pub output: CompositeOutput,
+    samples: u32,
+    output: CompositeOutput,
 }
 
 impl SpecializedRenderPipeline for CompositePipeline {
@@ -146,6 +147,11 @@ impl SpecializedRenderPipeline for CompositePipeline {
 #[derive(Component)]
 struct CompositePipelineId(CachedRenderPipelineId);
 
+/// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), on
+/// views whose `Ssao::apply` is not `Multiply`.
+#[derive(Component)]
+pub(super) struct MaterialAoPipelineId(pub CachedRenderPipelineId);
+
 fn prepare_composite_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
@@ -155,21 +161,48 @@ fn prepare_composite_pipelines(
     stale: Query<Entity, (With<CompositePipelineId>, Without<Ssao>)>,
 ) {
     for entity in &stale {
-        commands.entity(entity).remove::<CompositePipelineId>();
+        commands
+            .entity(entity)
+            .remove::<(CompositePipelineId, MaterialAoPipelineId)>();
     }
     for (entity, ssao, target, msaa) in &views {
-        let output = match ssao.apply {
-            AoApply::Multiply => CompositeOutput::Multiply,
-            AoApply::AmbientOnly | AoApply::BandShift => CompositeOutput::MultiplyOtherMaterials,
-        };
-        let key = CompositeKey {
-            format: target.main_texture_format(),
+        let key = |format, output| CompositeKey {
+            format,
             resolution: ssao.resolution,
             samples: msaa.map_or(1, Msaa::samples),
             output,
         };
-        let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
-        commands.entity(entity).insert(CompositePipelineId(id));
+        let (composite, material) = match ssao.apply {
+            AoApply::Multiply => (CompositeOutput::Multiply, None),
+            AoApply::AmbientOnly => (
+                CompositeOutput::MultiplyOtherMaterials,
+                Some(CompositeOutput::MaterialAmbient),
+            ),
+            AoApply::BandShift => (
+                CompositeOutput::MultiplyOtherMaterials,
+                Some(CompositeOutput::MaterialBands),
+            ),
+        };
+        let mut entity = commands.entity(entity);
+        let id = pipelines.specialize(
+            &pipeline_cache,
+            &pipeline,
+            key(target.main_texture_format(), composite),
+        );
+        entity.insert(CompositePipelineId(id));
+        match material {
+            Some(output) => {
+                let id = pipelines.specialize(
+                    &pipeline_cache,
+                    &pipeline,
+                    key(MATERIAL_AO_FORMAT, output),
+                );
+                entity.insert(MaterialAoPipelineId(id));
+            }
+            None => {
+                entity.remove::<MaterialAoPipelineId>();
+            }
+        }
     }
 }
 

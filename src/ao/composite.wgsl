@@ -11,8 +11,10 @@
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
 #ifdef SKIP_TOON_MATERIALS
-    // Toon materials (their prepass writes a mark other than 3) applied it themselves.
-    if outline_mark(pixel) != 3u {
+    // Toon materials (their prepass writes another mark than the rest) applied it
+    // themselves. With MSAA the mark is sample 0's: at the edge between a toon and
+    // another surface, the samples of the other kind take that pixel's choice.
+    if outline_mark(pixel) != #{OTHER_MATERIALS_MARK}u {
         return vec4(1.0);
     }
 #endif

@@ -4,19 +4,22 @@
 //! frames (`temporal.rs`), smoothed (`blur.rs`) and
 //! multiplied into the lit colour (`composite.rs`), or drawn for toon materials to
 //! apply themselves (`apply.rs`). `resources.rs` holds what the passes share per view,
-//! `settings.rs` the public settings.
+//! `settings.rs` and `temporal_settings.rs` the public settings.
 
-pub(crate) mod apply;
+mod apply;
 mod blur;
 mod composite;
 mod gbuffer;
 pub mod kernel;
+mod method;
 pub(crate) mod resources;
 mod settings;
 mod ssao;
 mod temporal;
+mod temporal_settings;
 
-pub use settings::{AoApply, AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
+pub use settings::{AoApply, AoBlur, AoMethod, AoResolution, Ssao};
+pub use temporal_settings::TemporalAo;
 
 use bevy::prelude::*;
 
@@ -32,7 +35,7 @@ impl Plugin for AoPlugin {
             temporal::TemporalPlugin,
             blur::BlurPlugin,
             composite::CompositePlugin,
-            apply::MaterialAoPlugin,
+            apply::MaterialAoPassPlugin,
         ));
     }
 }

@@ -28,7 +28,8 @@ use bevy::{
 };
 
 use super::kernel;
-use super::settings::{AoBlur, Ssao, TemporalAo};
+use super::settings::{AoBlur, Ssao};
+use super::temporal_settings::TemporalAo;
 use crate::fullscreen::{render_target_texture, texture_bind_group};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, validate};

@@ -2,10 +2,11 @@
 //! [`AoMethod`], [`AoResolution`] and [`AoBlur`].
 
 use bevy::{
-    core_pipeline::prepass::{DepthPrepass, MotionVectorPrepass, NormalPrepass},
+    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
     prelude::*,
 };
 
+pub use super::method::AoMethod;
 use crate::validation::{Fixes, Sanitize};
 
 /// Screen-space ambient occlusion for a 3D camera, multiplied into the lit colour of
@@ -74,12 +75,19 @@ pub struct Ssao {
 /// `StandardMaterial` too) has its colour multiplied by the AO whatever this says: its
 /// lighting is finished before the AO is applied, so it cannot be split afterwards.
 ///
+/// A material that writes its own normal prepass with an alpha below 1 (other than
+/// `ToonMaterial`) is taken for a toon one by the composite and gets no AO in the two
+/// other modes: Bevy's prepass writes 1.
+///
 /// # Cost
-/// [`Multiply`](Self::Multiply) costs nothing more. The other two draw the AO once
+/// [`Multiply`](Self::Multiply) costs nothing more: while no camera uses the other two,
+/// toon materials are compiled without reading any AO. The other two draw the AO once
 /// more, into an `Rgba8Unorm` texture the size of the largest such camera's target
-/// that toon materials read in the main pass (one read per pixel); while it exists,
-/// every other 3D camera clears it once per frame, so that its toon meshes read "no
-/// occlusion".
+/// that toon materials read in the main pass (one read per pixel), and the composite
+/// tests each pixel's mark. While the texture exists, a 3D camera without them clears
+/// it (once, until a camera draws into it again), so that its toon meshes read "no
+/// occlusion". Switching a camera to them, or growing its target, rebuilds every toon
+/// material's bind group once.
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoApply {
@@ -100,129 +108,6 @@ pub enum AoApply {
     /// ambient and smooth [`ToonLight`](crate::toon::ToonLight)s are left as they are;
     /// [`Ssao::tint`] has no effect on toon meshes.
     BandShift,
-}
-
-/// Temporal accumulation of a camera's AO: off unless this component is on the camera
-/// (beside [`Ssao`], which it requires, with Bevy's [`MotionVectorPrepass`]).
-///
-/// Each frame the SSAO pass turns its noise tile and, for the hemisphere method, takes
-/// the next of [`TemporalAo::KERNEL_PHASES`] kernels that together form one kernel of
-/// `KERNEL_PHASES * samples` points; the raw AO is then blended into last frame's,
-/// reprojected with the motion vectors. History is rejected where the surface is not
-/// the same (depth or normal differ: an object moved away, a disocclusion) and clamped
-/// to the range of the current AO around the pixel, so moving objects leave no trail.
-/// A still camera's AO converges to the mean of the last `max_frames` frames: 8 samples
-/// over 8 frames reach what 64 samples give in one.
-///
-/// # Cost
-/// One fullscreen pass of 10 reads per AO pixel, Bevy's motion-vector prepass, and two
-/// history textures of 16 bytes per AO pixel (a 1920x1080 camera at full resolution:
-/// 32 MiB). Cameras without it pay nothing.
-#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Component, Default, Debug, Clone, PartialEq)]
-#[require(Ssao, MotionVectorPrepass)]
-pub struct TemporalAo {
-    /// Most frames a pixel's history averages, `1..=64`: more is smoother on a still
-    /// camera, but a change of lighting-independent occlusion (a door opening) takes
-    /// as many frames to show. 1 turns accumulation off.
-    pub max_frames: u32,
-    /// How much the surface's depth may differ from last frame's at the reprojected
-    /// pixel, relative to the depth (0.02 = 2 %), before the history is dropped.
-    pub depth_tolerance: f32,
-}
-
-impl Default for TemporalAo {
-    /// 8 frames (one full turn of the kernel phases), 2 % depth tolerance.
-    fn default() -> Self {
-        Self {
-            max_frames: Self::KERNEL_PHASES,
-            depth_tolerance: 0.02,
-        }
-    }
-}
-
-impl TemporalAo {
-    /// Frames over which the kernel and the noise tile turn once.
-    pub const KERNEL_PHASES: u32 = 8;
-    /// Longest history.
-    pub const MAX_FRAMES: u32 = 64;
-    /// Smallest depth tolerance.
-    pub const MIN_DEPTH_TOLERANCE: f32 = 1e-4;
-}
-
-/// Frames clamp to `1..=64`; a depth tolerance that is not a number falls back to the
-/// default, one out of range clamps to `1e-4..=1`.
-impl Sanitize for TemporalAo {
-    fn sanitized(&self) -> (Self, Vec<&'static str>) {
-        let (mut out, mut fixes) = (*self, Fixes::default());
-        fixes.count("max_frames", &mut out.max_frames, 1, Self::MAX_FRAMES);
-        fixes.float(
-            "depth_tolerance",
-            &mut out.depth_tolerance,
-            Self::MIN_DEPTH_TOLERANCE,
-            1.0,
-            Self::default().depth_tolerance,
-        );
-        (out, fixes.0)
-    }
-}
-
-/// The estimator of the AO pass. Part of [`Ssao`].
-///
-/// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
-/// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
-/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`, 320x240), at
-/// the same number of depth reads (4x4 against 32 samples) it has 0.67-0.83 of the
-/// hemisphere's error on the room, the branches and the pebbles and about the same on
-/// the statue, and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
-/// per sample; it measures the occupied fraction of a half ball, so it reads open
-/// corners too light and darkens the floor behind a body where the reference is open.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
-#[reflect(Default, Debug, Clone, PartialEq, Hash)]
-pub enum AoMethod {
-    /// The paper's (Crytek-style) estimator: [`Ssao::samples`] points in the half
-    /// ball of radius [`Ssao::radius`] around the normal, each compared with the depth
-    /// buffer. Fastest per sample; the paper's look.
-    Hemisphere,
-    /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
-    /// slices through the pixel, `steps` depth reads on each side find the highest
-    /// occluder within the radius; the cosine-weighted visibility above those two
-    /// horizons is integrated in closed form. Occluders far in front of the pixel
-    /// count as if farther away (a thickness heuristic), so thin branches do not cast
-    /// endless shadows. Cost: `2 * directions * steps` reads per pixel.
-    Horizon {
-        /// Slices through the pixel, `1..=16`, each rotated by the noise tile.
-        directions: u32,
-        /// Depth reads on each side of a slice, `1..=32`, denser near the pixel.
-        steps: u32,
-    },
-}
-
-/// The horizon method with 4 directions of 4 steps, as [`Ssao::high`] (the default)
-/// uses it.
-impl Default for AoMethod {
-    fn default() -> Self {
-        AoMethod::horizon(4, 4)
-    }
-}
-
-impl AoMethod {
-    /// Most horizon slices.
-    pub const MAX_DIRECTIONS: u32 = 16;
-    /// Most horizon steps per side of a slice.
-    pub const MAX_STEPS: u32 = 32;
-
-    /// The horizon method with `directions` slices of `steps` reads a side.
-    pub const fn horizon(directions: u32, steps: u32) -> Self {
-        AoMethod::Horizon { directions, steps }
-    }
-
-    fn sanitize_into(&mut self, fixes: &mut Fixes) {
-        if let AoMethod::Horizon { directions, steps } = self {
-            fixes.count("method.directions", directions, 1, Self::MAX_DIRECTIONS);
-            fixes.count("method.steps", steps, 1, Self::MAX_STEPS);
-        }
-    }
 }
 
 /// Resolution at which AO is computed, relative to the camera's viewport.
@@ -571,28 +456,6 @@ mod tests {
             AoBlur::bilateral().sanitized(),
             (AoBlur::bilateral(), vec![])
         );
-    }
-
-    #[test]
-    fn temporal_settings_sanitize() {
-        let wild = TemporalAo {
-            max_frames: 0,
-            depth_tolerance: f32::NAN,
-        };
-        let (fixed, fields) = wild.sanitized();
-        assert_eq!(fields, ["max_frames", "depth_tolerance"]);
-        assert_eq!(fixed.max_frames, 1);
-        assert_eq!(fixed.depth_tolerance, TemporalAo::default().depth_tolerance);
-        let (fixed, _) = TemporalAo {
-            max_frames: 1000,
-            depth_tolerance: -1.0,
-        }
-        .sanitized();
-        assert_eq!(
-            (fixed.max_frames, fixed.depth_tolerance),
-            (TemporalAo::MAX_FRAMES, TemporalAo::MIN_DEPTH_TOLERANCE)
-        );
-        assert_eq!(TemporalAo::default().sanitized().1, Vec::<&str>::new());
     }
 
     #[test]

@@ -28,7 +28,8 @@ use super::resources::{
     AoBindGroups, AoFloatPrecision, AoPhase, AoTextures, ao_format, ao_shader_defs, ao_view_layout,
     gbuffer_layout,
 };
-use super::settings::{Ssao, TemporalAo};
+use super::settings::Ssao;
+use super::temporal_settings::TemporalAo;
 use crate::NprSystems;
 use crate::fullscreen::FullscreenPass;
 use crate::prepass::PrepassKey;

@@ -2,7 +2,8 @@
 //! suggestive contours), from the prepass depth and normals, drawn over the colour
 //! before tonemapping.
 //!
-//! Fullscreen passes at the viewport's resolution (`lines.rs`, `outline.wgsl`):
+//! Fullscreen passes at the viewport's resolution (`pipeline.rs`, `lines.rs`,
+//! `outline.wgsl`):
 //! 1. **edges**: each pixel is flagged as silhouette (a neighbour is farther than the
 //!    plane through this pixel and its opposite neighbour predicts, by more than a
 //!    relative depth jump: flat floors at grazing angles give no edge), ridge or valley
@@ -18,9 +19,10 @@
 //!    `Outlines::width_falloff` each flag is its pixel's width scale and the
 //!    brute-force search (up to 16 px) covers by each edge pixel's own width.
 //!
-//! With `Outlines::suggestive`, two more passes draw suggestive contours: flags where
-//! `n . v` has a minimum across a smooth surface (their own `Rg8Unorm` texture: the
-//! edge texture's four channels are taken), then their lines, under the others.
+//! With `Outlines::suggestive`, three more passes draw suggestive contours: every
+//! pixel's `n . v` and depth (an `Rg32Uint` texture), flags where `n . v` has a
+//! minimum across a smooth surface (their own `Rg8Unorm` texture: the edge texture's
+//! four channels are taken), then their lines, under the others.
 //!
 //! A `ToonMaterial` marks its surfaces in the normal prepass's alpha
 //! (`MaterialOutline`): hidden surfaces get no flags (nor creases beside them), and
@@ -32,7 +34,9 @@
 //! frame against 345-355 ms); it is not here.
 
 pub(crate) mod lines;
+mod pipeline;
 mod settings;
+mod suggestive;
 
 pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff};
 

@@ -365,7 +365,7 @@ fn dips(local: vec2<i32>, d: vec2<i32>, centre: Facing, reach: i32) -> bool {
     let surfaces = max(max(a.n_dot_v, b.n_dot_v), max(far_a.n_dot_v, far_b.n_dot_v)) < 1.5;
     let smooth_surface = surfaces && abs(a.depth + b.depth - 2.0 * centre.depth) < limit
         && abs(far_a.depth + far_b.depth - 2.0 * centre.depth) < limit;
-    return minimum && dip >= settings.suggestive.y && smooth_surface;
+    return minimum && dip > settings.suggestive.y && smooth_surface;
 }
 
 // Pass 1c (`Outlines::suggestive`), into an Rg8Unorm texture: the suggestive-contour
@@ -383,7 +383,7 @@ fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec
     let flagged = dips(local, vec2(1, 0), centre, reach) || dips(local, vec2(0, 1), centre, reach)
         || dips(local, vec2(1, 1), centre, reach) || dips(local, vec2(1, -1), centre, reach);
     // The linear depth back from `screen_linear`'s (1/d under a perspective projection).
-    let depth = select(centre.depth, 1.0 / centre.depth, is_perspective());
+    let depth = select(centre.depth, 1.0 / max(centre.depth, 1e-30), is_perspective());
     let scale = select(1.0, clamp(settings.falloff.x / depth, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
     return vec4(select(0.0, scale, flagged), select(0.0, 1.0, flagged && mark == 1u), 0.0, 1.0);
 }

@@ -7,6 +7,7 @@ use bevy::{
     render::render_resource::ShaderType,
 };
 
+pub use super::suggestive::SuggestiveStyle;
 use crate::validation::{Fixes, Sanitize};
 
 /// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
@@ -25,7 +26,8 @@ use crate::validation::{Fixes, Sanitize};
 /// `(2 * ceil(widest / 2) + 1)^2` reads per pixel, for wider ones a separable distance
 /// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
 /// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines.
-/// [`SuggestiveStyle`] adds two passes and an `Rg8Unorm` texture when enabled.
+/// [`SuggestiveStyle`] adds three passes, an `Rg32Uint` and an `Rg8Unorm` texture when
+/// enabled.
 /// Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
@@ -47,55 +49,6 @@ pub struct Outlines {
     /// Suggestive contours: lines where a smooth surface almost turns away (off by
     /// default).
     pub suggestive: SuggestiveStyle,
-}
-
-/// Suggestive contours (DeCarlo et al. 2003), found in screen space: a pixel is on one
-/// where the surface's facing ratio `n . v` (normal against the direction to the eye)
-/// has a minimum across a smooth surface, below the values `reach` pixels away on both
-/// sides by at least `min_dip`, along one of four directions. They draw the lines that
-/// would continue a contour where it fades out (inside a bunny's ear, the inner side of
-/// a torus), where neither a silhouette nor a crease fires; a plane has none. Styled
-/// like the other classes (colour, width, `width_falloff`, accent and hidden
-/// materials).
-///
-/// # Cost
-/// Nothing while `enabled` is false. On: one more fullscreen pass of 17 depth and
-/// normal reads per pixel into an `Rg8Unorm` texture, and one line pass of
-/// `(2 * ceil(width / 2) + 1)^2` reads per pixel.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Default, Debug, Clone, PartialEq)]
-pub struct SuggestiveStyle {
-    /// Whether suggestive contours are drawn. Default false (today's look).
-    pub enabled: bool,
-    /// Line colour; alpha is opacity.
-    pub color: Color,
-    /// Line width in logical pixels, `0..=8`.
-    pub width: f32,
-    /// How far below the facing ratio `reach` pixels away on both sides a pixel's must
-    /// be, `0..=1`: larger finds only pronounced folds.
-    pub min_dip: f32,
-    /// How many logical pixels away the sides are compared, `1..=16`: wider finds
-    /// broader folds.
-    pub reach: u32,
-}
-
-impl Default for SuggestiveStyle {
-    fn default() -> Self {
-        Self {
-            enabled: false,
-            color: Color::BLACK,
-            width: 1.5,
-            min_dip: 0.05,
-            reach: 3,
-        }
-    }
-}
-
-impl SuggestiveStyle {
-    /// Widest suggestive line, in pixels.
-    pub const MAX_WIDTH: f32 = 8.0;
-    /// Farthest comparison, in pixels.
-    pub const MAX_REACH: u32 = 16;
 }
 
 /// How [`Outlines`]' widths fall off with distance: a line on a surface `d` metres in

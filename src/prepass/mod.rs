@@ -66,6 +66,11 @@ pub fn view_position(ndc: Vec2, linear_depth: f32, clip_from_view: Mat4) -> Vec3
     Vec3::new(x, y, z)
 }
 
+/// The outline mark (`round(3 * alpha)` of the normal prepass texture's 2-bit alpha)
+/// of every material but `ToonMaterial`: Bevy's prepass writes alpha 1. The AO
+/// composite tells toon pixels by any other mark; the outline stage reads it as drawn.
+pub(crate) const OTHER_MATERIALS_MARK: u32 = 3;
+
 /// How a view's prepass textures are bound, which every NPR pipeline is specialised
 /// on: with MSAA on, Bevy's prepass is multisampled.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -82,10 +87,10 @@ impl PrepassKey {
 
     /// Constants shared by Rust and every NPR shader, and how the prepass is bound.
     pub fn shader_defs(self) -> Vec<ShaderDefVal> {
-        let mut defs = vec![ShaderDefVal::UInt(
-            "SKY_DEPTH_BITS".into(),
-            SKY_DEPTH.to_bits(),
-        )];
+        let mut defs = vec![
+            ShaderDefVal::UInt("SKY_DEPTH_BITS".into(), SKY_DEPTH.to_bits()),
+            ShaderDefVal::UInt("OTHER_MATERIALS_MARK".into(), OTHER_MATERIALS_MARK),
+        ];
         if self.multisampled {
             defs.push("MULTISAMPLED".into());
         }

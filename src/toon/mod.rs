@@ -19,7 +19,7 @@ pub use settings::{
     ToonShadowFilter,
 };
 
-use crate::ao::apply::{MaterialAo, MaterialAoSize, size_material_ao};
+use crate::material_ao::{MaterialAo, MaterialAoSize, MaterialAoSizing, material_ao_in_use};
 use crate::validation::Sanitize;
 
 use bevy::{
@@ -161,6 +161,7 @@ impl AsBindGroup for ToonShading {
     fn bind_group_data(&self) -> Self::Data {
         ToonPipelineKey {
             hard_shadows: self.shadow_filter == ToonShadowFilter::Hard,
+            material_ao: material_ao_in_use(),
         }
     }
 
@@ -231,7 +232,7 @@ impl AsBindGroup for ToonShading {
             texture_2d(TextureSampleType::Float { filterable: false })
                 .build(RAMP_BINDING, visibility),
             texture_2d(TextureSampleType::Float { filterable: false })
-                .build(MATERIAL_AO_BINDING, visibility),
+                .build(MATERIAL_AO_BINDING, ShaderStages::FRAGMENT),
         ]
     }
 }
@@ -262,12 +263,13 @@ impl MaterialExtension for ToonShading {
             fragment.shader_defs.extend(light::shader_defs());
             // Blended (transparent) meshes draw after the AO's composite and get none,
             // whatever `Ssao::apply` says: the AO texture holds what lies behind them.
-            if fragment
+            // Without a material AO texture (no camera asks for it) nothing is read.
+            let blended = fragment
                 .targets
                 .first()
                 .and_then(|target| target.as_ref())
-                .is_some_and(|target| target.blend.is_some())
-            {
+                .is_some_and(|target| target.blend.is_some());
+            if blended || !key.bind_group_data.material_ao {
                 fragment.shader_defs.push("TOON_WITHOUT_AO".into());
             }
             if key.bind_group_data.hard_shadows {
@@ -303,16 +305,17 @@ impl Plugin for ToonPlugin {
                 warn_invalid_toon_materials,
                 // Before the asset events go out, so the materials rebind this frame.
                 rebind_material_ao
-                    .after(size_material_ao)
+                    .after(MaterialAoSizing)
                     .before(bevy::asset::AssetEventSystems),
             ),
         );
     }
 }
 
-/// Every toon material rebuilds its bind group when the material AO texture is
-/// (re)allocated or dropped, to bind the new one. (It happens when a camera first asks
-/// for it, or a target outgrows it.)
+/// Every toon material rebuilds its bind group (and, when the texture appears or goes,
+/// its pipelines) when the material AO texture is (re)allocated or dropped, to bind the
+/// new one. It happens when a camera first asks for it, or a target outgrows it, and
+/// re-specialises every toon mesh once.
 fn rebind_material_ao(size: Res<MaterialAoSize>, mut materials: ResMut<Assets<ToonMaterial>>) {
     if size.is_changed() && !size.is_added() {
         // Iterating mutably marks every material modified.

@@ -81,6 +81,9 @@ pub enum ToonShadowFilter {
 pub struct ToonPipelineKey {
     /// [`ToonShadowFilter::Hard`].
     pub hard_shadows: bool,
+    /// A camera has toon materials apply its AO (`Ssao::apply`): the material AO
+    /// texture exists and is read. Without, nothing about it is compiled in.
+    pub material_ao: bool,
 }
 
 /// How the outline stage draws a [`ToonMaterial`](super::ToonMaterial)'s surfaces. The material's prepass
@@ -107,8 +110,9 @@ pub enum MaterialOutline {
 
 impl MaterialOutline {
     /// The normal texture's alpha for this mark: 2-bit levels, `round(alpha * 3)` is
-    /// 0 (drawn), 2 (hidden) or 1 (accent). Every other material writes 3, which also
-    /// reads as drawn: the AO composite tells toon pixels by a mark other than 3.
+    /// 0 (drawn), 2 (hidden) or 1 (accent). Every other material writes 3
+    /// (`prepass::OTHER_MATERIALS_MARK`), which also reads as drawn: the AO composite
+    /// tells toon pixels by any other mark.
     pub fn prepass_alpha(self) -> f32 {
         match self {
             Self::Drawn => 0.0,

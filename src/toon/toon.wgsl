@@ -47,17 +47,14 @@ struct ToonLights {
 // after the main pass, or has none.
 @group(#{MATERIAL_BIND_GROUP}) @binding(103) var material_ao: texture_2d<f32>;
 
-// The material AO at a fragment; white for blended meshes (TOON_WITHOUT_AO), which
-// draw after the AO and over what the AO texture describes.
+// The material AO at a fragment. Not read (TOON_WITHOUT_AO) by blended meshes, which
+// draw after the AO and over what the AO texture describes, nor while no camera has
+// toon materials apply its AO.
 fn read_material_ao(position: vec2<f32>) -> vec4<f32> {
-#ifdef TOON_WITHOUT_AO
-    return vec4(1.0);
-#else
     // Clamped: a camera whose target is larger than the texture has none of its AO in
     // it, and the cleared texture reads white anywhere.
     let last = vec2<i32>(textureDimensions(material_ao)) - 1;
     return textureLoad(material_ao, clamp(vec2<i32>(floor(position)), vec2(0), last), 0);
-#endif
 }
 
 // How the AO meets a pixel's light: `ambient` darkens the ambient where direct light
@@ -73,10 +70,16 @@ struct Occlusion {
 // Whole bands (of `n`) that occlusion lowers a pixel by, the step from one count to the
 // next anti-aliased like band edges.
 fn lowered_bands(n: f32, occlusion: Occlusion) -> f32 {
-    let scaled = occlusion.occlusion * n + 0.5;
     let width = clamp(occlusion.occlusion_change * n * toon.band_smoothness, 1e-4, 1.0);
-    let whole = floor(scaled);
-    return whole + smoothstep(1.0 - width, 1.0, scaled - whole);
+    // round(occlusion * n), the step centred on each half: no occlusion lowers nothing.
+    return stepped_floor(occlusion.occlusion * n + 0.5 - 0.5 * width, width);
+}
+
+// floor(x), stepping up to the next whole number over the last `width` (in (0, 1])
+// before it: the anti-aliased step of bands, ramp texels and lowered bands.
+fn stepped_floor(x: f32, width: f32) -> f32 {
+    let whole = floor(x);
+    return whole + smoothstep(1.0 - width, 1.0, x - whole);
 }
 
 // Bevy's MAX_DIRECTIONAL_LIGHTS.
@@ -101,9 +104,8 @@ const PI: f32 = 3.141592653589793;
 fn band_level(n_dot_l: f32, n: f32, normal_change: f32) -> f32 {
     let scaled = clamp(n_dot_l, 0.0, 1.0) * n;
     let width = clamp(normal_change * n * toon.band_smoothness, 1e-4, 1.0);
-    let whole = floor(scaled);
     // Ramp up to the next band over the last `width` of each band.
-    let stepped = whole + smoothstep(1.0 - width, 1.0, scaled - whole);
+    let stepped = stepped_floor(scaled, width);
     let terminator = smoothstep(0.0, width, scaled);
     return min(stepped + 1.0, n) / n * terminator;
 }
@@ -116,7 +118,7 @@ fn ramp_colour(u: f32, normal_change: f32) -> vec3<f32> {
     let scaled = clamp(u, 0.0, 1.0) * w;
     let width = clamp(normal_change * w * toon.band_smoothness, 1e-4, 1.0);
     let texel = min(floor(scaled), w - 1.0);
-    let blend = smoothstep(1.0 - width, 1.0, scaled - texel);
+    let blend = stepped_floor(scaled, width) - floor(scaled);
     return mix(ramp_texel(texel), ramp_texel(min(texel + 1.0, w - 1.0)), blend);
 }
 
@@ -183,10 +185,12 @@ fn add_light(
 ) -> vec3<f32> {
     let weight = luminance(radiance);
     let shadow = light_shadow(raw_shadow, settings);
+#ifndef TOON_WITHOUT_AO
     // Facing the light, the terminator anti-aliased over a pixel's change of N.L.
     let facing = smoothstep(0.0, max(normal_change * toon.band_smoothness, 1e-4), n_dot_l);
     (*sum).reached += weight * facing * shadow;
     (*sum).brightness += weight;
+#endif
     if toon.banding == 1u && settings.x > 0.5 {
         (*sum).colour += radiance;
         (*sum).total += weight;
@@ -207,7 +211,11 @@ fn summed_level(sum: LightSum, normal_change: f32, occlusion: Occlusion) -> vec3
     let arriving = sum.arriving / sum.total;
     if toon.ramp_width > 0u {
         let w = f32(toon.ramp_width);
-        return sum.colour * ramp_colour(arriving - lowered_bands(w, occlusion) / w, normal_change);
+        // Where shadows hold light back, the AO darkens (the lowest texel, at full
+        // shadow); a pixel facing none of the lights is left as the per-light ramp does.
+        let unshadowed = select(1.0, saturate(sum.arriving / max(sum.lit, 1e-30)), sum.lit > 0.0);
+        let darkened = mix(occlusion.ambient, vec3(1.0), unshadowed);
+        return sum.colour * darkened * ramp_colour(arriving - lowered_bands(w, occlusion) / w, normal_change);
     }
     let n = f32(toon.bands);
     let lit = band_level(sum.lit / sum.total, n, normal_change);
@@ -239,8 +247,12 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     let n = pbr_input.N;
     let v = pbr_input.V;
     let normal_change = length(fwidth(n));
+#ifdef TOON_WITHOUT_AO
+    let occlusion = Occlusion(vec3(1.0), 0.0, 0.0);
+#else
     let material_ao = read_material_ao(in.position.xy);
     let occlusion = Occlusion(material_ao.rgb, 1.0 - material_ao.a, fwidth(material_ao.a));
+#endif
     let rim_x = 1.0 - saturate(dot(n, v));
     let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
     let position = pbr_input.world_position;
@@ -305,8 +317,12 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     // Lambert's 1/pi, as StandardMaterial's diffuse, so lights look as bright with both.
     // The AO darkens the ambient by the share of the lights that does not reach here:
     // a pixel in full sun keeps it, one in the shade of every light takes all of it.
-    let shade = select(1.0, 1.0 - sum.reached / sum.brightness, sum.brightness > 0.0);
+#ifdef TOON_WITHOUT_AO
+    let ambient = toon.shadow_color.rgb;
+#else
+    let shade = 1.0 - saturate(sum.reached / max(sum.brightness, 1e-30));
     let ambient = toon.shadow_color.rgb * mix(vec3(1.0), occlusion.ambient, shade);
+#endif
     var colour = base * (ambient + diffuse * exposure / PI);
     colour += toon.specular_color.rgb * specular * exposure / PI;
     let rim_edge = 1.0 - toon.rim_width;

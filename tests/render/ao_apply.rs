@@ -308,12 +308,10 @@ fn other_materials_are_multiplied_under_every_mode() {
     );
 }
 
-/// The material AO is one texture for every camera: a camera without `AmbientOnly`
-/// drawing after one with it must not darken its toon meshes with the other's AO.
-#[test]
-fn a_camera_after_one_with_material_ao_reads_none() {
-    let without = toon_creases(None, Msaa::Off);
-    let after = render_scene(
+/// The crease scene seen by a camera with `ssao`, drawn over what a first camera
+/// (ambient-only AO, seen from `first_eye`) drew into the same target just before.
+fn after_another_camera(first_eye: Vec3, ssao: Option<Ssao>) -> Frame {
+    render_scene(
         SIZE,
         crease_view(),
         true,
@@ -321,13 +319,13 @@ fn a_camera_after_one_with_material_ao_reads_none() {
             spawn_toon_box_on_floor(world, ToonShading::default());
             sun(world);
         },
-        |camera| {
+        move |camera| {
             test_camera(camera);
-            // The same view, drawn first into the same target, with ambient-only AO;
-            // this camera then draws over it without AO.
+            if let Some(ssao) = ssao {
+                camera.insert(ssao);
+            }
             let target = camera.get::<bevy::camera::RenderTarget>().unwrap().clone();
-            let transform = *camera.get::<Transform>().unwrap();
-            let projection = camera.get::<Projection>().unwrap().clone();
+            let first = View::new(first_eye, crease_view().look_at);
             camera.world_scope(|world| {
                 world.spawn((
                     Camera3d::default(),
@@ -336,14 +334,24 @@ fn a_camera_after_one_with_material_ao_reads_none() {
                         ..default()
                     },
                     target,
-                    transform,
-                    projection,
+                    first.transform(),
+                    first.projection(),
                     ambient_only(Color::BLACK),
                     Msaa::Off,
                 ));
             });
         },
-    );
+    )
+}
+
+/// The material AO is one texture for every camera: a camera without AO drawing after
+/// one with ambient-only AO must not darken its toon meshes with the other's AO, and a
+/// second ambient-only camera with another view must see its own.
+#[test]
+fn cameras_after_one_with_material_ao_read_their_own() {
+    let eye = crease_view().eye;
+    let without = toon_creases(None, Msaa::Off);
+    let after = after_another_camera(eye, None);
     let (shade_without, shade_after) = (
         bytes_at(&without, SHADOWED_CREASE),
         bytes_at(&after, SHADOWED_CREASE),
@@ -351,5 +359,20 @@ fn a_camera_after_one_with_material_ao_reads_none() {
     assert!(
         (shade_after - shade_without).abs().max_element() <= 1.0,
         "the second camera's shadowed crease {shade_after}, without AO {shade_without}"
+    );
+    let alone = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
+    let mirrored = Vec3::new(-eye.x, eye.y, -eye.z);
+    let second = after_another_camera(mirrored, Some(ambient_only(Color::BLACK)));
+    let difference = alone
+        .rgba
+        .iter()
+        .zip(&second.rgba)
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap_or(0);
+    assert!(
+        difference <= 1,
+        "an ambient-only camera after another (another view) differs from it alone by \
+         {difference}/255"
     );
 }

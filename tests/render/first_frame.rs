@@ -198,17 +198,47 @@ fn ao_apply_switched_both_ways() {
 /// add no frame of our own: from the frame Bevy draws at the new size, ours is right.
 #[test]
 fn target_resized() {
-    resize_case(true);
+    resize_case(Resized::Ssao);
 }
 
 #[test]
 fn target_resized_plain() {
-    resize_case(false);
+    resize_case(Resized::Plain);
 }
 
-fn resize_case(npr: bool) {
+/// The material AO texture grows with the target (grows only: the smaller size reuses
+/// it) and every toon material rebinds to the new one in the frame Bevy draws at the
+/// new size.
+#[test]
+fn target_resized_with_toon_materials_applying_the_ao() {
+    resize_case(Resized::ToonAmbientOnly);
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Resized {
+    Plain,
+    Ssao,
+    ToonAmbientOnly,
+}
+
+fn resize_case(case: Resized) {
     let _gpu = gpu_lock();
-    let mut renderer = scene();
+    let mut renderer = if case == Resized::ToonAmbientOnly {
+        let mut renderer = renderer(SIZE);
+        renderer.app_mut().add_plugins(NprPlugin);
+        let world = renderer.app_mut().world_mut();
+        crate::toon::spawn_toon_box_on_floor(world, ToonShading::default());
+        world.spawn((
+            DirectionalLight {
+                shadow_maps_enabled: true,
+                ..default()
+            },
+            Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+        ));
+        renderer
+    } else {
+        scene()
+    };
     let image = |size: UVec2| {
         let mut image =
             Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None);
@@ -218,15 +248,25 @@ fn resize_case(npr: bool) {
     };
     let target = renderer.target();
     let camera = spawn_camera(&mut renderer, ());
-    if npr {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert((Ssao::high(), NprDebugView::BlurredAo));
+    let mut entity = renderer.app_mut().world_mut().entity_mut(camera);
+    match case {
+        Resized::Plain => {}
+        Resized::Ssao => {
+            entity.insert((Ssao::high(), NprDebugView::BlurredAo));
+        }
+        Resized::ToonAmbientOnly => {
+            entity.insert(Ssao {
+                apply: AoApply::AmbientOnly,
+                ..Ssao::high()
+            });
+        }
     }
     settled(&mut renderer);
-    let tag = if npr { "ssao" } else { "plain" };
+    let tag = match case {
+        Resized::Plain => "plain",
+        Resized::Ssao => "ssao",
+        Resized::ToonAmbientOnly => "toon_ambient_only",
+    };
     for (name, size) in [("larger", SIZE + UVec2::new(32, 16)), ("smaller", SIZE)] {
         let _ = renderer
             .app_mut()

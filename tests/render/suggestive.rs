@@ -81,10 +81,14 @@ fn torus(outlines: Outlines, msaa: Msaa) -> Frame {
     )
 }
 
-/// A flat floor seen in perspective, at a grazing angle towards the horizon, or a
-/// sphere (curved the same way everywhere: no suggestive contours either).
-fn plane_or_sphere(outlines: Outlines, sphere: bool) -> Frame {
-    let view = View::new(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 0.0, -4.0));
+/// A flat floor seen at a grazing angle (in perspective, towards the horizon, or
+/// orthographic), or a sphere (curved the same way everywhere: no suggestive contours
+/// either).
+fn plane_or_sphere(outlines: Outlines, sphere: bool, orthographic: bool) -> Frame {
+    let mut view = View::new(Vec3::new(0.0, 1.0, 4.0), Vec3::new(0.0, 0.0, -4.0));
+    if orthographic {
+        view.orthographic = Some(6.0);
+    }
     render_scene(
         SIZE,
         view,
@@ -130,10 +134,25 @@ fn a_torus_gets_suggestive_contours_and_a_plane_none() {
         let (on, off) = (red_pixels(&with), red_pixels(&without));
         println!("{name}: torus red pixels with suggestive contours {on}, without {off}");
         assert_eq!(off, 0, "{name}: red without suggestive contours");
-        assert!(on > 40, "{name}: only {on} suggestive-contour pixels");
+        // Short strokes where the inner contour fades out, not every silhouette (the
+        // same-surface test off drew 1543).
+        assert!(
+            (40..400).contains(&on),
+            "{name}: {on} suggestive-contour pixels"
+        );
     }
-    for (sphere, name) in [(false, "plane"), (true, "sphere")] {
-        let frame = plane_or_sphere(red_suggestive_only(true), sphere);
+    for (sphere, orthographic, name) in [
+        (false, false, "plane"),
+        (false, true, "orthographic_plane"),
+        (true, false, "sphere"),
+    ] {
+        let mut outlines = red_suggestive_only(true);
+        if orthographic {
+            // There n.v is the same everywhere on a plane: no dip even at the least
+            // setting.
+            outlines.suggestive.min_dip = 0.0;
+        }
+        let frame = plane_or_sphere(outlines, sphere, orthographic);
         frame
             .save_png(out_path(&format!("suggestive_{name}")))
             .unwrap();

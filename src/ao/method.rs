@@ -1,0 +1,64 @@
+//! [`AoMethod`], which estimator the SSAO pass runs. Part of
+//! [`Ssao`](super::settings::Ssao).
+
+use bevy::prelude::*;
+
+use crate::validation::Fixes;
+
+/// The estimator of the AO pass. Part of [`Ssao`](super::settings::Ssao).
+///
+/// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
+/// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
+/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`, 320x240), at
+/// the same number of depth reads (4x4 against 32 samples) it has 0.67-0.83 of the
+/// hemisphere's error on the room, the branches and the pebbles and about the same on
+/// the statue, and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
+/// per sample; it measures the occupied fraction of a half ball, so it reads open
+/// corners too light and darkens the floor behind a body where the reference is open.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug, Clone, PartialEq, Hash)]
+pub enum AoMethod {
+    /// The paper's (Crytek-style) estimator: [`Ssao::samples`](super::settings::Ssao::samples) points in the half
+    /// ball of radius [`Ssao::radius`](super::settings::Ssao::radius) around the normal, each compared with the depth
+    /// buffer. Fastest per sample; the paper's look.
+    Hemisphere,
+    /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
+    /// slices through the pixel, `steps` depth reads on each side find the highest
+    /// occluder within the radius; the cosine-weighted visibility above those two
+    /// horizons is integrated in closed form. Occluders far in front of the pixel
+    /// count as if farther away (a thickness heuristic), so thin branches do not cast
+    /// endless shadows. Cost: `2 * directions * steps` reads per pixel.
+    Horizon {
+        /// Slices through the pixel, `1..=16`, each rotated by the noise tile.
+        directions: u32,
+        /// Depth reads on each side of a slice, `1..=32`, denser near the pixel.
+        steps: u32,
+    },
+}
+
+/// The horizon method with 4 directions of 4 steps, as [`Ssao::high`](super::settings::Ssao::high) (the default)
+/// uses it.
+impl Default for AoMethod {
+    fn default() -> Self {
+        AoMethod::horizon(4, 4)
+    }
+}
+
+impl AoMethod {
+    /// Most horizon slices.
+    pub const MAX_DIRECTIONS: u32 = 16;
+    /// Most horizon steps per side of a slice.
+    pub const MAX_STEPS: u32 = 32;
+
+    /// The horizon method with `directions` slices of `steps` reads a side.
+    pub const fn horizon(directions: u32, steps: u32) -> Self {
+        AoMethod::Horizon { directions, steps }
+    }
+
+    pub(super) fn sanitize_into(&mut self, fixes: &mut Fixes) {
+        if let AoMethod::Horizon { directions, steps } = self {
+            fixes.count("method.directions", directions, 1, Self::MAX_DIRECTIONS);
+            fixes.count("method.steps", steps, 1, Self::MAX_STEPS);
+        }
+    }
+}

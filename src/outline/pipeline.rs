@@ -1,0 +1,199 @@
+//! The outline stage's pipelines: the formats of its textures, its passes
+//! (`OutlinePass`, one entry point of `outline.wgsl` each) and how they are
+//! specialised. `lines.rs` prepares and runs them per view.
+
+use bevy::{
+    asset::load_embedded_asset,
+    core_pipeline::FullscreenShader,
+    prelude::*,
+    render::render_resource::{
+        binding_types::{texture_2d, uniform_buffer},
+        *,
+    },
+    shader::ShaderDefVal,
+};
+
+use super::settings::OutlineSettingsUniform;
+use crate::fullscreen::{FullscreenPass, texture_layout};
+use crate::prepass::{PrepassKey, view_layout};
+
+/// Edge flags (silhouette, ridge, valley: 0, or the pixel's width scale in (0, 1]) and,
+/// in alpha, whether a flagged pixel is on an accent surface: 8 bits each.
+pub(super) const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// Per-class row keys (twice the horizontal distance in whole pixels, plus 1 unless the
+/// edge pixel is an accent one: at most 65, 255 for none), as `key / 255`: exact in 8
+/// bits, and WebGL2 renders into `Rgba8Unorm` without extensions (a 16-bit float target
+/// needs `EXT_color_buffer_float`).
+pub(super) const DISTANCE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// Suggestive-contour flags (the pixel's width scale) and their accent bit.
+pub(super) const SUGGESTIVE_FORMAT: TextureFormat = TextureFormat::Rg8Unorm;
+/// Every pixel's `n . v` and screen-linear depth as the bits of two 32-bit floats, for
+/// the suggestive-contour flags: an integer texture, which WebGL2 renders into without
+/// extensions (as the AO G-buffer). Computed once a pixel rather than at each of the
+/// flag pass's 17 taps: on the statue at 1024x1024 (llvmpipe) the three suggestive
+/// passes cost 12 (facing), 24 (flags) and 15 ms (lines), where the first version, with
+/// `n . v` at every tap, added 113 ms.
+pub(super) const FACING_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
+
+/// The layout of the flag pass's group 1: the facing texture at binding 1 (binding 0
+/// is the other passes' float input, and one shader module declares both).
+pub(super) fn facing_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_outline_facing_layout",
+        &BindGroupLayoutEntries::with_indices(
+            ShaderStages::FRAGMENT,
+            ((1, texture_2d(TextureSampleType::Uint)),),
+        ),
+    )
+}
+
+pub(super) fn outline_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
+    view_layout(
+        "npr_outline_view_layout",
+        Some(uniform_buffer::<OutlineSettingsUniform>(false)),
+        key,
+    )
+}
+
+#[derive(Resource)]
+pub(super) struct OutlinePipeline(FullscreenPass);
+
+pub(super) fn init_outline_pipeline(
+    mut commands: Commands,
+    fullscreen: Res<FullscreenShader>,
+    asset_server: Res<AssetServer>,
+) {
+    commands.insert_resource(OutlinePipeline(FullscreenPass::new(
+        load_embedded_asset!(asset_server.as_ref(), "outline.wgsl"),
+        &fullscreen,
+    )));
+}
+
+/// One of the outline passes. The distance passes are specialised on their
+/// search radius (half the widest line, 0..=32), so their loops have a constant trip
+/// count: a loop bounded by a uniform made Mesa's lavapipe recompile the lines shader
+/// every frame and keep every copy (1.5 MB a frame; `tests/render/lifecycle.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) enum OutlinePass {
+    Edges,
+    Distance {
+        radius: u32,
+    },
+    /// Onto the main texture, whose format varies (HDR or not), from the horizontal
+    /// distances (`direct: false`) or straight from the edge flags; `falloff`: widths
+    /// per edge pixel (the direct pass then covers by each tap's own width, which costs
+    /// more arithmetic than the nearest distance alone).
+    Lines {
+        format: TextureFormat,
+        radius: u32,
+        direct: bool,
+        falloff: bool,
+    },
+    /// Every pixel's `n . v` and depth, for the suggestive-contour flags.
+    Facing,
+    /// Suggestive-contour flags (`Outlines::suggestive`).
+    Suggestive,
+    /// Suggestive contours onto the main texture, straight from their flags.
+    SuggestiveLines {
+        format: TextureFormat,
+        radius: u32,
+    },
+}
+
+/// Search radii up to this draw the lines straight from the edge flags, in one pass of
+/// (2r + 1)^2 reads; wider lines take the separable two passes (2 (2r + 1) reads). At
+/// the default widths (radius 1) the direct pass is the cheaper (`forest --bench`).
+const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
+/// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
+/// 289 reads a pixel); wider lines keep their set widths in the separable passes.
+const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
+
+/// Whether a view's lines are drawn straight from the edge flags (no horizontal
+/// distance pass or texture): narrow lines, and with a width falloff, lines up to 16 px
+/// (widths per edge pixel need the direct search; see `WidthFalloff`).
+pub(super) fn draws_directly(outlines: &OutlineSettingsUniform) -> bool {
+    let radius = outlines.search_radius();
+    radius <= DIRECT_SEARCH_MAX_RADIUS
+        || (outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS)
+}
+
+/// A line pass's target: the main texture, premultiplied alpha blending.
+fn onto_main(format: TextureFormat) -> ColorTargetState {
+    ColorTargetState {
+        format,
+        blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        write_mask: ColorWrites::ALL,
+    }
+}
+
+impl SpecializedRenderPipeline for OutlinePipeline {
+    type Key = (OutlinePass, PrepassKey);
+
+    fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
+        let view = outline_view_layout(key);
+        let radius_def =
+            |radius: u32| vec![ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32)];
+        let (label, entry, layout, defs, target) = match pass {
+            OutlinePass::Edges => (
+                "npr_outline_edges_pipeline",
+                "detect_edges",
+                vec![view],
+                // Unused by this entry point, but the module names it.
+                radius_def(0),
+                ColorTargetState::from(EDGES_FORMAT),
+            ),
+            OutlinePass::Distance { radius } => (
+                "npr_outline_distance_pipeline",
+                "horizontal_distance",
+                vec![view, texture_layout()],
+                radius_def(radius),
+                ColorTargetState::from(DISTANCE_FORMAT),
+            ),
+            OutlinePass::Lines {
+                format,
+                radius,
+                direct,
+                falloff,
+            } => (
+                "npr_outline_lines_pipeline",
+                if direct {
+                    "draw_lines_direct"
+                } else {
+                    "draw_lines"
+                },
+                vec![view, texture_layout()],
+                {
+                    let mut defs = radius_def(radius);
+                    if falloff {
+                        defs.push("WIDTH_FALLOFF".into());
+                    }
+                    defs
+                },
+                onto_main(format),
+            ),
+            OutlinePass::Facing => (
+                "npr_outline_facing_pipeline",
+                "facing_ratio",
+                vec![view],
+                radius_def(0),
+                ColorTargetState::from(FACING_FORMAT),
+            ),
+            OutlinePass::Suggestive => (
+                "npr_outline_suggestive_pipeline",
+                "detect_suggestive",
+                vec![view, facing_layout()],
+                radius_def(0),
+                ColorTargetState::from(SUGGESTIVE_FORMAT),
+            ),
+            OutlinePass::SuggestiveLines { format, radius } => (
+                "npr_outline_suggestive_lines_pipeline",
+                "draw_suggestive_lines",
+                vec![view, texture_layout()],
+                radius_def(radius),
+                onto_main(format),
+            ),
+        };
+        self.0
+            .descriptor(label, Some(entry), layout, key, defs, target)
+    }
+}
