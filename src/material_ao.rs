@@ -16,8 +16,7 @@ use bevy::{
     render::{
         Extract, ExtractSchedule, RenderApp,
         render_resource::{
-            Texture, TextureDescriptor, TextureDimension, TextureFormat, TextureUsages,
-            TextureView,
+            Texture, TextureDescriptor, TextureDimension, TextureFormat, TextureUsages, TextureView,
         },
         renderer::RenderDevice,
     },

@@ -17,11 +17,9 @@
 //! frame.save_png("scene.png").unwrap();
 //! ```
 
-use std::{
-    sync::{
-        Arc, Mutex,
-        atomic::{AtomicBool, Ordering},
-    },
+use std::sync::{
+    Arc, Mutex,
+    atomic::{AtomicBool, Ordering},
 };
 
 use bevy::{

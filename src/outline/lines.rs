@@ -1,9 +1,10 @@
 //! The outline passes of one view: `Outlines` extracted and validated, its uniform,
-//! textures and bind groups, and its two or three fullscreen passes.
+//! textures and bind groups, and its two to six fullscreen passes (`pipeline.rs`
+//! specialises them).
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::{prepass::ViewPrepassTextures, schedule::Core3d},
     ecs::query::QueryItem,
     prelude::*,
     render::{
@@ -11,30 +12,24 @@ use bevy::{
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
-        render_resource::{
-            binding_types::{texture_2d, uniform_buffer},
-            *,
-        },
+        render_resource::*,
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
         sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
         view::{Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
     },
-    shader::ShaderDefVal,
 };
 
 use super::pipeline::{
-    DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline,
-    SUGGESTIVE_FORMAT, draws_directly, facing_layout, init_outline_pipeline,
-    outline_view_layout,
+    DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
+    draws_directly, facing_layout, init_outline_pipeline, outline_view_layout,
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::NprSystems;
 use crate::fullscreen::{
-    FullscreenPass, draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group,
-    texture_layout,
+    draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group,
 };
-use crate::prepass::{PrepassKey, StageUniform, view_layout};
+use crate::prepass::{PrepassKey, StageUniform};
 use crate::validation::{Sanitize, validate};
 
 pub(crate) struct OutlineLinesPlugin;

@@ -24,6 +24,10 @@ fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
     ));
     camera_extra(&mut camera);
     renderer.render().unwrap_or_else(|e| panic!("{e}"));
+    // The settled frames' passes, not those of the frames before every pipeline was
+    // ready (a camera waiting for its material AO pipeline clears the texture instead).
+    renderer.clear_timings();
+    renderer.render_after(3).unwrap_or_else(|e| panic!("{e}"));
     let timings = renderer.gpu_timings();
     assert!(
         timings
@@ -83,5 +87,35 @@ fn passes_run_only_when_asked_for() {
             "npr/ssao"
         ],
         "toon materials applying the AO: one more pass (Multiply, above, runs none)"
+    );
+    // A camera without AO after one with material AO clears the shared texture (every
+    // frame: the other draws into it every frame).
+    assert_eq!(
+        npr_spans(|c| {
+            let target = c.get::<RenderTarget>().unwrap().clone();
+            c.world_scope(|world| {
+                world.spawn((
+                    Camera3d::default(),
+                    Camera {
+                        order: -1,
+                        ..default()
+                    },
+                    target,
+                    Ssao {
+                        apply: AoApply::AmbientOnly,
+                        ..Ssao::high()
+                    },
+                ));
+            });
+        }),
+        [
+            "npr/blur",
+            "npr/composite",
+            "npr/gbuffer",
+            "npr/material_ao",
+            "npr/material_ao_clear",
+            "npr/ssao"
+        ],
+        "the camera without AO clears the material AO texture"
     );
 }
