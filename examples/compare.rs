@@ -5,7 +5,11 @@
 //! ```sh
 //! cargo run --example compare
 //! cargo run --example compare -- --screenshot compare.png --size 1024x768
+//! cargo run --example compare -- --screenshot mixed.png --mixed-ao
 //! ```
+//!
+//! `--mixed-ao`: the two cameras with SSAO apply it differently (`Ssao::apply`):
+//! ambient only (top right) and band shift (bottom right).
 
 #[path = "common/mod.rs"]
 mod common;
@@ -28,6 +32,10 @@ struct Args {
     /// Use Bevy's StandardMaterial instead of ToonMaterial (to compare looks and cost).
     #[arg(long)]
     standard_material: bool,
+    /// The SSAO cameras apply their AO as ambient only (top right) and band shift
+    /// (bottom right) instead of multiplying it.
+    #[arg(long)]
+    mixed_ao: bool,
 }
 
 fn main() {
@@ -63,7 +71,15 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
             Quadrant(quadrant),
         ));
         if quadrant % 2 == 1 {
-            camera.insert(Ssao::high());
+            let apply = match (args.mixed_ao, quadrant) {
+                (false, _) => AoApply::Multiply,
+                (true, 1) => AoApply::AmbientOnly,
+                (true, _) => AoApply::BandShift,
+            };
+            camera.insert(Ssao {
+                apply,
+                ..Ssao::high()
+            });
         }
         if quadrant >= 2 {
             camera.insert(Outlines::default());

@@ -114,6 +114,35 @@ fn statue_runs_and_draws() {
 fn compare_runs_and_draws() {
     let frame = run("compare", &["--frames", "30"], "example_compare");
     assert_not_blank("compare", &frame);
+    // With the SSAO cameras (right column) applying their AO as ambient only and band
+    // shift, the cameras without AO (left column), which draw before and between them,
+    // are unchanged, and the right column differs.
+    let mixed = run(
+        "compare",
+        &["--frames", "30", "--mixed-ao"],
+        "example_compare_mixed_ao",
+    );
+    let half = frame.size.x / 2;
+    let largest_difference = |columns: std::ops::Range<u32>| {
+        let mut largest = 0;
+        for y in 0..frame.size.y {
+            for x in columns.clone() {
+                let (a, b) = (frame.pixel(x, y), mixed.pixel(x, y));
+                largest = (0..3).map(|c| a[c].abs_diff(b[c])).fold(largest, u8::max);
+            }
+        }
+        largest
+    };
+    let (left, right) = (
+        largest_difference(0..half),
+        largest_difference(half..frame.size.x),
+    );
+    println!("compare --mixed-ao: left column differs by {left}/255, right by {right}/255");
+    assert!(left <= 1, "the cameras without AO changed by {left}/255");
+    assert!(
+        right > 8,
+        "the mixed AO modes changed the SSAO cameras by {right}/255"
+    );
 }
 
 #[test]
