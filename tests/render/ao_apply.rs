@@ -376,3 +376,62 @@ fn cameras_after_one_with_material_ao_read_their_own() {
          {difference}/255"
     );
 }
+
+/// A blended toon mesh draws after the AO, as with the multiply: under `AmbientOnly`
+/// it must not read the AO of the surface behind it. A half-transparent quad with a
+/// bright ambient, in the box's shadow in front of the shadowed crease, looks the same
+/// under both modes (the crease behind it does: in full shadow both darken it alike).
+#[test]
+fn blended_toon_meshes_take_no_material_ao() {
+    let render = |ssao: Ssao| {
+        render_scene(
+            SIZE,
+            crease_view(),
+            true,
+            |world| {
+                spawn_toon_box_on_floor(world, ToonShading::default());
+                sun(world);
+                let quad = world
+                    .resource_mut::<Assets<Mesh>>()
+                    .add(Rectangle::new(1.0, 0.4));
+                let glass = world
+                    .resource_mut::<Assets<ToonMaterial>>()
+                    .add(ToonMaterial {
+                        base: StandardMaterial {
+                            base_color: Color::srgba(0.9, 0.9, 0.9, 0.5),
+                            alpha_mode: AlphaMode::Blend,
+                            ..default()
+                        },
+                        extension: ToonShading {
+                            shadow_color: Color::WHITE,
+                            ..default()
+                        },
+                    });
+                world.spawn((
+                    Mesh3d(quad),
+                    MeshMaterial3d(glass),
+                    Transform::from_xyz(0.0, 0.2, 0.8),
+                ));
+            },
+            move |camera| {
+                test_camera(camera);
+                camera.insert(ssao);
+            },
+        )
+    };
+    let multiplied = render(Ssao::default());
+    let ambient = render(ambient_only(Color::BLACK));
+    ambient
+        .save_png(out_path("ao_apply_blended_ambient_only"))
+        .unwrap();
+    // Where the camera sees the shadowed crease through the quad.
+    let (through_multiplied, through_ambient) = (
+        bytes_at(&multiplied, SHADOWED_CREASE),
+        bytes_at(&ambient, SHADOWED_CREASE),
+    );
+    println!("through the quad: multiply {through_multiplied}, ambient-only {through_ambient}");
+    assert!(
+        (through_ambient - through_multiplied).abs().max_element() <= 2.0,
+        "the blended quad took the AO: {through_multiplied} -> {through_ambient}"
+    );
+}
