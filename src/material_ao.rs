@@ -51,7 +51,9 @@ pub struct MaterialAo {
 /// Whether the render world has a material AO texture, for toon materials'
 /// specialisation: a material binds the texture and reads it only while one exists
 /// (`ToonShading::bind_group_data` has no access to resources). Set every frame in the
-/// extract schedule, before materials prepare their bind groups.
+/// extract schedule, before materials prepare their bind groups. One flag for the
+/// process: two apps rendering at once, one with material AO and one without, could
+/// see each other's (the harness and the tests run one app at a time).
 static IN_USE: AtomicBool = AtomicBool::new(false);
 
 pub(crate) fn material_ao_in_use() -> bool {

@@ -8,7 +8,7 @@
 use std::sync::atomic::Ordering;
 
 use bevy::{
-    camera::CameraUpdateSystems,
+    camera::{CameraUpdateSystems, Viewport},
     core_pipeline::schedule::Core3d,
     prelude::*,
     render::{
@@ -109,12 +109,20 @@ fn material_ao_node(
         return;
     };
     material_ao.white.store(false, Ordering::Relaxed);
+    // The camera's viewport, or its whole target: the texture may be larger (it fits
+    // the largest camera), and the rest of it stays cleared.
+    let viewport = camera.viewport.clone().or_else(|| {
+        camera.physical_target_size.map(|size| Viewport {
+            physical_size: size,
+            ..default()
+        })
+    });
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao");
     draw_over_view(
         &mut ctx,
         "npr_material_ao",
         attachment,
-        camera.viewport.as_ref(),
+        viewport.as_ref(),
         pipeline,
         &[
             (&bind_groups.view, &[view_offset.offset]),

@@ -144,8 +144,14 @@ impl SpecializedRenderPipeline for CompositePipeline {
     }
 }
 
+/// A view's composite pipeline; for a view whose toon materials apply the AO, also
+/// the plain multiply, drawn instead while the material AO pipeline is not ready (so
+/// that toon pixels are never left without AO while it compiles).
 #[derive(Component)]
-struct CompositePipelineId(CachedRenderPipelineId);
+struct CompositePipelineId {
+    composite: CachedRenderPipelineId,
+    until_material_ao: Option<CachedRenderPipelineId>,
+}
 
 /// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), on
 /// views whose `Ssao::apply` is not `Multiply`.
@@ -184,12 +190,17 @@ fn prepare_composite_pipelines(
             ),
         };
         let mut entity = commands.entity(entity);
-        let id = pipelines.specialize(
-            &pipeline_cache,
-            &pipeline,
-            key(target.main_texture_format(), composite),
-        );
-        entity.insert(CompositePipelineId(id));
+        let mut main = |output| {
+            pipelines.specialize(
+                &pipeline_cache,
+                &pipeline,
+                key(target.main_texture_format(), output),
+            )
+        };
+        entity.insert(CompositePipelineId {
+            composite: main(composite),
+            until_material_ao: material.map(|_| main(CompositeOutput::Multiply)),
+        });
         match material {
             Some(output) => {
                 let id = pipelines.specialize(
@@ -206,19 +217,32 @@ fn prepare_composite_pipelines(
     }
 }
 
+/// A view's composite pipelines, and whether it draws material AO.
+type CompositeIds = (
+    &'static CompositePipelineId,
+    Option<&'static MaterialAoPipelineId>,
+);
+
 fn composite_node(
     view: ViewQuery<(
         &ExtractedCamera,
         &ViewTarget,
-        &CompositePipelineId,
+        CompositeIds,
         &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, target, pipeline_id, bind_groups, view_offset) = view.into_inner();
-    let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id.0) else {
+    let (camera, target, (ids, material_ao), bind_groups, view_offset) = view.into_inner();
+    // The material AO pass (earlier this frame) drew only if its pipeline was ready.
+    let material_ao_drawn =
+        material_ao.is_some_and(|id| pipeline_cache.get_render_pipeline(id.0).is_some());
+    let id = match ids.until_material_ao {
+        Some(multiply) if !material_ao_drawn => multiply,
+        _ => ids.composite,
+    };
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(id) else {
         return;
     };
     let diagnostics = ctx.diagnostic_recorder();

@@ -27,9 +27,7 @@ use bevy::{
     transform::TransformSystems,
 };
 
-use super::kernel;
-use super::settings::{AoBlur, Ssao};
-use super::temporal_settings::TemporalAo;
+use super::{kernel, settings::AoBlur, settings::Ssao, temporal_settings::TemporalAo};
 use crate::fullscreen::{render_target_texture, texture_bind_group};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, validate};

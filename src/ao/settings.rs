@@ -86,8 +86,9 @@ pub struct Ssao {
 /// that toon materials read in the main pass (one read per pixel), and the composite
 /// tests each pixel's mark. While the texture exists, a 3D camera without them clears
 /// it (once, until a camera draws into it again), so that its toon meshes read "no
-/// occlusion". Switching a camera to them, or growing its target, rebuilds every toon
-/// material's bind group once.
+/// occlusion". Switching the first camera to them (or the last away) compiles new toon
+/// pipelines, during which toon meshes are not drawn; growing such a camera's target
+/// rebuilds every toon material's bind group once.
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoApply {

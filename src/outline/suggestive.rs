@@ -7,7 +7,7 @@ use bevy::prelude::*;
 /// Suggestive contours (DeCarlo et al. 2003), found in screen space: a pixel is on one
 /// where the surface's facing ratio `n . v` (normal against the direction to the eye)
 /// has a minimum across a smooth surface, below the values `reach` pixels away on both
-/// sides by at least `min_dip`, along one of four directions. They draw the lines that
+/// sides by more than `min_dip`, along one of four directions. They draw the lines that
 /// would continue a contour where it fades out (inside a bunny's ear, the inner side of
 /// a torus), where neither a silhouette nor a crease fires; a plane has none. Styled
 /// like the other classes (colour, width, `width_falloff`, accent and hidden

@@ -139,7 +139,7 @@ const SHADING_BINDING: u32 = 100;
 const LIGHTS_BINDING: u32 = 101;
 /// Binding of the ramp image (a 1x1 fallback without one) in `toon.wgsl`.
 const RAMP_BINDING: u32 = 102;
-/// Binding of the material AO texture (`crate::ao::apply`; a white 1x1 fallback while
+/// Binding of the material AO texture (`crate::material_ao`; a white 1x1 fallback while
 /// no camera has toon materials apply their AO) in `toon.wgsl`.
 const MATERIAL_AO_BINDING: u32 = 103;
 
@@ -312,10 +312,11 @@ impl Plugin for ToonPlugin {
     }
 }
 
-/// Every toon material rebuilds its bind group (and, when the texture appears or goes,
-/// its pipelines) when the material AO texture is (re)allocated or dropped, to bind the
-/// new one. It happens when a camera first asks for it, or a target outgrows it, and
-/// re-specialises every toon mesh once.
+/// Every toon material rebuilds its bind group when the material AO texture is
+/// (re)allocated or dropped, to bind the new one: when a camera first asks for it, or a
+/// target outgrows it. When the texture appears or goes, the toon pipelines are
+/// specialised anew as well, and toon meshes are missing while those compile (as with
+/// any change of a material's pipeline key in Bevy).
 fn rebind_material_ao(size: Res<MaterialAoSize>, mut materials: ResMut<Assets<ToonMaterial>>) {
     if size.is_changed() && !size.is_added() {
         // Iterating mutably marks every material modified.

@@ -212,7 +212,9 @@ fn summed_level(sum: LightSum, normal_change: f32, occlusion: Occlusion) -> vec3
     if toon.ramp_width > 0u {
         let w = f32(toon.ramp_width);
         // Where shadows hold light back, the AO darkens (the lowest texel, at full
-        // shadow); a pixel facing none of the lights is left as the per-light ramp does.
+        // shadow). A pixel facing none of the lights keeps the lowest texel undarkened
+        // (per light, a shadowed one facing away is darkened: shadows are not told
+        // apart from facing away in the sum).
         let unshadowed = select(1.0, saturate(sum.arriving / max(sum.lit, 1e-30)), sum.lit > 0.0);
         let darkened = mix(occlusion.ambient, vec3(1.0), unshadowed);
         return sum.colour * darkened * ramp_colour(arriving - lowered_bands(w, occlusion) / w, normal_change);

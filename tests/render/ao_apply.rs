@@ -146,12 +146,16 @@ fn ambient_only_darkens_towards_the_tint() {
 }
 
 /// A white toon sphere resting on a white toon floor, black ambient, 3 bands, under a
-/// shadow-casting light from the upper left: every pixel's colour is a band of it.
+/// shadow-casting light from the upper left (`sphere_view`): every pixel's colour is a
+/// band of it.
+fn sphere_view() -> View {
+    View::new(Vec3::new(0.0, 1.6, 4.0), Vec3::new(0.0, 0.7, 0.0))
+}
+
 fn sphere_on_floor(ssao: Option<Ssao>) -> Frame {
-    let view = View::new(Vec3::new(0.0, 1.6, 4.0), Vec3::new(0.0, 0.7, 0.0));
     render_scene(
         SIZE,
-        view,
+        sphere_view(),
         true,
         |world| {
             let sphere = world
@@ -256,6 +260,13 @@ fn band_shift_gives_only_band_colours() {
     assert!(
         changed > 100,
         "the band shift changed only {changed} pixels"
+    );
+    // Open floor, far from the sphere, is not occluded: not lowered.
+    let open = sphere_view().project(Vec3::new(2.5, 0.0, 1.5), SIZE);
+    assert_eq!(
+        shifted.pixel(open.x, open.y),
+        without.pixel(open.x, open.y),
+        "open floor lowered"
     );
     // Counted: every level that 1 % of the shifted frame's pixels have is a band level.
     let shifted_levels = band_levels(&shifted);
@@ -363,13 +374,7 @@ fn cameras_after_one_with_material_ao_read_their_own() {
     let alone = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
     let mirrored = Vec3::new(-eye.x, eye.y, -eye.z);
     let second = after_another_camera(mirrored, Some(ambient_only(Color::BLACK)));
-    let difference = alone
-        .rgba
-        .iter()
-        .zip(&second.rgba)
-        .map(|(a, b)| a.abs_diff(*b))
-        .max()
-        .unwrap_or(0);
+    let difference = max_difference(&alone, &second);
     assert!(
         difference <= 1,
         "an ambient-only camera after another (another view) differs from it alone by \

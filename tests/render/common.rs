@@ -219,6 +219,25 @@ pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
     out
 }
 
+/// The largest difference of any colour channel between two frames of one size, in
+/// bytes, over the pixel columns `columns`.
+pub fn max_difference_in(a: &Frame, b: &Frame, columns: std::ops::Range<u32>) -> u8 {
+    assert_eq!(a.size, b.size);
+    let mut largest = 0;
+    for y in 0..a.size.y {
+        for x in columns.clone() {
+            let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+            largest = (0..3).map(|c| p[c].abs_diff(q[c])).fold(largest, u8::max);
+        }
+    }
+    largest
+}
+
+/// [`max_difference_in`] over the whole frame.
+pub fn max_difference(a: &Frame, b: &Frame) -> u8 {
+    max_difference_in(a, b, 0..a.size.x)
+}
+
 /// Mean linear RGB of the pixels within `radius` of `center`.
 pub fn mean_rgb(frame: &Frame, center: UVec2, radius: u32) -> Vec3 {
     let mut sum = Vec3::ZERO;

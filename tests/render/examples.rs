@@ -123,19 +123,9 @@ fn compare_runs_and_draws() {
         "example_compare_mixed_ao",
     );
     let half = frame.size.x / 2;
-    let largest_difference = |columns: std::ops::Range<u32>| {
-        let mut largest = 0;
-        for y in 0..frame.size.y {
-            for x in columns.clone() {
-                let (a, b) = (frame.pixel(x, y), mixed.pixel(x, y));
-                largest = (0..3).map(|c| a[c].abs_diff(b[c])).fold(largest, u8::max);
-            }
-        }
-        largest
-    };
     let (left, right) = (
-        largest_difference(0..half),
-        largest_difference(half..frame.size.x),
+        max_difference_in(&frame, &mixed, 0..half),
+        max_difference_in(&frame, &mixed, half..frame.size.x),
     );
     println!("compare --mixed-ao: left column differs by {left}/255, right by {right}/255");
     assert!(left <= 1, "the cameras without AO changed by {left}/255");

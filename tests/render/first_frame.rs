@@ -23,17 +23,6 @@ fn view() -> View {
     View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0))
 }
 
-/// The largest difference of any channel, in bytes.
-fn max_difference(a: &Frame, b: &Frame) -> u8 {
-    assert_eq!(a.size, b.size);
-    a.rgba
-        .iter()
-        .zip(&b.rgba)
-        .map(|(x, y)| x.abs_diff(*y))
-        .max()
-        .unwrap_or(0)
-}
-
 fn assert_first_equals_settled(name: &str, first: &Frame, settled: &Frame) {
     let difference = max_difference(first, settled);
     println!("{name}: first frame differs from the settled one by {difference}/255");
@@ -139,17 +128,7 @@ fn resolution_switched_both_ways() {
 #[test]
 fn ao_apply_switched_both_ways() {
     let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    renderer.app_mut().add_plugins(NprPlugin);
-    let world = renderer.app_mut().world_mut();
-    crate::toon::spawn_toon_box_on_floor(world, ToonShading::default());
-    world.spawn((
-        DirectionalLight {
-            shadow_maps_enabled: true,
-            ..default()
-        },
-        Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
-    ));
+    let mut renderer = toon_scene(SIZE);
     let multiply = Ssao::high();
     let ambient = Ssao {
         apply: AoApply::AmbientOnly,
@@ -185,11 +164,38 @@ fn ao_apply_switched_both_ways() {
         let first = first(&mut renderer);
         let settled = settled(&mut renderer);
         assert_first_equals_settled(name, &first, &settled);
+        // And what it settles on is what an app started in that mode draws (a toon
+        // material that kept its old bind group or pipeline would settle elsewhere).
+        let mut fresh = toon_scene(SIZE);
+        spawn_camera(&mut fresh, ssao);
+        let fresh = self::settled(&mut fresh);
+        let difference = max_difference(&settled, &fresh);
+        assert!(
+            difference <= 1,
+            "{name}: the switched camera settles {difference}/255 away from a fresh one"
+        );
         frames.push(settled);
     }
     // The modes differ (the test would not see a mode that did nothing).
     assert!(max_difference(&frames[0], &frames[2]) > 4);
     assert!(max_difference(&frames[1], &frames[2]) > 4);
+}
+
+/// A renderer with the plugin and a toon box on a toon floor under a shadow-casting
+/// sun; the camera is the caller's.
+fn toon_scene(size: UVec2) -> HeadlessRenderer {
+    let mut renderer = renderer(size);
+    renderer.app_mut().add_plugins(NprPlugin);
+    let world = renderer.app_mut().world_mut();
+    crate::toon::spawn_toon_box_on_floor(world, ToonShading::default());
+    world.spawn((
+        DirectionalLight {
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    renderer
 }
 
 /// Bevy itself takes one frame to notice that an image target changed size (its camera
@@ -224,18 +230,7 @@ enum Resized {
 fn resize_case(case: Resized) {
     let _gpu = gpu_lock();
     let mut renderer = if case == Resized::ToonAmbientOnly {
-        let mut renderer = renderer(SIZE);
-        renderer.app_mut().add_plugins(NprPlugin);
-        let world = renderer.app_mut().world_mut();
-        crate::toon::spawn_toon_box_on_floor(world, ToonShading::default());
-        world.spawn((
-            DirectionalLight {
-                shadow_maps_enabled: true,
-                ..default()
-            },
-            Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
-        ));
-        renderer
+        toon_scene(SIZE)
     } else {
         scene()
     };
@@ -284,6 +279,23 @@ fn resize_case(case: Resized) {
             max_difference(&second, &settled)
         );
         assert_first_equals_settled(&format!("{tag}_{name}"), &second, &settled);
+        if case == Resized::ToonAmbientOnly {
+            // What it settles on is what an app started at this size draws (toon
+            // materials still bound to the old, smaller texture would not).
+            let mut fresh = toon_scene(size);
+            spawn_camera(
+                &mut fresh,
+                Ssao {
+                    apply: AoApply::AmbientOnly,
+                    ..Ssao::high()
+                },
+            );
+            let difference = max_difference(&settled, &self::settled(&mut fresh));
+            assert!(
+                difference <= 1,
+                "{name}: the resized camera settles {difference}/255 away from a fresh one"
+            );
+        }
     }
 }
 
