@@ -8,6 +8,7 @@
 //! prepass (`prepass.wgsl`) writes the normals StandardMaterial's would, so SSAO and
 //! outlines see toon meshes, plus the material's outline mark in the normal's alpha.
 
+pub mod bands;
 pub mod lab;
 pub mod light;
 

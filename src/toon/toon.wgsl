@@ -96,6 +96,7 @@ fn light_settings(slot: u32) -> vec4<f32> {
 
 const PI: f32 = 3.141592653589793;
 
+// CPU twins of `band_level`, `stepped_floor` and `lowered_bands`: `bands.rs`.
 // N.L in [-1, 1] to a banded level in {0, 1/n, ..., 1}: unlit below 0, then n equal
 // bands. Edges are smoothed over `band_smoothness` pixels using screen derivatives, so
 // they are neither jagged nor blurry at any distance. `normal_change` is

@@ -118,6 +118,82 @@ pub fn black_floor(bands: u32) -> ToonShading {
     }
 }
 
+/// The GPU's bands against their CPU twin (`toon::bands::band_level`): a sphere under
+/// a light from the upper left, where each pixel's `N.L` is known from the geometry.
+/// Away from band edges (0.1 in `N.L` below each, where it is anti-aliased) and the
+/// silhouette, every pixel's level (its brightness over that of a fully lit pixel) is
+/// the twin's within 0.02.
+#[test]
+fn bands_follow_the_cpu_twin() {
+    let towards = Vec3::new(-1.0, 1.0, 1.0);
+    let frame = lit_sphere(black_floor(3), vec![(towards, None)]);
+    let light = towards.normalize();
+    let view = View::new(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO);
+    let mut projection = view.projection();
+    projection.update(SIZE.x as f32, SIZE.y as f32);
+    let view_from_clip = projection.get_clip_from_view().inverse();
+    // `N.L` at a pixel's centre, from the ray through it (the camera looks down -z from
+    // its eye) and the sphere of radius 1.2 at the origin.
+    let n_dot_l = |x: u32, y: u32| {
+        let ndc = Vec2::new(
+            (x as f32 + 0.5) / SIZE.x as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / SIZE.y as f32 * 2.0,
+        );
+        let near = view_from_clip * Vec4::new(ndc.x, ndc.y, 1.0, 1.0);
+        let direction = (near.truncate() / near.w).normalize();
+        let (b, c) = (view.eye.dot(direction), view.eye.length_squared() - 1.44);
+        let discriminant = b * b - c;
+        (discriminant > 0.0).then(|| {
+            let hit = view.eye + direction * (-b - discriminant.sqrt());
+            (hit / 1.2).dot(light)
+        })
+    };
+    let on_sphere = |x: u32, y: u32| !is_background(&frame.pixel(x, y));
+    // The fully lit level: the brightest pixel where N.L is nearly 1.
+    let mut full = None;
+    let (mut compared, mut worst) = (0, 0.0f32);
+    let mut samples = Vec::new();
+    for y in 1..SIZE.y - 1 {
+        for x in 1..SIZE.x - 1 {
+            let Some(n_dot_l) = n_dot_l(x, y) else {
+                continue;
+            };
+            // Two pixels clear of the silhouette, where screen derivatives (and so the
+            // edges' anti-aliasing) take in pixels off the sphere.
+            let inside = (0..25)
+                .all(|i| on_sphere((x + i % 5).saturating_sub(2), (y + i / 5).saturating_sub(2)));
+            if !inside {
+                continue;
+            }
+            let value = srgb_to_linear(frame.pixel(x, y)[1]);
+            if n_dot_l > 0.95 {
+                full = Some(full.map_or(value, |f: f32| f.max(value)));
+            }
+            // Band edges at N.L = 1/3 and 2/3, each anti-aliased over a pixel's change
+            // of N.L just below it; the terminator at 0, over as much above it.
+            let scaled = n_dot_l * 3.0;
+            let below_edge = (1.0..=2.0).contains(&scaled.ceil()) && scaled.ceil() - scaled < 0.3;
+            let above_edge =
+                (1.0..=2.0).contains(&scaled.floor()) && scaled - scaled.floor() < 0.05;
+            if n_dot_l > 0.1 && !below_edge && !above_edge {
+                samples.push((n_dot_l, value));
+            }
+        }
+    }
+    let full = full.expect("a fully lit pixel");
+    for (n_dot_l, value) in samples {
+        let expected = bevy_npr_ssao::toon::bands::band_level(n_dot_l, 3.0, 1e-4);
+        worst = worst.max((value / full - expected).abs());
+        compared += 1;
+    }
+    println!("{compared} pixels compared, worst level difference {worst}");
+    assert!(compared > 3000, "only {compared} pixels compared");
+    assert!(
+        worst < 0.02,
+        "GPU band levels differ from the twin by {worst}"
+    );
+}
+
 #[test]
 fn lit_sphere_shows_one_level_per_band() {
     let upper_left = Vec3::new(-1.0, 1.0, 1.0);
