@@ -136,12 +136,12 @@ fn light_shadow(raw_shadow: f32, settings: vec4<f32>) -> f32 {
 }
 
 // One light's diffuse level (a colour with a ramp): banded alone, with its ToonLight
-// `settings`; received shadows drop it to the lowest lit band (the ramp's first texel),
-// which the AO darkens; occlusion lowers it by whole bands (texels).
+// `settings` (`shadow`: what `light_shadow` lets through); received shadows drop it to
+// the lowest lit band (the ramp's first texel), which the AO darkens; occlusion lowers
+// it by whole bands (texels).
 fn light_level(
-    n_dot_l: f32, raw_shadow: f32, normal_change: f32, settings: vec4<f32>, occlusion: Occlusion,
+    n_dot_l: f32, shadow: f32, normal_change: f32, settings: vec4<f32>, occlusion: Occlusion,
 ) -> vec3<f32> {
-    let shadow = light_shadow(raw_shadow, settings);
     if settings.x < 0.5 {
         // This light adds smoothly.
         return vec3(saturate(n_dot_l) * shadow);
@@ -199,7 +199,7 @@ fn add_light(
         (*sum).arriving += weight * saturate(n_dot_l) * shadow;
         return vec3(0.0);
     }
-    return radiance * light_level(n_dot_l, raw_shadow, normal_change, settings, occlusion);
+    return radiance * light_level(n_dot_l, shadow, normal_change, settings, occlusion);
 }
 
 // The summed lights banded: the fraction of their total brightness that arrives, as one

@@ -35,8 +35,12 @@ fn sun(world: &mut World) {
 }
 
 /// The white toon box on its floor (3 bands, the default grey-blue ambient) under the
-/// sun, with `ssao` (none: no AO) on a camera with `msaa`.
-fn toon_creases(ssao: Option<Ssao>, msaa: Msaa) -> Frame {
+/// sun, with `extra` spawned beside them, seen through `crease_view` by the test camera
+/// with `camera_extra`.
+fn render_creases(
+    extra: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
     render_scene(
         SIZE,
         crease_view(),
@@ -44,9 +48,20 @@ fn toon_creases(ssao: Option<Ssao>, msaa: Msaa) -> Frame {
         |world| {
             spawn_toon_box_on_floor(world, ToonShading::default());
             sun(world);
+            extra(world);
         },
-        move |camera| {
+        |camera| {
             test_camera(camera);
+            camera_extra(camera);
+        },
+    )
+}
+
+/// The crease scene with `ssao` (none: no AO) on a camera with `msaa`.
+fn toon_creases(ssao: Option<Ssao>, msaa: Msaa) -> Frame {
+    render_creases(
+        |_| {},
+        move |camera| {
             camera.insert(msaa);
             if let Some(ssao) = ssao {
                 camera.insert(ssao);
@@ -322,35 +337,22 @@ fn other_materials_are_multiplied_under_every_mode() {
 /// The crease scene seen by a camera with `ssao`, drawn over what a first camera
 /// (ambient-only AO, seen from `first_eye`) drew into the same target just before.
 fn after_another_camera(first_eye: Vec3, ssao: Option<Ssao>) -> Frame {
-    render_scene(
-        SIZE,
-        crease_view(),
-        true,
-        |world| {
-            spawn_toon_box_on_floor(world, ToonShading::default());
-            sun(world);
-        },
+    render_creases(
+        |_| {},
         move |camera| {
-            test_camera(camera);
             if let Some(ssao) = ssao {
                 camera.insert(ssao);
             }
-            let target = camera.get::<bevy::camera::RenderTarget>().unwrap().clone();
             let first = View::new(first_eye, crease_view().look_at);
-            camera.world_scope(|world| {
-                world.spawn((
-                    Camera3d::default(),
-                    Camera {
-                        order: -1,
-                        ..default()
-                    },
-                    target,
+            spawn_camera_before(
+                camera,
+                (
                     first.transform(),
                     first.projection(),
                     ambient_only(Color::BLACK),
                     Msaa::Off,
-                ));
-            });
+                ),
+            );
         },
     )
 }
@@ -389,13 +391,8 @@ fn cameras_after_one_with_material_ao_read_their_own() {
 #[test]
 fn blended_toon_meshes_take_no_material_ao() {
     let render = |ssao: Ssao| {
-        render_scene(
-            SIZE,
-            crease_view(),
-            true,
+        render_creases(
             |world| {
-                spawn_toon_box_on_floor(world, ToonShading::default());
-                sun(world);
                 let quad = world
                     .resource_mut::<Assets<Mesh>>()
                     .add(Rectangle::new(1.0, 0.4));
@@ -419,7 +416,6 @@ fn blended_toon_meshes_take_no_material_ao() {
                 ));
             },
             move |camera| {
-                test_camera(camera);
                 camera.insert(ssao);
             },
         )

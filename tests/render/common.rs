@@ -219,6 +219,23 @@ pub fn window(frame: &Frame, center: UVec2, radius: u32) -> Vec<f32> {
     out
 }
 
+/// Spawns a 3D camera with `extra` that draws into `camera`'s target just before it
+/// (order -1), so that `camera` draws over what it left.
+pub fn spawn_camera_before(camera: &mut EntityWorldMut, extra: impl Bundle) {
+    let target = camera.get::<RenderTarget>().unwrap().clone();
+    camera.world_scope(|world| {
+        world.spawn((
+            Camera3d::default(),
+            Camera {
+                order: -1,
+                ..default()
+            },
+            target,
+            extra,
+        ));
+    });
+}
+
 /// The largest difference of any colour channel between two frames of one size, in
 /// bytes, over the pixel columns `columns`.
 pub fn max_difference_in(a: &Frame, b: &Frame, columns: std::ops::Range<u32>) -> u8 {

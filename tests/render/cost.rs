@@ -92,21 +92,13 @@ fn passes_run_only_when_asked_for() {
     // frame: the other draws into it every frame).
     assert_eq!(
         npr_spans(|c| {
-            let target = c.get::<RenderTarget>().unwrap().clone();
-            c.world_scope(|world| {
-                world.spawn((
-                    Camera3d::default(),
-                    Camera {
-                        order: -1,
-                        ..default()
-                    },
-                    target,
-                    Ssao {
-                        apply: AoApply::AmbientOnly,
-                        ..Ssao::high()
-                    },
-                ));
-            });
+            spawn_camera_before(
+                c,
+                Ssao {
+                    apply: AoApply::AmbientOnly,
+                    ..Ssao::high()
+                },
+            );
         }),
         [
             "npr/blur",

@@ -58,6 +58,15 @@ fn spawn_camera(renderer: &mut HeadlessRenderer, extra: impl Bundle) -> Entity {
         .id()
 }
 
+/// Inserts `bundle` on the camera `camera` (the change whose first frame is measured).
+fn insert_on(renderer: &mut HeadlessRenderer, camera: Entity, bundle: impl Bundle) {
+    renderer
+        .app_mut()
+        .world_mut()
+        .entity_mut(camera)
+        .insert(bundle);
+}
+
 fn settled(renderer: &mut HeadlessRenderer) -> Frame {
     renderer.render().unwrap_or_else(|e| panic!("{e}"))
 }
@@ -78,11 +87,7 @@ fn ssao_inserted_on_a_live_camera() {
         .entity_mut(camera)
         .remove::<Ssao>();
     settled(&mut renderer);
-    renderer
-        .app_mut()
-        .world_mut()
-        .entity_mut(camera)
-        .insert(Ssao::high());
+    insert_on(&mut renderer, camera, Ssao::high());
     let first = first(&mut renderer);
     assert_first_equals_settled("inserted", &first, &settled(&mut renderer));
 }
@@ -112,11 +117,7 @@ fn resolution_switched_both_ways() {
     let camera = spawn_camera(&mut renderer, (half, NprDebugView::BlurredAo));
     settled(&mut renderer);
     for (name, ssao) in [("full", full), ("half", half), ("full_again", full)] {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert(ssao);
+        insert_on(&mut renderer, camera, ssao);
         let first = first(&mut renderer);
         assert_first_equals_settled(name, &first, &settled(&mut renderer));
     }
@@ -142,11 +143,7 @@ fn ao_apply_switched_both_ways() {
     settled(&mut renderer);
     // Compile every mode's pipelines first.
     for ssao in [ambient, bands, multiply] {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert(ssao);
+        insert_on(&mut renderer, camera, ssao);
         settled(&mut renderer);
     }
     let mut frames = Vec::new();
@@ -156,11 +153,7 @@ fn ao_apply_switched_both_ways() {
         ("multiply", multiply),
         ("ambient_only_again", ambient),
     ] {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert(ssao);
+        insert_on(&mut renderer, camera, ssao);
         let first = first(&mut renderer);
         let settled = settled(&mut renderer);
         assert_first_equals_settled(name, &first, &settled);
@@ -312,11 +305,7 @@ fn outline_width_switched_between_line_passes() {
     let camera = spawn_camera(&mut renderer, outlines(8.0));
     settled(&mut renderer);
     for (name, width) in [("lines_2", 2.0), ("lines_8", 8.0), ("lines_2_again", 2.0)] {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert(outlines(width));
+        insert_on(&mut renderer, camera, outlines(width));
         let first = first(&mut renderer);
         assert_first_equals_settled(name, &first, &settled(&mut renderer));
     }
