@@ -28,7 +28,7 @@ fn examples_render_under_webgl2_limits() {
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
 /// floors, band counts, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
 /// inner corner, temporal accumulation without a trail.
-const PROPERTY_TESTS: [&str; 16] = [
+const PROPERTY_TESTS: &[&str] = &[
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
     "blur::blur_lowers_variance_on_the_floor",
