@@ -2,7 +2,7 @@
 // a view runs): edge flags, distances along rows, and lines from those distances or
 // straight from the flags.
 #import bevy_npr_ssao::prepass::{
-    view, is_sky, linear_depth_from_device, view_position, ndc_of_pixel, prepass_depth,
+    view, is_sky, linear_depth_from_device, view_position, view_step, ndc_of_pixel, prepass_depth,
     world_normal, view_normal, outline_mark,
 }
 
@@ -122,10 +122,9 @@ fn crease(
     if !any(sharp) || abs(farther_jump(other_tap, centre, tap(other + axis))) > jump_limit {
         return vec3(0.0);
     }
-    let size = vec2<f32>(viewport_size());
-    let position = view_position(ndc_of_pixel(vec2<f32>(local), size), centre.x);
-    let other_position = view_position(ndc_of_pixel(vec2<f32>(other), size), other_tap.x);
-    let along = (view.world_from_view * vec4(other_position - position, 0.0)).xyz;
+    let step = view_step(vec2<f32>(local), vec2<f32>(axis), vec2<f32>(viewport_size()), centre.x, other_tap.x);
+    let w = view.world_from_view;
+    let along = mat3x3(w[0].xyz, w[1].xyz, w[2].xyz) * step;
     // Convex when the normals spread apart along the surface.
     let convex = dot(other_normal - normal, along) > 0.0;
     let flags = select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));

@@ -66,6 +66,29 @@ pub fn view_position(ndc: Vec2, linear_depth: f32, clip_from_view: Mat4) -> Vec3
     Vec3::new(x, y, z)
 }
 
+/// The view-space step from the point of pixel `pixel` (of a texture of `size` pixels
+/// covering the viewport) at linear depth `depth` to the point of `pixel + axis` at
+/// `other_depth`: the difference of two [`view_position`]s, rearranged so that the GPU
+/// divides only uniforms (the outline pass's ridge-or-valley test takes it at every
+/// crease pixel).
+pub fn view_step(
+    pixel: Vec2,
+    axis: Vec2,
+    size: Vec2,
+    depth: f32,
+    other_depth: f32,
+    clip_from_view: Mat4,
+) -> Vec3 {
+    let p = clip_from_view;
+    let ndc_per_pixel = Vec2::new(2.0, -2.0) / size;
+    let ndc = (pixel + 0.5) * ndc_per_pixel + Vec2::new(-1.0, 1.0);
+    let deeper = other_depth - depth;
+    let other_w = p.w_axis.w - p.z_axis.w * other_depth;
+    let scaled =
+        (Vec2::new(p.z_axis.x, p.z_axis.y) - p.z_axis.w * ndc) * deeper + ndc_per_pixel * axis * other_w;
+    (scaled * (1.0 / Vec2::new(p.x_axis.x, p.y_axis.y))).extend(-deeper)
+}
+
 /// The outline mark (`round(3 * alpha)` of the normal prepass texture's 2-bit alpha)
 /// of every material but `ToonMaterial`: Bevy's prepass writes alpha 1. The AO
 /// composite tells toon pixels by any other mark; the outline stage reads it as drawn.
@@ -279,6 +302,39 @@ mod tests {
             let clip = p * Vec4::new(1.0, 2.0, -distance, 1.0);
             let d = linear_depth(clip.z / clip.w, p);
             assert!((d - distance).abs() < 1e-3, "{distance} -> {d}");
+        }
+    }
+
+    #[test]
+    fn view_step_is_the_difference_of_two_view_positions() {
+        let size = Vec2::new(1024.0, 600.0);
+        // Off-centre as under TAA's jitter and as a viewport of a split screen.
+        let mut shifted = perspective(0.1);
+        shifted.z_axis.x += 0.003;
+        shifted.z_axis.y -= 0.2;
+        let ortho = Mat4::orthographic_rh(-5.0, 4.0, -3.0, 3.5, 0.0, 1000.0);
+        let ndc = |pixel: Vec2| {
+            let uv = (pixel + 0.5) / size;
+            Vec2::new(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0)
+        };
+        for p in [perspective(1e-4), perspective(10.0), shifted, ortho] {
+            for (pixel, depth, other_depth) in [
+                (Vec2::new(0.0, 0.0), 1.0, 1.0),
+                (Vec2::new(511.0, 300.0), 20.0, 20.5),
+                (Vec2::new(1023.0, 599.0), 500.0, 480.0),
+                (Vec2::new(17.0, 433.0), 0.25, 3.0),
+            ] {
+                for axis in [Vec2::X, Vec2::Y, Vec2::new(1.0, -1.0)] {
+                    let step = view_step(pixel, axis, size, depth, other_depth, p);
+                    let expected = view_position(ndc(pixel + axis), other_depth, p)
+                        - view_position(ndc(pixel), depth, p);
+                    let scale = view_position(ndc(pixel), depth, p).length().max(1.0);
+                    assert!(
+                        (step - expected).length() <= 1e-5 * scale,
+                        "{p} {pixel} {axis}: {step} vs {expected}"
+                    );
+                }
+            }
         }
     }
 

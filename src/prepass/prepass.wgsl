@@ -53,6 +53,21 @@ fn view_position(ndc: vec2<f32>, linear_depth: f32) -> vec3<f32> {
     return vec3(x, y, z);
 }
 
+// The view-space step from the point of `pixel` (of a texture covering the viewport,
+// `size` pixels) at linear depth `depth` to the point of `pixel + axis` at `other_depth`:
+// `view_position` of the second minus that of the first, rearranged so that nothing a
+// pixel computes is divided (only uniforms are: a division costs several multiplies,
+// and the outline pass takes this step at every crease pixel).
+fn view_step(pixel: vec2<f32>, axis: vec2<f32>, size: vec2<f32>, depth: f32, other_depth: f32) -> vec3<f32> {
+    let p = view.clip_from_view;
+    let ndc_per_pixel = vec2(2.0, -2.0) / size;
+    let ndc = (pixel + 0.5) * ndc_per_pixel + vec2(-1.0, 1.0);
+    let deeper = other_depth - depth;
+    let other_w = p[3][3] - p[2][3] * other_depth;
+    let scaled = (vec2(p[2][0], p[2][1]) - p[2][3] * ndc) * deeper + ndc_per_pixel * axis * other_w;
+    return vec3(scaled * (1.0 / vec2(p[0][0], p[1][1])), -deeper);
+}
+
 // Normalised device xy of the centre of a pixel of a texture covering the viewport.
 fn ndc_of_pixel(pixel: vec2<f32>, size: vec2<f32>) -> vec2<f32> {
     let uv = (pixel + 0.5) / size;
