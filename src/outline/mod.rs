@@ -31,7 +31,13 @@
 //!
 //! A fused compute version (one workgroup classifying a tile from shared memory) drew
 //! the same pixels but cost more on Mesa's lavapipe (statue at 1024x1024: 375-399 ms a
-//! frame against 345-355 ms); it is not here.
+//! frame against 345-355 ms); it is not here. Nor is a compute edge pass alone (the
+//! fragment line pass kept): its 8x8 or 16x16 tiles read each depth and normal once
+//! into workgroup memory and gave the same pixels, but the forest's outlines cost
+//! 57-80 ms against 53-70 ms for this fragment pass (1024x1024, lavapipe, alternating
+//! runs). Nor a copy of the depths into an `Rg32Uint` texture before the edge pass:
+//! integer texels cost lavapipe as much to fetch as depth ones, and the copy added
+//! 10 ms.
 
 pub(crate) mod lines;
 mod pipeline;

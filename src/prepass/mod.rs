@@ -84,8 +84,8 @@ pub fn view_step(
     let ndc = (pixel + 0.5) * ndc_per_pixel + Vec2::new(-1.0, 1.0);
     let deeper = other_depth - depth;
     let other_w = p.w_axis.w - p.z_axis.w * other_depth;
-    let scaled =
-        (Vec2::new(p.z_axis.x, p.z_axis.y) - p.z_axis.w * ndc) * deeper + ndc_per_pixel * axis * other_w;
+    let scaled = (Vec2::new(p.z_axis.x, p.z_axis.y) - p.z_axis.w * ndc) * deeper
+        + ndc_per_pixel * axis * other_w;
     (scaled * (1.0 / Vec2::new(p.x_axis.x, p.y_axis.y))).extend(-deeper)
 }
 
