@@ -80,6 +80,7 @@ fn inspector_panel(
     mut cameras: Query<CameraItem, With<Camera3d>>,
     mut lights: Query<(Entity, Option<&Name>, &mut ToonLight)>,
     mut materials: ResMut<Assets<ToonMaterial>>,
+    mut entity_lines: Query<(Entity, Option<&Name>, &mut EntityOutline)>,
     diagnostics: Res<DiagnosticsStore>,
     mut commands: Commands,
 ) -> Result {
@@ -156,6 +157,7 @@ fn inspector_panel(
             ui.collapsing("toon materials", |ui| {
                 toon_materials(ui, &mut materials, &mut state.ramps);
             });
+            ui.collapsing("entity lines", |ui| entity_outlines(ui, &mut entity_lines));
         });
     for change in changes {
         match change {
@@ -213,6 +215,12 @@ fn toon_materials(
                     ui.radio_value(&mut toon.banding, ToonBanding::Summed, "summed");
                 });
                 ui.horizontal(|ui| {
+                    ui.label("ambient");
+                    ui.radio_value(&mut toon.ambient, ToonAmbient::Fixed, "shadow colour");
+                    ui.radio_value(&mut toon.ambient, ToonAmbient::Scene, "scene");
+                    ui.radio_value(&mut toon.ambient, ToonAmbient::SceneBanded, "scene, banded");
+                });
+                ui.horizontal(|ui| {
                     ui.label("shadow filter");
                     ui.radio_value(&mut toon.shadow_filter, ToonShadowFilter::Hard, "hard");
                     ui.radio_value(
@@ -254,6 +262,53 @@ fn toon_materials(
             && let Some(mut material) = materials.get_mut(id)
         {
             material.extension = toon;
+        }
+    }
+}
+
+/// Every entity's `EntityOutline`: hidden or a line, its colour, width and x-ray. A
+/// component is written only when the panel changed it.
+fn entity_outlines(
+    ui: &mut egui::Ui,
+    entities: &mut Query<(Entity, Option<&Name>, &mut EntityOutline)>,
+) {
+    if entities.is_empty() {
+        ui.label("no entity with an EntityOutline");
+    }
+    for (entity, name, mut outline) in entities {
+        let mut edited = outline.clone();
+        ui.push_id(entity, |ui| {
+            ui.label(name.map_or_else(|| format!("entity {entity}"), |n| n.to_string()));
+            let mut hidden = edited == EntityOutline::Hidden;
+            ui.checkbox(&mut hidden, "hidden (no lines at all)");
+            match (&mut edited, hidden) {
+                (EntityOutline::Line { .. }, true) => edited = EntityOutline::Hidden,
+                (EntityOutline::Hidden, false) => edited = EntityOutline::default(),
+                (
+                    EntityOutline::Line {
+                        color,
+                        width,
+                        x_ray,
+                    },
+                    false,
+                ) => {
+                    ui.horizontal(|ui| {
+                        color_button(ui, color);
+                        ui.checkbox(x_ray, "x-ray");
+                    });
+                    ui.add(
+                        egui::Slider::new(
+                            width,
+                            EntityOutline::MIN_WIDTH..=EntityOutline::MAX_WIDTH,
+                        )
+                        .text("width"),
+                    );
+                }
+                (EntityOutline::Hidden, true) => {}
+            }
+        });
+        if edited != *outline {
+            *outline = edited;
         }
     }
 }

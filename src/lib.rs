@@ -46,7 +46,6 @@ use bevy::{
     core_pipeline::{
         core_3d::{main_opaque_pass_3d, main_transparent_pass_3d},
         schedule::{Core3d, Core3dSystems},
-        tonemapping::tonemapping,
         upscaling::upscaling,
     },
     prelude::*,
@@ -59,10 +58,11 @@ pub mod prelude {
     pub use crate::ao::{AoApply, AoBlur, AoMethod, AoResolution, Ssao, TemporalAo};
     pub use crate::debug_view::NprDebugView;
     pub use crate::outline::{
-        CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff,
+        CreaseStyle, EntityOutline, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff,
     };
     pub use crate::toon::{
-        MaterialOutline, ToonBanding, ToonLight, ToonMaterial, ToonShading, ToonShadowFilter,
+        MaterialOutline, ToonAmbient, ToonBanding, ToonChoice, ToonLight, ToonMaterial,
+        ToonMaterialExt, ToonScene, ToonShading, ToonShadowFilter,
     };
     pub use crate::validation::Sanitize;
 }
@@ -70,6 +70,18 @@ pub mod prelude {
 /// The NPR passes of a camera, in the order they run in Bevy's `Core3d` schedule.
 /// Order your own render systems against them, e.g.
 /// `my_pass.after(NprSystems::Composite).before(NprSystems::Outline)`.
+///
+/// # Against Bevy's post-processing
+/// The AO chain runs between Bevy's prepass and main pass, `Composite` inside the main
+/// pass (after the opaque phase, before the transparent one). The lines
+/// (`EntityMask`, `Outline`, `EntityLines`) run after `Core3dSystems::MainPass` and
+/// before `Core3dSystems::EarlyPostProcess`: they are part of the scene's colour, so
+/// every effect of Bevy's that reads the colour sees them, as it sees the geometry:
+/// TAA (`EarlyPostProcess`) resolves their jitter with the edges they follow; motion
+/// blur, bloom and depth of field (`PostProcess`, before tonemapping) blur, bloom and
+/// defocus them with the surfaces they belong to; tonemapping maps their colour;
+/// FXAA, SMAA and CAS (`PostProcess`, after tonemapping) smooth them. `DebugView`
+/// draws after upscaling, over everything.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum NprSystems {
     /// Prepass depth and normals gathered into the AO G-buffer (after Bevy's prepass).
@@ -86,8 +98,13 @@ pub enum NprSystems {
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
     /// its transparent pass).
     Composite,
-    /// Lines over the colour, before tonemapping.
+    /// The meshes with an [`EntityOutline`](outline::EntityOutline) drawn into their
+    /// mask (every 3D camera that sees one).
+    EntityMask,
+    /// Lines over the colour (cameras with `Outlines`).
     Outline,
+    /// The lines of entities with an `EntityOutline`, over the camera's lines.
+    EntityLines,
     /// A buffer drawn instead of the scene, into the output after upscaling.
     DebugView,
 }
@@ -124,7 +141,10 @@ impl Plugin for NprPlugin {
                 Composite
                     .after(main_opaque_pass_3d)
                     .before(main_transparent_pass_3d),
-                Outline.after(Core3dSystems::MainPass).before(tonemapping),
+                (EntityMask, Outline, EntityLines)
+                    .chain()
+                    .after(Core3dSystems::MainPass)
+                    .before(Core3dSystems::EarlyPostProcess),
                 DebugView.after(upscaling),
             ),
         );

@@ -73,7 +73,15 @@ pub enum HeadlessError {
         /// Captures compared before giving up.
         captures: u32,
     },
+    /// An asset of [`AwaitedAssets`] failed to load; the message says which and why.
+    AssetFailed(String),
 }
+
+/// Assets a headless render waits for, loaded with their dependencies, before it counts
+/// a frame as settled: a glTF scene that spawns asynchronously, say. Insert it into the
+/// renderer's world; a window app ignores it.
+#[derive(Resource, Default, Clone)]
+pub struct AwaitedAssets(pub Vec<UntypedHandle>);
 
 impl core::fmt::Display for HeadlessError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -92,6 +100,7 @@ impl core::fmt::Display for HeadlessError {
                 "the frame did not settle in {frames} frames; still waiting: {}",
                 pending.join("; ")
             ),
+            HeadlessError::AssetFailed(why) => write!(f, "an awaited asset failed: {why}"),
             HeadlessError::Unstable { captures } => write!(
                 f,
                 "{captures} consecutive captures all differed: the scene moves or the output \
@@ -395,13 +404,34 @@ impl HeadlessRenderer {
             }
             self.app.update();
             waited += 1;
-            settled = if self.pending_pipelines()? == 0 {
+            settled = if self.pending_pipelines()? == 0 && self.awaited_assets_loaded()? {
                 settled + 1
             } else {
                 0
             };
         }
         Ok(waited)
+    }
+
+    /// Whether every asset of [`AwaitedAssets`] has loaded with its dependencies.
+    fn awaited_assets_loaded(&self) -> Result<bool, HeadlessError> {
+        let world = self.app.world();
+        let (Some(awaited), Some(server)) = (
+            world.get_resource::<AwaitedAssets>(),
+            world.get_resource::<AssetServer>(),
+        ) else {
+            return Ok(true);
+        };
+        for handle in &awaited.0 {
+            if let Some(bevy::asset::LoadState::Failed(error)) = server.get_load_state(handle.id())
+            {
+                return Err(HeadlessError::AssetFailed(format!("{:?}: {error}", handle.path())));
+            }
+            if !server.is_loaded_with_dependencies(handle.id()) {
+                return Ok(false);
+            }
+        }
+        Ok(true)
     }
 
     /// Settles the pipelines, runs `frames` more frames (animations advance), then

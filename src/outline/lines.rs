@@ -16,7 +16,7 @@ use bevy::{
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
         sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
-        view::{Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
+        view::{ExtractedView, Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
     },
 };
 
@@ -24,6 +24,7 @@ use super::pipeline::{
     DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
     draws_directly, facing_layout, init_outline_pipeline, outline_view_layout,
 };
+use super::entity::EntityMaskViews;
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::NprSystems;
 use crate::fullscreen::{
@@ -48,7 +49,9 @@ impl Plugin for OutlineLinesPlugin {
             .add_systems(
                 Render,
                 (
-                    prepare_outline_pipelines.in_set(RenderSystems::Prepare),
+                    prepare_outline_pipelines
+                        .in_set(RenderSystems::Prepare)
+                        .after(RenderSystems::PrepareResources),
                     prepare_outline_resources.in_set(RenderSystems::PrepareResources),
                     prepare_outline_bind_groups.in_set(RenderSystems::PrepareBindGroups),
                 ),
@@ -106,15 +109,23 @@ fn prepare_outline_pipelines(
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<OutlinePipeline>>,
     pipeline: Res<OutlinePipeline>,
-    views: Query<(Entity, &ViewTarget, &ExtractedOutlines, Option<&Msaa>)>,
+    views: Query<(
+        Entity,
+        &ExtractedView,
+        &ViewTarget,
+        &ExtractedOutlines,
+        Option<&Msaa>,
+    )>,
+    entity_masks: Res<EntityMaskViews>,
 ) {
-    for (entity, target, outlines, msaa) in &views {
+    for (entity, view, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
+        let entity_mask = entity_masks.hides_in(view.retained_view_entity);
         let radius = outlines.0.search_radius();
         let direct = draws_directly(&outlines.0);
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
-            edges: specialize(OutlinePass::Edges),
+            edges: specialize(OutlinePass::Edges { entity_mask }),
             distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
             lines: specialize(OutlinePass::Lines {
                 format: target.main_texture_format(),
@@ -205,6 +216,8 @@ pub struct OutlineBindGroups {
     distance: Option<BindGroup>,
     /// The facing texture for the flag pass, the flags for the line pass.
     suggestive: Option<[BindGroup; 2]>,
+    /// The entity mask for the edge pass, when it hides meshes in this view.
+    entity_mask: Option<BindGroup>,
 }
 
 fn prepare_outline_bind_groups(
@@ -214,13 +227,15 @@ fn prepare_outline_bind_groups(
     view_uniforms: Res<ViewUniforms>,
     views: Query<(
         Entity,
+        &ExtractedView,
         &OutlineUniform,
         &OutlineTextures,
         &ViewPrepassTextures,
         Option<&Msaa>,
     )>,
+    entity_masks: Res<EntityMaskViews>,
 ) {
-    for (entity, uniform, textures, prepass, msaa) in &views {
+    for (entity, extracted, uniform, textures, prepass, msaa) in &views {
         let Some(view) = uniform.view_bind_group(
             "npr_outline_view_bind_group",
             &render_device,
@@ -256,6 +271,11 @@ fn prepare_outline_bind_groups(
                     single("npr_outline_suggestive_bind_group", flags),
                 ]
             }),
+            entity_mask: entity_masks
+                .0
+                .get(&extracted.retained_view_entity)
+                .filter(|mask| mask.has_hidden)
+                .map(|mask| single("npr_outline_entity_mask_bind_group", &mask.mask)),
         });
     }
 }
@@ -309,12 +329,18 @@ fn outline_node(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/outline");
+    // The pipeline and the bind group agree on the mask: both come from this frame's
+    // `EntityMaskViews`.
+    let edge_groups = match &bind_groups.entity_mask {
+        Some(mask) => vec![view_group, (mask, &[][..])],
+        None => vec![view_group],
+    };
     draw_fullscreen(
         ctx.command_encoder(),
         "npr_outline_edges",
         &textures.edges.default_view,
         edges,
-        &[view_group],
+        &edge_groups,
     );
     let lines_input = match distance {
         Some((distance, texture, group)) => {

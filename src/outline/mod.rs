@@ -39,11 +39,13 @@
 //! integer texels cost lavapipe as much to fetch as depth ones, and the copy added
 //! 10 ms.
 
+mod entity;
 pub(crate) mod lines;
 mod pipeline;
 mod settings;
 mod suggestive;
 
+pub use entity::EntityOutline;
 pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff};
 
 use bevy::prelude::*;
@@ -54,6 +56,6 @@ pub(crate) struct OutlinePlugin;
 impl Plugin for OutlinePlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<Outlines>()
-            .add_plugins(lines::OutlineLinesPlugin);
+            .add_plugins((lines::OutlineLinesPlugin, entity::EntityOutlinePlugin));
     }
 }

@@ -111,7 +111,7 @@ fn crease(
         return vec3(0.0);
     }
     let other = local + axis;
-    let other_mark = outline_mark(vec2<i32>(view.viewport.xy) + other);
+    let other_mark = line_mark(vec2<i32>(view.viewport.xy) + other);
     if other_mark == 2u {
         return vec3(0.0);
     }
@@ -131,6 +131,19 @@ fn crease(
     return vec3(flags, select(0.0, 1.0, other_mark == 1u && any(flags > vec2(0.5))));
 }
 
+// A pixel's outline mark: its material's (`outline_mark`: 0 drawn, 1 accent, 2 hidden),
+// or hidden where the visible surface is an `EntityOutline::Hidden` mesh. The entity
+// mask (`outline/entity`) is the edge pass's group 1, bound only for views that draw
+// a hidden mesh into it (ENTITY_MASK); it is the target's size, as the prepass.
+fn line_mark(texel: vec2<i32>) -> u32 {
+#ifdef ENTITY_MASK
+    if u32(round(textureLoad(input, texel, 0).r * 255.0)) == #{HIDDEN_SLOT}u {
+        return 2u;
+    }
+#endif
+    return outline_mark(texel);
+}
+
 // Pass 1, into a viewport-sized texture: (silhouette, ridge, valley) flags. A silhouette
 // is flagged on the nearer side only and a crease on one side only, so every edge is
 // one pixel wide before widening. Reads five depths (this pixel and its four
@@ -141,7 +154,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     let local = vec2<i32>(floor(position.xy));
     let texel = vec2<i32>(view.viewport.xy) + local;
     let centre = tap(local);
-    let mark = outline_mark(texel);
+    let mark = line_mark(texel);
     if is_sky(centre.x) || mark == 2u {
         return vec4(0.0);
     }

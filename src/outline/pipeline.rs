@@ -75,7 +75,11 @@ pub(super) fn init_outline_pipeline(
 /// every frame and keep every copy (1.5 MB a frame; `tests/render/lifecycle.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum OutlinePass {
-    Edges,
+    /// `entity_mask`: the view draws an `EntityOutline::Hidden` mesh into its entity
+    /// mask, which the pass then reads (group 1) to leave those meshes unflagged.
+    Edges {
+        entity_mask: bool,
+    },
     Distance {
         radius: u32,
     },
@@ -134,12 +138,26 @@ impl SpecializedRenderPipeline for OutlinePipeline {
         let radius_def =
             |radius: u32| vec![ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32)];
         let (label, entry, layout, defs, target) = match pass {
-            OutlinePass::Edges => (
+            OutlinePass::Edges { entity_mask } => (
                 "npr_outline_edges_pipeline",
                 "detect_edges",
-                vec![view],
-                // Unused by this entry point, but the module names it.
-                radius_def(0),
+                if entity_mask {
+                    vec![view, texture_layout()]
+                } else {
+                    vec![view]
+                },
+                {
+                    // The radius is unused by this entry point, but the module names it.
+                    let mut defs = radius_def(0);
+                    defs.push(ShaderDefVal::UInt(
+                        "HIDDEN_SLOT".into(),
+                        super::entity::HIDDEN_SLOT.into(),
+                    ));
+                    if entity_mask {
+                        defs.push("ENTITY_MASK".into());
+                    }
+                    defs
+                },
                 ColorTargetState::from(EDGES_FORMAT),
             ),
             OutlinePass::Distance { radius } => (

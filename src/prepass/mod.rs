@@ -96,7 +96,7 @@ pub(crate) const OTHER_MATERIALS_MARK: u32 = 3;
 
 /// How a view's prepass textures are bound, which every NPR pipeline is specialised
 /// on: with MSAA on, Bevy's prepass is multisampled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub(crate) struct PrepassKey {
     pub multisampled: bool,
 }

@@ -12,11 +12,17 @@ pub mod bands;
 pub mod lab;
 pub mod light;
 
+mod forward;
+mod scene;
 mod settings;
 
 pub use light::ToonLight;
+pub use scene::{
+    ToonChoice, ToonConverted, ToonMaterialExt, ToonOverrides, ToonScene, ToonSceneCache,
+    ToonSource,
+};
 pub use settings::{
-    MaterialOutline, ToonBanding, ToonPipelineKey, ToonShading, ToonShadingUniform,
+    MaterialOutline, ToonAmbient, ToonBanding, ToonPipelineKey, ToonShading, ToonShadingUniform,
     ToonShadowFilter,
 };
 
@@ -162,6 +168,7 @@ impl AsBindGroup for ToonShading {
     fn bind_group_data(&self) -> Self::Data {
         ToonPipelineKey {
             hard_shadows: self.shadow_filter == ToonShadowFilter::Hard,
+            ambient: self.ambient,
             material_ao: material_ao_in_use(),
         }
     }
@@ -273,6 +280,14 @@ impl MaterialExtension for ToonShading {
             if blended || !key.bind_group_data.material_ao {
                 fragment.shader_defs.push("TOON_WITHOUT_AO".into());
             }
+            match key.bind_group_data.ambient {
+                ToonAmbient::Fixed => {}
+                ToonAmbient::Scene => fragment.shader_defs.push("TOON_SCENE_AMBIENT".into()),
+                ToonAmbient::SceneBanded => fragment.shader_defs.extend([
+                    "TOON_SCENE_AMBIENT".into(),
+                    "TOON_SCENE_AMBIENT_BANDED".into(),
+                ]),
+            }
             if key.bind_group_data.hard_shadows {
                 // Bevy's shadow lookups with its cheapest filter, whatever the view's:
                 // the same textures and comparison sampler, one sample.
@@ -299,6 +314,8 @@ impl Plugin for ToonPlugin {
         app.add_plugins((
             MaterialPlugin::<ToonMaterial>::default(),
             light::ToonLightPlugin,
+            scene::ToonScenePlugin,
+            forward::ToonForwardPlugin,
         ))
         .add_systems(
             PostUpdate,

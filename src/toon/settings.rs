@@ -28,8 +28,11 @@ pub struct ToonShading {
     /// and b*; 0 leaves it as it is.
     pub texture_levels: u32,
     /// Colour multiplied with the base colour where no light reaches: the floor below
-    /// the lowest band.
+    /// the lowest band. Used with [`ToonAmbient::Fixed`] only.
     pub shadow_color: Color,
+    /// What lights the side no light reaches: `shadow_color`, or the scene's own
+    /// ambient light (see [`ToonAmbient`]).
+    pub ambient: ToonAmbient,
     /// Colour of the hard specular highlight; black turns it off.
     pub specular_color: Color,
     /// Size of the highlight, `0..=1` (fraction of the half-vector cone).
@@ -76,11 +79,44 @@ pub enum ToonShadowFilter {
     Camera,
 }
 
+/// What lights the unlit side of a [`ToonMaterial`](super::ToonMaterial): the floor
+/// below its lowest band, where no light reaches (facing away or in shadow).
+///
+/// `Fixed` is the default because a toon look is art-directed: the shade is a colour the
+/// artist picked (a cool `shadow_color`), the same under any sky, and Bevy's default
+/// ambient (`GlobalAmbientLight`, 80 cd/m^2 of white) would draw it a flat, nearly black
+/// grey at Bevy's default exposure. A game whose ambient changes (a day/night cycle, a
+/// cave, an environment map) picks `Scene` or `SceneBanded` and lights it as its
+/// `StandardMaterial`s are lit.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub enum ToonAmbient {
+    /// The shade is `ToonShading::shadow_color` times the base colour, whatever the
+    /// scene's ambient light.
+    #[default]
+    Fixed,
+    /// The shade is lit by the scene's diffuse ambient light as `StandardMaterial`
+    /// receives it: the camera's `AmbientLight` (or `GlobalAmbientLight`), the diffuse
+    /// part of an `EnvironmentMapLight` or irradiance volume, and a mesh's `Lightmap`
+    /// (which, as in Bevy, replaces the environment's diffuse light), times the
+    /// camera's exposure. `shadow_color` is not used. Costs the environment map's one
+    /// cube-map read per pixel where the camera has one.
+    Scene,
+    /// As `Scene`, with the ambient light quantised on L* into `bands` levels (hue
+    /// kept, as `texture_levels` quantises textures; the light is clamped to 1 first):
+    /// an environment map's gradient across a surface becomes bands. One more
+    /// L*a*b* round trip per pixel.
+    SceneBanded,
+}
+
 /// What a [`ToonMaterial`](super::ToonMaterial)'s pipelines are specialised on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ToonPipelineKey {
     /// [`ToonShadowFilter::Hard`].
     pub hard_shadows: bool,
+    /// [`ToonShading::ambient`]: the scene's ambient light is only read, and compiled
+    /// in, where a material asks for it.
+    pub ambient: ToonAmbient,
     /// A camera has toon materials apply its AO (`Ssao::apply`): the material AO
     /// texture exists and is read. Without, nothing about it is compiled in.
     pub material_ao: bool,
@@ -154,6 +190,7 @@ impl Default for ToonShading {
             band_smoothness: 1.0,
             texture_levels: 0,
             shadow_color: Color::srgb(0.18, 0.18, 0.24),
+            ambient: ToonAmbient::Fixed,
             specular_color: Color::BLACK,
             specular_size: 0.1,
             rim_color: Color::BLACK,

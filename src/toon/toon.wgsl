@@ -13,7 +13,15 @@
     shadows,
     lighting,
     mesh_types::MESH_FLAGS_SHADOW_RECEIVER_BIT,
+    pbr_types::{PbrInput, STANDARD_MATERIAL_FLAGS_UNLIT_BIT},
 }
+#ifdef TOON_SCENE_AMBIENT
+#import bevy_pbr::{
+    environment_map,
+    irradiance_volume,
+    lighting::LayerLightingInput,
+}
+#endif
 #import bevy_npr_ssao::lab::quantize_linear
 #import bevy_npr_ssao::toon_bindings::toon
 
@@ -235,6 +243,50 @@ fn highlight(n: vec3<f32>, to_light: vec3<f32>, v: vec3<f32>, normal_change: f32
     return smoothstep(threshold - width, threshold + width, x) * f32(toon.specular_size > 0.0);
 }
 
+// The light of the shade, where no light reaches: `shadow_color` (ToonAmbient::Fixed)
+// or the scene's diffuse ambient light as StandardMaterial's `apply_pbr_lighting`
+// gathers it (a lightmap first, else an irradiance volume, else the environment map's
+// diffuse light; plus the view's ambient light), exposed like the lights are.
+fn shade_light(pbr_input: PbrInput, ranges: ptr<function, clustering::ClusterableObjectIndexRanges>) -> vec3<f32> {
+#ifdef TOON_SCENE_AMBIENT
+    let n = pbr_input.N;
+    var light = vec3(0.0);
+    var found_diffuse = false;
+#ifdef LIGHTMAP
+    light += pbr_input.lightmap_light;
+    found_diffuse = true;
+    let enable_ambient = view_bindings::lights.ambient_light_affects_lightmapped_meshes != 0u;
+#else
+    let enable_ambient = true;
+#endif
+#ifdef IRRADIANCE_VOLUME
+    if !found_diffuse {
+        light += irradiance_volume::irradiance_volume_light(pbr_input.world_position.xyz, n, ranges);
+        found_diffuse = true;
+    }
+#endif
+#ifdef ENVIRONMENT_MAP
+    var layer: LayerLightingInput;
+    layer.N = n;
+    layer.R = reflect(-pbr_input.V, n);
+    layer.NdotV = max(dot(n, pbr_input.V), 1e-4);
+    layer.perceptual_roughness = 1.0;
+    layer.roughness = 1.0;
+    light += environment_map::compute_radiances(layer, ranges, pbr_input.world_position.xyz, found_diffuse).irradiance;
+#endif
+    if enable_ambient {
+        light += view_bindings::lights.ambient_color.rgb;
+    }
+    light *= view_bindings::view.exposure;
+#ifdef TOON_SCENE_AMBIENT_BANDED
+    light = quantize_linear(light, toon.bands);
+#endif
+    return light;
+#else
+    return toon.shadow_color.rgb;
+#endif
+}
+
 @fragment
 fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
     var pbr_input = pbr_input_from_standard_material(in, is_front);
@@ -283,7 +335,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     }
 
     let cluster_index = clustering::view_fragment_cluster_index(in.position.xy, view_z, pbr_input.is_orthographic);
-    let ranges = clustering::unpack_clusterable_object_index_ranges(cluster_index);
+    var ranges = clustering::unpack_clusterable_object_index_ranges(cluster_index);
     // Point lights, then spot lights: contiguous in the cluster's list.
     for (var i = ranges.first_point_light_index_offset; i < ranges.first_reflection_probe_index_offset; i++) {
         let light_id = clustering::get_clusterable_object_id(i);
@@ -321,16 +373,20 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     // The AO darkens the ambient by the share of the lights that does not reach here:
     // a pixel in full sun keeps it, one in the shade of every light takes all of it.
 #ifdef TOON_WITHOUT_AO
-    let ambient = toon.shadow_color.rgb;
+    let ambient = shade_light(pbr_input, &ranges);
 #else
     let shade = 1.0 - saturate(sum.reached / max(sum.brightness, 1e-30));
-    let ambient = toon.shadow_color.rgb * mix(vec3(1.0), occlusion.ambient, shade);
+    let ambient = shade_light(pbr_input, &ranges) * mix(vec3(1.0), occlusion.ambient, shade);
 #endif
     var colour = base * (ambient + diffuse * exposure / PI);
     colour += toon.specular_color.rgb * specular * exposure / PI;
     let rim_edge = 1.0 - toon.rim_width;
     colour += toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);
     colour += pbr_input.material.emissive.rgb * exposure;
+    // Unlit, as StandardMaterial's: the base colour alone. Chosen here rather than by an
+    // early return, so every derivative above stays in uniform control flow.
+    let unlit = (pbr_input.material.flags & STANDARD_MATERIAL_FLAGS_UNLIT_BIT) != 0u;
+    colour = select(colour, pbr_input.material.base_color.rgb, unlit);
 
     var out: FragmentOutput;
     out.color = main_pass_post_lighting_processing(pbr_input, vec4(colour, pbr_input.material.base_color.a));

@@ -33,6 +33,7 @@ mod common;
 mod cost;
 mod curved;
 mod depth;
+mod entity_lines;
 mod examples;
 mod extremes;
 mod first_contact;
@@ -45,7 +46,9 @@ mod material_lines;
 mod msaa;
 mod outline;
 mod plain;
+mod post_process;
 mod reference;
+mod scene_light;
 mod ssao;
 #[path = "../../examples/common/statue_scene.rs"]
 mod statue_scene;

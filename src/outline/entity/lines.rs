@@ -1,0 +1,206 @@
+//! The per-entity lines: a fullscreen pass over the camera's colour that draws, round
+//! every marked shape in the mask, its style's line.
+
+use bevy::{
+    asset::{embedded_asset, load_embedded_asset},
+    core_pipeline::{FullscreenShader, schedule::Core3d},
+    platform::collections::HashMap,
+    prelude::*,
+    render::{
+        Render, RenderApp, RenderStartup, RenderSystems,
+        camera::ExtractedCamera,
+        diagnostic::RecordDiagnostics,
+        render_resource::{
+            binding_types::{texture_2d, uniform_buffer},
+            *,
+        },
+        renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
+        view::{ExtractedView, RetainedViewEntity, ViewTarget},
+    },
+    shader::ShaderDefVal,
+};
+
+use super::{EntityMaskViews, EntityOutline, EntityOutlines, HIDDEN_SLOT};
+use crate::NprSystems;
+use crate::fullscreen::{FullscreenPass, draw_over_view};
+use crate::prepass::PrepassKey;
+
+pub(super) struct EntityLinesPlugin;
+
+impl Plugin for EntityLinesPlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "lines.wgsl");
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .init_resource::<SpecializedRenderPipelines<EntityLinesPipeline>>()
+            .init_resource::<EntityLineStyles>()
+            .init_resource::<EntityLineViews>()
+            .add_systems(RenderStartup, init_entity_lines_pipeline)
+            .add_systems(
+                Render,
+                prepare_entity_lines.in_set(RenderSystems::PrepareBindGroups),
+            )
+            .add_systems(Core3d, entity_lines_node.in_set(NprSystems::EntityLines));
+    }
+}
+
+/// Slots a style table holds: slot 0 (no marked mesh) and the styles.
+const STYLE_SLOTS: usize = EntityOutline::MAX_STYLES + 1;
+
+/// The line styles by slot; mirrors `Styles` in `lines.wgsl`.
+#[derive(ShaderType, Clone)]
+struct EntityLineStylesUniform {
+    /// Linear colour of each slot's line (straight alpha).
+    colors: [Vec4; STYLE_SLOTS],
+    /// Width of each slot's line, four to a vector.
+    widths: [Vec4; STYLE_SLOTS / 4],
+}
+
+impl Default for EntityLineStylesUniform {
+    fn default() -> Self {
+        Self {
+            colors: [Vec4::ZERO; STYLE_SLOTS],
+            widths: [Vec4::ZERO; STYLE_SLOTS / 4],
+        }
+    }
+}
+
+/// Render world: the style table, written each frame a line is drawn.
+#[derive(Resource, Default)]
+struct EntityLineStyles(UniformBuffer<EntityLineStylesUniform>);
+
+/// Render world: each view's line pass this frame (rebuilt every frame).
+#[derive(Resource, Default)]
+struct EntityLineViews(HashMap<RetainedViewEntity, (CachedRenderPipelineId, BindGroup)>);
+
+fn lines_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_entity_lines_layout",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::FRAGMENT,
+            (
+                texture_2d(TextureSampleType::Float { filterable: false }),
+                uniform_buffer::<EntityLineStylesUniform>(false),
+            ),
+        ),
+    )
+}
+
+#[derive(Resource)]
+struct EntityLinesPipeline(FullscreenPass);
+
+fn init_entity_lines_pipeline(
+    mut commands: Commands,
+    fullscreen: Res<FullscreenShader>,
+    asset_server: Res<AssetServer>,
+) {
+    commands.insert_resource(EntityLinesPipeline(FullscreenPass::new(
+        load_embedded_asset!(asset_server.as_ref(), "lines.wgsl"),
+        &fullscreen,
+    )));
+}
+
+impl SpecializedRenderPipeline for EntityLinesPipeline {
+    /// The main texture's format, and the search radius: a constant trip count (a loop
+    /// bounded by a uniform makes lavapipe recompile the shader every frame; see
+    /// `outline/pipeline.rs`).
+    type Key = (TextureFormat, u32);
+
+    fn specialize(&self, (format, radius): Self::Key) -> RenderPipelineDescriptor {
+        self.0.descriptor(
+            "npr_entity_lines_pipeline",
+            None,
+            vec![lines_layout()],
+            PrepassKey::default(),
+            vec![
+                ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32),
+                ShaderDefVal::UInt("HIDDEN_SLOT".into(), HIDDEN_SLOT.into()),
+            ],
+            ColorTargetState {
+                format,
+                blend: Some(BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                write_mask: ColorWrites::ALL,
+            },
+        )
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn prepare_entity_lines(
+    outlines: Res<EntityOutlines>,
+    masks: Res<EntityMaskViews>,
+    mut styles: ResMut<EntityLineStyles>,
+    mut views: ResMut<EntityLineViews>,
+    targets: Query<(&ExtractedView, &ViewTarget)>,
+    mut pipelines: ResMut<SpecializedRenderPipelines<EntityLinesPipeline>>,
+    pipeline: Res<EntityLinesPipeline>,
+    pipeline_cache: Res<PipelineCache>,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
+) {
+    views.0.clear();
+    if !outlines.has_lines() || !masks.0.values().any(|mask| mask.has_lines) {
+        return;
+    }
+    let mut table = EntityLineStylesUniform::default();
+    for (index, (color, width)) in outlines.styles.iter().enumerate() {
+        let slot = index + 1;
+        table.colors[slot] = Vec4::from_array(color.to_f32_array());
+        table.widths[slot / 4][slot % 4] = *width;
+    }
+    styles.0.set(table);
+    styles.0.write_buffer(&render_device, &render_queue);
+    let Some(styles) = styles.0.binding() else {
+        return;
+    };
+    let radius = outlines.radius();
+    for (view, target) in &targets {
+        let Some(mask) = masks.0.get(&view.retained_view_entity) else {
+            continue;
+        };
+        if !mask.has_lines {
+            continue;
+        }
+        let id = pipelines.specialize(
+            &pipeline_cache,
+            &pipeline,
+            (target.main_texture_format(), radius),
+        );
+        let group = render_device.create_bind_group(
+            "npr_entity_lines_bind_group",
+            &pipeline_cache.get_bind_group_layout(&lines_layout()),
+            &BindGroupEntries::sequential((&mask.mask.default_view, styles.clone())),
+        );
+        views.0.insert(view.retained_view_entity, (id, group));
+    }
+}
+
+fn entity_lines_node(
+    view: ViewQuery<(&ExtractedCamera, &ExtractedView, &ViewTarget)>,
+    views: Res<EntityLineViews>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (camera, extracted, target) = view.into_inner();
+    let Some((id, group)) = views.0.get(&extracted.retained_view_entity) else {
+        return;
+    };
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(*id) else {
+        return;
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let span = diagnostics.time_span(ctx.command_encoder(), "npr/entity_lines");
+    // Onto the resolved image, as the camera's own lines.
+    draw_over_view(
+        &mut ctx,
+        "npr_entity_lines",
+        target.get_unsampled_color_attachment(),
+        camera.viewport.as_ref(),
+        pipeline,
+        &[(group, &[])],
+    );
+    span.end(ctx.command_encoder());
+}

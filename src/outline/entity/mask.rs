@@ -1,0 +1,570 @@
+//! The per-entity line mask: a sorted render phase of the marked meshes, drawn by
+//! Bevy's mesh pipeline (its vertex stage, so skinned and morphed meshes are at their
+//! pose) with `mask.wgsl` writing each mesh's style slot into an `R8Unorm` texture.
+
+use std::ops::Range;
+
+use bevy::{
+    asset::{embedded_asset, load_embedded_asset},
+    core_pipeline::schedule::Core3d,
+    ecs::{
+        entity::EntityHash,
+        system::{SystemParamItem, lifetimeless::SRes},
+    },
+    math::FloatOrd,
+    mesh::MeshVertexBufferLayoutRef,
+    pbr::{
+        DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags, RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup,
+        SetMeshViewBindingArrayBindGroup, ViewKeyCache,
+    },
+    platform::collections::{HashMap, HashSet},
+    prelude::*,
+    render::{
+        Extract, ExtractSchedule, Render, RenderApp, RenderDebugFlags, RenderStartup,
+        RenderSystems,
+        camera::ExtractedCamera,
+        diagnostic::RecordDiagnostics,
+        mesh::RenderMesh,
+        render_asset::RenderAssets,
+        render_phase::{
+            AddRenderCommand, CachedRenderPipelinePhaseItem, DrawFunctionId, DrawFunctions,
+            PhaseItem, PhaseItemExtraIndex, RenderCommand, RenderCommandResult, SetItemPipeline,
+            SortedPhaseItem, SortedRenderPhasePlugin, TrackedRenderPass, ViewSortedRenderPhases,
+            sort_phase_system,
+        },
+        render_resource::{
+            binding_types::{texture_depth_2d, texture_depth_2d_multisampled, uniform_buffer},
+            *,
+        },
+        renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
+        sync_world::MainEntity,
+        texture::{CachedTexture, TextureCache},
+        view::{
+            ExtractedView, RenderVisibleEntities, RetainedViewEntity, ViewDepthTexture,
+        },
+    },
+};
+use indexmap::IndexMap;
+
+use super::EntityOutlines;
+use crate::NprSystems;
+use crate::fullscreen::render_target_texture;
+
+/// The mask's slot of an `EntityOutline::Hidden` mesh; slot 0 is "no marked mesh", the
+/// line styles take `1..=MAX_STYLES`.
+pub(crate) const HIDDEN_SLOT: u8 = 255;
+/// The mask: one slot a pixel, as `slot / 255` (exact in 8 bits; WebGL2 renders into it
+/// without extensions and an integer target could not be cleared there).
+pub(crate) const MASK_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+/// The mask's own depth buffer: the nearest marked surface wins.
+const MASK_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
+
+pub(super) struct EntityMaskPlugin;
+
+impl Plugin for EntityMaskPlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "mask.wgsl");
+        app.add_plugins(SortedRenderPhasePlugin::<EntityMask3d, MeshPipeline>::new(
+            RenderDebugFlags::default(),
+        ));
+        let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+            return;
+        };
+        render_app
+            .init_resource::<SpecializedMeshPipelines<EntityMaskPipeline>>()
+            .init_resource::<DrawFunctions<EntityMask3d>>()
+            .add_render_command::<EntityMask3d, DrawEntityMask>()
+            .init_resource::<ViewSortedRenderPhases<EntityMask3d>>()
+            .init_resource::<EntityMaskViews>()
+            .init_resource::<MaskSlots>()
+            .add_systems(
+                RenderStartup,
+                init_entity_mask_pipeline.after(MeshPipelineSystems),
+            )
+            .add_systems(
+                ExtractSchedule,
+                extract_mask_phases.after(super::extract_entity_outlines),
+            )
+            .add_systems(
+                Render,
+                (
+                    queue_entity_masks.in_set(RenderSystems::QueueMeshes),
+                    sort_phase_system::<EntityMask3d>.in_set(RenderSystems::PhaseSort),
+                    prepare_entity_masks.in_set(RenderSystems::PrepareResources),
+                    prepare_mask_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                ),
+            )
+            .add_systems(Core3d, entity_mask_node.in_set(NprSystems::EntityMask));
+    }
+}
+
+/// One marked mesh in a view's mask phase.
+pub(super) struct EntityMask3d {
+    distance: FloatOrd,
+    entity: (Entity, MainEntity),
+    pipeline: CachedRenderPipelineId,
+    draw_function: DrawFunctionId,
+    batch_range: Range<u32>,
+    extra_index: PhaseItemExtraIndex,
+    indexed: bool,
+}
+
+impl PhaseItem for EntityMask3d {
+    /// One draw per mesh: each binds its own slot.
+    const AUTOMATIC_BATCHING: bool = false;
+
+    fn entity(&self) -> Entity {
+        self.entity.0
+    }
+
+    fn main_entity(&self) -> MainEntity {
+        self.entity.1
+    }
+
+    fn draw_function(&self) -> DrawFunctionId {
+        self.draw_function
+    }
+
+    fn batch_range(&self) -> &Range<u32> {
+        &self.batch_range
+    }
+
+    fn batch_range_mut(&mut self) -> &mut Range<u32> {
+        &mut self.batch_range
+    }
+
+    fn extra_index(&self) -> PhaseItemExtraIndex {
+        self.extra_index.clone()
+    }
+
+    fn batch_range_and_extra_index_mut(&mut self) -> (&mut Range<u32>, &mut PhaseItemExtraIndex) {
+        (&mut self.batch_range, &mut self.extra_index)
+    }
+}
+
+impl SortedPhaseItem for EntityMask3d {
+    type SortKey = FloatOrd;
+
+    /// Unordered: the mask's own depth test picks the nearest mesh.
+    fn sort_key(&self) -> FloatOrd {
+        self.distance
+    }
+
+    /// Set when queued (every frame: the items are transient).
+    fn recalculate_sort_keys(
+        _items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>,
+        _view: &ExtractedView,
+    ) {
+    }
+
+    fn indexed(&self) -> bool {
+        self.indexed
+    }
+}
+
+impl CachedRenderPipelinePhaseItem for EntityMask3d {
+    fn cached_pipeline(&self) -> CachedRenderPipelineId {
+        self.pipeline
+    }
+}
+
+type DrawEntityMask = (
+    SetItemPipeline,
+    SetMeshViewBindGroup<0>,
+    SetMeshViewBindingArrayBindGroup<1>,
+    SetMeshBindGroup<2>,
+    SetMaskSlotBindGroup<3>,
+    DrawMesh,
+);
+
+/// Group 3 of the mask pipelines: the mesh's slot (a dynamic offset per slot) and the
+/// view's depth, single- or multisampled.
+fn slot_layout(multisampled: bool) -> BindGroupLayoutDescriptor {
+    let depth = if multisampled {
+        texture_depth_2d_multisampled()
+    } else {
+        texture_depth_2d()
+    };
+    BindGroupLayoutDescriptor::new(
+        "npr_entity_mask_slot_layout",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::FRAGMENT,
+            (uniform_buffer::<MaskSlotUniform>(true), depth),
+        ),
+    )
+}
+
+#[derive(Resource)]
+pub(super) struct EntityMaskPipeline {
+    mesh_pipeline: MeshPipeline,
+    shader: Handle<Shader>,
+}
+
+fn init_entity_mask_pipeline(
+    mut commands: Commands,
+    mesh_pipeline: Res<MeshPipeline>,
+    asset_server: Res<AssetServer>,
+) {
+    commands.insert_resource(EntityMaskPipeline {
+        mesh_pipeline: mesh_pipeline.clone(),
+        shader: load_embedded_asset!(asset_server.as_ref(), "mask.wgsl"),
+    });
+}
+
+/// What a mask pipeline is specialised on.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) struct EntityMaskKey {
+    /// The view's and mesh's key, as Bevy's main pass would draw the mesh: the mesh
+    /// bind group `SetMeshBindGroup` binds must match it.
+    mesh: MeshPipelineKey,
+    x_ray: bool,
+}
+
+impl SpecializedMeshPipeline for EntityMaskPipeline {
+    type Key = EntityMaskKey;
+
+    fn specialize(
+        &self,
+        key: EntityMaskKey,
+        layout: &MeshVertexBufferLayoutRef,
+    ) -> Result<RenderPipelineDescriptor, SpecializedMeshPipelineError> {
+        let mut descriptor = self.mesh_pipeline.specialize(key.mesh, layout)?;
+        descriptor.label = Some("npr_entity_mask".into());
+        let multisampled = key.mesh.msaa_samples() > 1;
+        descriptor.layout.push(slot_layout(multisampled));
+        // Our own single-sampled attachments, whatever the view's MSAA.
+        descriptor.multisample = MultisampleState::default();
+        let fragment = descriptor
+            .fragment
+            .as_mut()
+            .expect("the mesh pipeline has a fragment stage");
+        fragment.shader = self.shader.clone();
+        fragment.entry_point = Some("fragment".into());
+        if multisampled {
+            fragment.shader_defs.push("SCENE_DEPTH_MULTISAMPLED".into());
+        }
+        if key.x_ray {
+            fragment.shader_defs.push("X_RAY".into());
+        }
+        fragment.targets = vec![Some(ColorTargetState {
+            format: MASK_FORMAT,
+            blend: None,
+            write_mask: ColorWrites::ALL,
+        })];
+        descriptor.depth_stencil = Some(DepthStencilState {
+            format: MASK_DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            // Reversed Z: nearer is greater.
+            depth_compare: Some(CompareFunction::GreaterEqual),
+            stencil: default(),
+            bias: default(),
+        });
+        Ok(descriptor)
+    }
+}
+
+/// A mesh's slot, as the mask stores it.
+#[derive(ShaderType, Clone, Copy)]
+struct MaskSlotUniform {
+    value: f32,
+}
+
+/// Render world: one uniform per slot, bound with a dynamic offset, and the offset of
+/// each slot.
+#[derive(Resource, Default)]
+struct MaskSlots {
+    buffer: DynamicUniformBuffer<MaskSlotUniform>,
+    offsets: HashMap<u8, u32>,
+}
+
+/// Render world: this frame's per-view mask state, keyed by view (rebuilt every frame,
+/// so a view that stops seeing marked meshes keeps nothing).
+#[derive(Resource, Default)]
+pub(crate) struct EntityMaskViews(pub HashMap<RetainedViewEntity, EntityMaskView>);
+
+impl EntityMaskViews {
+    /// Whether `view` draws an `EntityOutline::Hidden` mesh into its mask this frame.
+    pub fn hides_in(&self, view: RetainedViewEntity) -> bool {
+        self.0.get(&view).is_some_and(|mask| mask.has_hidden)
+    }
+}
+
+/// The mask of one view.
+pub(crate) struct EntityMaskView {
+    pub mask: CachedTexture,
+    depth: CachedTexture,
+    /// Group 3 of the mask pipelines, once the view's depth is known.
+    slot_group: Option<BindGroup>,
+    /// Whether a `Hidden` mesh is drawn into it (the camera's edge pass then reads it).
+    pub has_hidden: bool,
+    /// Whether a mesh with a line is drawn into it (the lines pass then runs).
+    pub has_lines: bool,
+}
+
+/// Every active 3D camera gets a mask phase while some entity is marked.
+fn extract_mask_phases(
+    mut phases: ResMut<ViewSortedRenderPhases<EntityMask3d>>,
+    outlines: Res<EntityOutlines>,
+    cameras: Extract<Query<(Entity, &Camera), With<Camera3d>>>,
+    mut live: Local<HashSet<RetainedViewEntity>>,
+) {
+    live.clear();
+    if !outlines.entities.is_empty() {
+        for (entity, camera) in &cameras {
+            if camera.is_active {
+                let view = RetainedViewEntity::new(entity.into(), None, 0);
+                phases.prepare_for_new_frame(view);
+                live.insert(view);
+            }
+        }
+    }
+    phases.retain(|view, _| live.contains(view));
+}
+
+#[allow(clippy::too_many_arguments)]
+fn queue_entity_masks(
+    draw_functions: Res<DrawFunctions<EntityMask3d>>,
+    mut pipelines: ResMut<SpecializedMeshPipelines<EntityMaskPipeline>>,
+    pipeline_cache: Res<PipelineCache>,
+    pipeline: Res<EntityMaskPipeline>,
+    render_meshes: Res<RenderAssets<RenderMesh>>,
+    render_mesh_instances: Res<RenderMeshInstances>,
+    mut phases: ResMut<ViewSortedRenderPhases<EntityMask3d>>,
+    views: Query<(&ExtractedView, &RenderVisibleEntities)>,
+    view_key_cache: Res<ViewKeyCache>,
+    outlines: Res<EntityOutlines>,
+) {
+    let draw = draw_functions.read().id::<DrawEntityMask>();
+    for (view, visible) in &views {
+        let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
+            continue;
+        };
+        let (Some(&view_key), Some(visible)) = (
+            view_key_cache.get(&view.retained_view_entity),
+            visible.get::<Mesh3d>(),
+        ) else {
+            continue;
+        };
+        for (&entity, outline) in &outlines.entities {
+            // Seen by this view: its frustum, its render layers.
+            let seen = visible
+                .entities_cpu_culling
+                .binary_search_by_key(&entity, |(_, main)| *main)
+                .is_ok()
+                || visible.entities_gpu_culling.contains_key(&entity);
+            if !seen {
+                continue;
+            }
+            let Some(instance) = render_mesh_instances.render_mesh_queue_data(entity) else {
+                continue;
+            };
+            let Some(mesh) = render_meshes.get(instance.mesh_asset_id()) else {
+                continue;
+            };
+            // The key Bevy's materials build, so that the mesh bind group matches.
+            let mut mesh_key = view_key | MeshPipelineKey::from_bits_retain(mesh.key_bits.bits());
+            if instance.lightmap_slab_index().is_some() {
+                mesh_key |= MeshPipelineKey::LIGHTMAPPED;
+            }
+            if view_key.contains(MeshPipelineKey::MOTION_VECTOR_PREPASS) {
+                let flags = instance.flags();
+                if flags.contains(RenderMeshInstanceFlags::HAS_PREVIOUS_SKIN) {
+                    mesh_key |= MeshPipelineKey::HAS_PREVIOUS_SKIN;
+                }
+                if flags.contains(RenderMeshInstanceFlags::HAS_PREVIOUS_MORPH) {
+                    mesh_key |= MeshPipelineKey::HAS_PREVIOUS_MORPH;
+                }
+            }
+            let key = EntityMaskKey {
+                mesh: mesh_key,
+                x_ray: outline.x_ray,
+            };
+            let id = match pipelines.specialize(&pipeline_cache, &pipeline, key, &mesh.layout) {
+                Ok(id) => id,
+                Err(error) => {
+                    error!("EntityOutline mask pipeline: {error}");
+                    continue;
+                }
+            };
+            phase.add_transient(EntityMask3d {
+                distance: FloatOrd(0.0),
+                entity: (Entity::PLACEHOLDER, entity),
+                pipeline: id,
+                draw_function: draw,
+                batch_range: 0..1,
+                extra_index: PhaseItemExtraIndex::None,
+                indexed: mesh.indexed(),
+            });
+        }
+    }
+}
+
+/// The mask and its depth buffer for every view whose phase has meshes, and the slot
+/// uniforms.
+#[allow(clippy::too_many_arguments)]
+fn prepare_entity_masks(
+    phases: Res<ViewSortedRenderPhases<EntityMask3d>>,
+    views: Query<(&ExtractedView, &ExtractedCamera)>,
+    outlines: Res<EntityOutlines>,
+    mut masks: ResMut<EntityMaskViews>,
+    mut slots: ResMut<MaskSlots>,
+    mut texture_cache: ResMut<TextureCache>,
+    render_device: Res<RenderDevice>,
+    render_queue: Res<RenderQueue>,
+) {
+    masks.0.clear();
+    if phases.is_empty() {
+        return;
+    }
+    for (view, camera) in &views {
+        let Some(phase) = phases.get(&view.retained_view_entity) else {
+            continue;
+        };
+        let Some(size) = camera.physical_target_size else {
+            continue;
+        };
+        if phase.items.is_empty() {
+            continue;
+        }
+        let slot_of = |item: &EntityMask3d| outlines.entities.get(&item.main_entity()).map(|o| o.slot);
+        let has_hidden = phase.items.values().any(|i| slot_of(i) == Some(HIDDEN_SLOT));
+        let has_lines = phase
+            .items
+            .values()
+            .any(|i| slot_of(i).is_some_and(|slot| slot != HIDDEN_SLOT));
+        let mut texture = |label, format| {
+            render_target_texture(&mut texture_cache, &render_device, label, size, format)
+        };
+        masks.0.insert(
+            view.retained_view_entity,
+            EntityMaskView {
+                mask: texture("npr_entity_mask", MASK_FORMAT),
+                depth: texture("npr_entity_mask_depth", MASK_DEPTH_FORMAT),
+                slot_group: None,
+                has_hidden,
+                has_lines,
+            },
+        );
+    }
+    let slots = &mut *slots;
+    slots.buffer.clear();
+    slots.offsets.clear();
+    let used = (1..=outlines.styles.len() as u8).chain([HIDDEN_SLOT]);
+    for slot in used {
+        let offset = slots.buffer.push(&MaskSlotUniform {
+            value: f32::from(slot) / 255.0,
+        });
+        slots.offsets.insert(slot, offset);
+    }
+    slots.buffer.write_buffer(&render_device, &render_queue);
+}
+
+fn prepare_mask_bind_groups(
+    mut masks: ResMut<EntityMaskViews>,
+    slots: Res<MaskSlots>,
+    views: Query<(&ExtractedView, &ViewDepthTexture)>,
+    render_device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+) {
+    let Some(slot_binding) = slots.buffer.binding() else {
+        return;
+    };
+    for (view, depth) in &views {
+        let Some(mask) = masks.0.get_mut(&view.retained_view_entity) else {
+            continue;
+        };
+        let multisampled = depth.texture.sample_count() > 1;
+        mask.slot_group = Some(render_device.create_bind_group(
+            "npr_entity_mask_slot_bind_group",
+            &pipeline_cache.get_bind_group_layout(&slot_layout(multisampled)),
+            &BindGroupEntries::sequential((slot_binding.clone(), depth.view())),
+        ));
+    }
+}
+
+/// Binds the drawn mesh's slot and the view's depth.
+struct SetMaskSlotBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetMaskSlotBindGroup<I> {
+    type Param = (SRes<EntityMaskViews>, SRes<MaskSlots>, SRes<EntityOutlines>);
+    type ViewQuery = &'static ExtractedView;
+    type ItemQuery = ();
+
+    fn render<'w>(
+        item: &P,
+        view: &'w ExtractedView,
+        _entity: Option<()>,
+        (masks, slots, outlines): SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let (masks, slots, outlines) = (masks.into_inner(), slots.into_inner(), outlines.into_inner());
+        let group = masks
+            .0
+            .get(&view.retained_view_entity)
+            .and_then(|mask| mask.slot_group.as_ref());
+        let offset = outlines
+            .entities
+            .get(&item.main_entity())
+            .and_then(|outline| slots.offsets.get(&outline.slot));
+        let (Some(group), Some(&offset)) = (group, offset) else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, group, &[offset]);
+        RenderCommandResult::Success
+    }
+}
+
+/// Draws the view's marked meshes into its mask.
+fn entity_mask_node(
+    world: &World,
+    view: ViewQuery<(&ExtractedCamera, &ExtractedView)>,
+    phases: Res<ViewSortedRenderPhases<EntityMask3d>>,
+    masks: Res<EntityMaskViews>,
+    mut ctx: RenderContext,
+) {
+    let view_entity = view.entity();
+    let (camera, extracted) = view.into_inner();
+    let (Some(phase), Some(mask)) = (
+        phases.get(&extracted.retained_view_entity),
+        masks.0.get(&extracted.retained_view_entity),
+    ) else {
+        return;
+    };
+    if mask.slot_group.is_none() {
+        return;
+    }
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let span = diagnostics.time_span(ctx.command_encoder(), "npr/entity_mask");
+    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some("npr_entity_mask"),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: &mask.mask.default_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations {
+                load: LoadOp::Clear(LinearRgba::NONE.into()),
+                store: StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(RenderPassDepthStencilAttachment {
+            view: &mask.depth.default_view,
+            depth_ops: Some(Operations {
+                load: LoadOp::Clear(0.0),
+                store: StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    if let Some(viewport) = camera.viewport.as_ref() {
+        pass.set_camera_viewport(viewport);
+    }
+    if let Err(error) = phase.render(&mut pass, world, view_entity) {
+        error!("EntityOutline mask: {error:?}");
+    }
+    drop(pass);
+    span.end(ctx.command_encoder());
+}

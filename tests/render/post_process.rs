@@ -1,0 +1,125 @@
+//! Our passes against Bevy's post-processing: with bloom, TAA (with and without
+//! `TemporalAo`), FXAA, SMAA and depth of field, a camera with `Ssao` and `Outlines`
+//! renders without a wgpu error, with its lines and its AO. The lines run after Bevy's
+//! main pass and before `EarlyPostProcess` (`NprSystems`), so each effect sees them.
+
+use bevy::{
+    anti_alias::{fxaa::Fxaa, smaa::Smaa, taa::TemporalAntiAliasing},
+    camera::{Hdr, RenderTarget},
+    core_pipeline::tonemapping::Tonemapping,
+    post_process::{bloom::Bloom, dof::DepthOfField},
+    prelude::*,
+    render::view::Msaa,
+};
+use bevy_npr_ssao::{headless::Frame, prelude::*};
+
+use crate::common::*;
+
+const SIZE: UVec2 = UVec2::new(128, 96);
+
+fn view() -> View {
+    View::new(Vec3::new(2.2, 2.0, 3.2), Vec3::new(0.0, 0.3, 0.0))
+}
+
+/// The box on the floor through a camera with `npr` (our components) and `effect`.
+/// TAA never repeats a frame bit for bit, so every render runs a fixed number of
+/// frames after the pipelines settle instead of waiting for a stable image.
+fn render(npr: bool, effect: impl FnOnce(&mut EntityWorldMut)) -> Frame {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    renderer.app_mut().add_plugins(NprPlugin);
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    spawn_box_on_plane(world, 1.0, true);
+    let mut camera = world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        view().transform(),
+        view().projection(),
+        Msaa::Off,
+        Tonemapping::None,
+    ));
+    if npr {
+        camera.insert((Ssao::high(), Outlines::default()));
+    }
+    effect(&mut camera);
+    renderer
+        .render_after(20)
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"))
+}
+
+fn luminance(p: [u8; 4]) -> f32 {
+    (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
+}
+
+/// Pixels drawn nearly black: the lines (the lit scene has none).
+fn line_pixels(frame: &Frame) -> usize {
+    frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| luminance([p[0], p[1], p[2], p[3]]) < 0.08)
+        .count()
+}
+
+/// How much darker the floor is beside the box (its contact shadow from the AO) than
+/// in the open, as a fraction of the open floor's brightness.
+fn contact_darkening(frame: &Frame) -> f32 {
+    let beside = view().project(Vec3::new(0.65, 0.0, 0.15), frame.size);
+    let open = view().project(Vec3::new(1.6, 0.0, -0.6), frame.size);
+    let brightness = |p: UVec2| mean_rgb(frame, p, 1).element_sum();
+    1.0 - brightness(beside) / brightness(open)
+}
+
+#[test]
+fn lines_and_ao_survive_bevys_post_processing() {
+    let plain = render(false, |_| {});
+    let (plain_lines, plain_contact) = (line_pixels(&plain), contact_darkening(&plain));
+    println!("plain Bevy: {plain_lines} line pixels, contact {plain_contact:.3}");
+    type Effect = fn(&mut EntityWorldMut);
+    let effects: [(&str, Effect); 7] = [
+        ("none", |_| {}),
+        ("bloom", |c| {
+            c.insert((Hdr, Bloom::NATURAL));
+        }),
+        ("taa", |c| {
+            c.insert(TemporalAntiAliasing::default());
+        }),
+        ("taa_temporal_ao", |c| {
+            c.insert((TemporalAntiAliasing::default(), TemporalAo::default()));
+        }),
+        ("fxaa", |c| {
+            c.insert(Fxaa::default());
+        }),
+        ("smaa", |c| {
+            c.insert(Smaa::default());
+        }),
+        ("depth_of_field", |c| {
+            c.insert((
+                Hdr,
+                DepthOfField {
+                    focal_distance: view().eye.distance(view().look_at),
+                    ..default()
+                },
+            ));
+        }),
+    ];
+    for (name, effect) in effects {
+        let frame = render(true, effect);
+        frame.save_png(out_path(&format!("post_process_{name}"))).unwrap();
+        let (lines, contact) = (line_pixels(&frame), contact_darkening(&frame));
+        println!("{name}: {lines} line pixels, contact {contact:.3}");
+        let warnings = take_warnings();
+        assert!(
+            !warnings.iter().any(|w| w.starts_with("ERROR")),
+            "{name}: {warnings:#?}"
+        );
+        // The box's silhouette and creases: a few hundred pixels of line at this size.
+        assert!(lines > plain_lines + 100, "{name}: only {lines} line pixels");
+        // The AO's contact shadow: beside the box the floor is darker than in plain
+        // Bevy (whose floor has no AO) by a tenth of its brightness at least.
+        assert!(
+            contact > plain_contact + 0.1,
+            "{name}: contact darkening {contact:.3} (plain {plain_contact:.3})"
+        );
+    }
+}
