@@ -88,6 +88,7 @@ class Gltf:
         return len(self.doc["materials"]) - 1
 
     def primitive(self, mesh, material, skin=None):
+        mesh.face_outwards()
         positions, normals, uvs, indices = mesh.positions, mesh.normals, mesh.uvs, mesh.indices
         attributes = {
             "POSITION": self.accessor(positions, "VEC3", target=34962, bounds=True),
@@ -256,6 +257,22 @@ class Mesh:
         self.weights.append(tuple(weights))
         return len(self.positions) - 1
 
+    def face_outwards(self):
+        """Winds every triangle counter-clockwise seen from the side its vertex normals
+        point to (glTF's front faces), whatever order the grids made."""
+        fixed = []
+        for i in range(0, len(self.indices), 3):
+            a, b, c = self.indices[i:i + 3]
+            pa, pb, pc = self.positions[a], self.positions[b], self.positions[c]
+            e1 = [pb[k] - pa[k] for k in range(3)]
+            e2 = [pc[k] - pa[k] for k in range(3)]
+            n = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0])
+            average = [self.normals[a][k] + self.normals[b][k] + self.normals[c][k] for k in range(3)]
+            if sum(n[k] * average[k] for k in range(3)) < 0:
+                b, c = c, b
+            fixed.extend((a, b, c))
+        self.indices = fixed
+
     def grid(self, rows, columns, at):
         """A (rows+1) x (columns+1) grid of vertices from `at(u, v)` -> vertex args,
         triangulated counter-clockwise seen from the normal's side."""
@@ -296,8 +313,19 @@ def lathe(profile, segments, uv_v=lambda t: t, skin=None):
         return (r * c, y, r * s), normal, (u, uv_v(t)), joints, weights
 
     m.grid(24, segments, lambda u, v: at(u, v))
-    # The grid winds counter-clockwise seen from outside when u runs this way round.
-    m.indices = [m.indices[i + k] for i in range(0, len(m.indices), 3) for k in (0, 2, 1)]
+    return m
+
+
+def disc(radius, y, segments=16):
+    """A disc facing up at height `y` (a barrel's lid)."""
+    m = Mesh()
+    centre = m.vertex((0, y, 0), (0, 1, 0), (0.5, 0.5))
+    for i in range(segments + 1):
+        angle = 2 * math.pi * i / segments
+        c, s = math.cos(angle), math.sin(angle)
+        m.vertex((radius * c, y, radius * s), (0, 1, 0), (0.5 + 0.5 * c, 0.5 + 0.5 * s))
+    for i in range(segments):
+        m.indices.extend((centre, centre + 1 + i, centre + 2 + i))
     return m
 
 
@@ -320,8 +348,6 @@ def box(size, uv_scale=1.0):
                 return p, n, (u * uv_scale, v * uv_scale)
 
             m.grid(1, 1, at)
-    # grid() winds for +a x +b = +normal; flip to counter-clockwise.
-    m.indices = [m.indices[i + k] for i in range(0, len(m.indices), 3) for k in (0, 2, 1)]
     return m
 
 
@@ -356,11 +382,16 @@ def rock(radius, seed):
         for k in range(3):
             for axis in range(3):
                 normals[m.indices[i + k]][axis] += n[axis]
-    # Where the faces cancel (the squashed poles), the sphere's own normal.
-    m.normals = [
-        tuple(c / math.sqrt(sum(x * x for x in n)) for c in n) if sum(x * x for x in n) > 1e-12 else old
-        for n, old in zip(normals, m.normals)
-    ]
+    # Where the faces cancel (the squashed poles), the sphere's own normal; and every
+    # normal outwards, whichever way the grid wound the faces.
+    def outwards(n, old, p):
+        length = math.sqrt(sum(x * x for x in n))
+        if length < 1e-6:
+            return old
+        n = tuple(c / length for c in n)
+        return n if sum(n[k] * old[k] for k in range(3)) > 0 else tuple(-c for c in n)
+
+    m.normals = [outwards(n, old, p) for n, old, p in zip(normals, m.normals, m.positions)]
     return m
 
 
@@ -466,18 +497,6 @@ def character_skin():
             )
 
         m.grid(10, 8, arm_at)
-    # The arm grids wind by side; make every triangle face its vertex normals.
-    fixed = []
-    for i in range(0, len(m.indices), 3):
-        a, b, c = (m.indices[i + k] for k in range(3))
-        pa, pb, pc = m.positions[a], m.positions[b], m.positions[c]
-        e1 = [pb[k] - pa[k] for k in range(3)]
-        e2 = [pc[k] - pa[k] for k in range(3)]
-        n = (e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0])
-        if sum(n[k] * m.normals[a][k] for k in range(3)) < 0:
-            b, c = c, b
-        fixed.extend((a, b, c))
-    m.indices = fixed
     return m
 
 
@@ -507,13 +526,15 @@ def build():
     tunic = g.material("Tunic", (1, 1, 1, 1), g.texture(tunic_texture()))
     skin_material = g.material("Skin", (0.95, 0.75, 0.6, 1))
 
-    ground = g.mesh("Ground", [g.primitive(plane(12.0, 6.0), grass)])
+    ground = g.mesh("Ground", [g.primitive(plane(30.0, 15.0), grass)])
     trunk = g.mesh("Trunk", [g.primitive(
         lathe(lambda t: (0.2 - 0.09 * t, 2.0 * t), 12, uv_v=lambda t: t * 2), bark)])
     crown = g.mesh("Crown", [g.primitive(leaf_cards(70, 0.9, (0, 2.1, 0), 11), leaves)])
     crate_mesh = g.mesh("Crate", [g.primitive(box((0.6, 0.6, 0.6)), crate)])
-    barrel_mesh = g.mesh("Barrel", [g.primitive(
-        lathe(lambda t: (0.26 + 0.05 * math.sin(math.pi * t), 0.8 * t), 16), barrel)])
+    barrel_mesh = g.mesh("Barrel", [
+        g.primitive(lathe(lambda t: (0.26 + 0.05 * math.sin(math.pi * t), 0.8 * t), 16), barrel),
+        g.primitive(disc(0.26, 0.8), barrel),
+    ])
     rock_mesh = g.mesh("Rock", [g.primitive(rock(0.45, 21), stone)])
     lantern = g.mesh("Lantern", [
         g.primitive(box((0.18, 0.26, 0.18)), glass),

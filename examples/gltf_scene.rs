@@ -31,6 +31,10 @@ struct Args {
     /// Shade with the fixed `shadow_color` instead of the scene's ambient light.
     #[arg(long)]
     fixed_ambient: bool,
+    /// Select the character: an orange `EntityOutline` line, drawn through the crates
+    /// and trees (x-ray).
+    #[arg(long)]
+    select: bool,
 }
 
 const SCENE: &str = "models/camp.glb";
@@ -46,11 +50,13 @@ fn main() {
     );
 }
 
-/// The clip to play, found when the scene has spawned.
+/// The clip to play, found when the scene has spawned, and whether the character is
+/// selected.
 #[derive(Component)]
 struct Wave {
     graph: Handle<AnimationGraph>,
     clip: AnimationNodeIndex,
+    select: bool,
 }
 
 fn build_scene(world: &mut World, target: CameraTarget, args: &Args) {
@@ -70,7 +76,14 @@ fn build_scene(world: &mut World, target: CameraTarget, args: &Args) {
     } else {
         ToonAmbient::Scene
     };
-    let mut root = world.spawn((WorldAssetRoot(scene), Wave { graph, clip }));
+    let mut root = world.spawn((
+        WorldAssetRoot(scene),
+        Wave {
+            graph,
+            clip,
+            select: args.select,
+        },
+    ));
     root.observe(start_waving);
     if !args.standard {
         // The one line: every material of the scene, toon-shaded; the glass stays PBR.
@@ -85,7 +98,7 @@ fn build_scene(world: &mut World, target: CameraTarget, args: &Args) {
 
     world.spawn((
         DirectionalLight {
-            illuminance: 4_000.0,
+            illuminance: 2_500.0,
             shadow_maps_enabled: true,
             ..default()
         },
@@ -94,6 +107,10 @@ fn build_scene(world: &mut World, target: CameraTarget, args: &Args) {
     ));
     world.spawn((
         Camera3d::default(),
+        Camera {
+            clear_color: ClearColorConfig::Custom(Color::srgb(0.55, 0.72, 0.9)),
+            ..default()
+        },
         Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
         // A cool sky light: with `ToonAmbient::Scene` it lights the shade.
         AmbientLight {
@@ -107,18 +124,30 @@ fn build_scene(world: &mut World, target: CameraTarget, args: &Args) {
     ));
 }
 
-/// Starts the clip on the scene's animation player once the scene has spawned.
+/// Starts the clip on the scene's animation player once the scene has spawned, and
+/// selects the character's meshes (`--select`).
 fn start_waving(
     ready: On<WorldInstanceReady>,
     mut commands: Commands,
     waves: Query<&Wave>,
     children: Query<&Children>,
     mut players: Query<&mut AnimationPlayer>,
+    meshes: Query<&Name, With<Mesh3d>>,
 ) {
     let Ok(wave) = waves.get(ready.entity) else {
         return;
     };
     for entity in children.iter_descendants(ready.entity) {
+        // The skinned mesh's primitives are named after it ("Character.Tunic").
+        if wave.select
+            && meshes
+                .get(entity)
+                .is_ok_and(|name| name.starts_with("Character"))
+        {
+            commands
+                .entity(entity)
+                .insert(EntityOutline::x_ray(Color::srgb(1.0, 0.55, 0.1)));
+        }
         if let Ok(mut player) = players.get_mut(entity) {
             player.play(wave.clip).repeat().pause();
             commands

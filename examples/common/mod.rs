@@ -120,6 +120,15 @@ fn advance_clock(time: Res<Time>, mut clock: ResMut<SceneClock>) {
     }
 }
 
+/// Assets from the repository's `assets/` wherever the example binary is started
+/// (Bevy looks beside the executable unless cargo started it).
+fn asset_plugin() -> AssetPlugin {
+    AssetPlugin {
+        file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
+        ..default()
+    }
+}
+
 /// A headless renderer with the plugin, the scene and its animation, for
 /// `--screenshot` and `--bench`.
 fn headless<M>(
@@ -128,7 +137,9 @@ fn headless<M>(
     update: impl IntoScheduleConfigs<bevy::ecs::system::ScheduleSystem, M>,
 ) -> HeadlessRenderer {
     let mut renderer = HeadlessRenderer::with_plugins(options.size, |plugins| {
-        plugins.disable::<bevy::winit::WinitPlugin>()
+        plugins
+            .disable::<bevy::winit::WinitPlugin>()
+            .set(asset_plugin())
     });
     renderer
         .app_mut()
@@ -219,14 +230,16 @@ pub fn run<M>(
         None => {
             let mut app = App::new();
             app.add_plugins((
-                DefaultPlugins.set(WindowPlugin {
-                    primary_window: Some(Window {
-                        title: title.into(),
-                        resolution: (options.size.x, options.size.y).into(),
+                DefaultPlugins
+                    .set(WindowPlugin {
+                        primary_window: Some(Window {
+                            title: title.into(),
+                            resolution: (options.size.x, options.size.y).into(),
+                            ..default()
+                        }),
                         ..default()
-                    }),
-                    ..default()
-                }),
+                    })
+                    .set(asset_plugin()),
                 NprPlugin,
             ));
             #[cfg(feature = "inspector")]

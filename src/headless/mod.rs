@@ -425,7 +425,10 @@ impl HeadlessRenderer {
         for handle in &awaited.0 {
             if let Some(bevy::asset::LoadState::Failed(error)) = server.get_load_state(handle.id())
             {
-                return Err(HeadlessError::AssetFailed(format!("{:?}: {error}", handle.path())));
+                return Err(HeadlessError::AssetFailed(format!(
+                    "{:?}: {error}",
+                    handle.path()
+                )));
             }
             if !server.is_loaded_with_dependencies(handle.id()) {
                 return Ok(false);

@@ -20,11 +20,11 @@ use bevy::{
     },
 };
 
+use super::entity::EntityMaskViews;
 use super::pipeline::{
     DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
     draws_directly, facing_layout, init_outline_pipeline, outline_view_layout,
 };
-use super::entity::EntityMaskViews;
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::NprSystems;
 use crate::fullscreen::{

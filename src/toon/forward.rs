@@ -11,11 +11,8 @@
 //! screen-space reflections.
 
 use bevy::{
-    asset::AssetEventSystems,
-    material::OpaqueRendererMethod,
-    pbr::DefaultOpaqueRendererMethod,
-    prelude::*,
-    reflect::tuple_struct::TupleStruct,
+    asset::AssetEventSystems, material::OpaqueRendererMethod, pbr::DefaultOpaqueRendererMethod,
+    prelude::*, reflect::tuple_struct::TupleStruct,
 };
 
 use super::ToonMaterial;
@@ -26,10 +23,7 @@ impl Plugin for ToonForwardPlugin {
     fn build(&self, app: &mut App) {
         // Before the asset events go out, so a material added this frame is extracted
         // forward on its first frame.
-        app.add_systems(
-            PostUpdate,
-            draw_toon_forward.before(AssetEventSystems),
-        );
+        app.add_systems(PostUpdate, draw_toon_forward.before(AssetEventSystems));
     }
 }
 
@@ -51,7 +45,11 @@ fn draw_toon_forward(
 ) {
     // The resource keeps its method private; reflection reads it.
     let default = default
-        .and_then(|d| d.field(0)?.try_downcast_ref::<OpaqueRendererMethod>().copied())
+        .and_then(|d| {
+            d.field(0)?
+                .try_downcast_ref::<OpaqueRendererMethod>()
+                .copied()
+        })
         .unwrap_or(OpaqueRendererMethod::Forward);
     let deferred: Vec<_> = materials
         .iter()

@@ -254,6 +254,8 @@ type ChangedMeshes<'w, 's> = (
     >,
     Query<'w, 's, Entity, Changed<ToonScene>>,
     RemovedComponents<'w, 's, ToonScene>,
+    // A mesh taken out of its parent (and so, perhaps, out of its scene).
+    RemovedComponents<'w, 's, ChildOf>,
     MessageReader<'w, 's, AssetEvent<StandardMaterial>>,
 );
 
@@ -261,10 +263,10 @@ type ChangedMeshes<'w, 's> = (
 /// that left one, and updates toon copies whose source material changed. Exclusive:
 /// a glTF material's name is read through reflection, which needs the whole world.
 fn convert_toon_scenes(world: &mut World, changes: &mut SystemState<ChangedMeshes>) {
-    let Ok((meshes, scenes, mut removed, mut events)) = changes.get_mut(world) else {
+    let Ok((meshes, scenes, mut removed, mut orphaned, mut events)) = changes.get_mut(world) else {
         return;
     };
-    let mut candidates: EntityHashSet = meshes.iter().collect();
+    let mut candidates: EntityHashSet = meshes.iter().chain(orphaned.read()).collect();
     let roots: Vec<Entity> = scenes.iter().chain(removed.read()).collect();
     let modified: Vec<AssetId<StandardMaterial>> = events
         .read()
@@ -320,7 +322,11 @@ fn scene_of(world: &World, entity: Entity) -> Option<&ToonScene> {
 }
 
 /// A changed source material's toon copies take its new fields.
-fn update_copies(world: &mut World, cache: &ToonSceneCache, modified: &[AssetId<StandardMaterial>]) {
+fn update_copies(
+    world: &mut World,
+    cache: &ToonSceneCache,
+    modified: &[AssetId<StandardMaterial>],
+) {
     world.resource_scope(|world, mut toon: Mut<Assets<ToonMaterial>>| {
         let standard = world.resource::<Assets<StandardMaterial>>();
         for source in modified {
@@ -338,12 +344,7 @@ fn update_copies(world: &mut World, cache: &ToonSceneCache, modified: &[AssetId<
 }
 
 /// Gives `entity` the material its scene chooses for it (or its own back).
-fn convert(
-    world: &mut World,
-    entity: Entity,
-    cache: &mut ToonSceneCache,
-    names: &GltfNameReader,
-) {
+fn convert(world: &mut World, entity: Entity, cache: &mut ToonSceneCache, names: &GltfNameReader) {
     let Ok(entity_ref) = world.get_entity(entity) else {
         return;
     };
@@ -400,6 +401,9 @@ fn convert(
     }
 }
 
+/// The type path of Bevy's `GltfMaterialName` (checked against the type in the tests).
+const GLTF_MATERIAL_NAME: &str = "bevy_gltf::assets::GltfMaterialName";
+
 /// Reads Bevy's `GltfMaterialName` (a tuple struct around a `String`) by reflection,
 /// when the app registered it.
 struct GltfNameReader(Option<ReflectComponent>);
@@ -409,7 +413,7 @@ impl GltfNameReader {
         let registry = world.get_resource::<AppTypeRegistry>().map(|r| r.read());
         Self(registry.and_then(|registry| {
             registry
-                .get_with_short_type_path("GltfMaterialName")
+                .get_with_type_path(GLTF_MATERIAL_NAME)
                 .and_then(|registration| registration.data::<ReflectComponent>().cloned())
         }))
     }
@@ -429,11 +433,12 @@ impl GltfNameReader {
 mod tests {
     use super::*;
 
-    /// Stands in for Bevy's `bevy_gltf::GltfMaterialName`, found the same way: by its
-    /// short type path in the type registry.
-    #[derive(Component, Reflect)]
-    #[reflect(Component)]
-    struct GltfMaterialName(String);
+    use bevy::{gltf::GltfMaterialName, reflect::TypePath};
+
+    #[test]
+    fn the_gltf_material_name_is_where_bevy_keeps_it() {
+        assert_eq!(GltfMaterialName::type_path(), GLTF_MATERIAL_NAME);
+    }
 
     fn app() -> App {
         let mut app = App::new();
@@ -569,7 +574,10 @@ mod tests {
         assert_eq!(app.world().resource::<ToonSceneCache>().conversions(), 3);
         let shared: Vec<_> = scene.shared.iter().map(|e| toon_of(&app, *e)).collect();
         assert!(shared[0].is_some());
-        assert!(shared.iter().all(|h| *h == shared[0]), "shared stays shared");
+        assert!(
+            shared.iter().all(|h| *h == shared[0]),
+            "shared stays shared"
+        );
         assert_eq!(toon_of(&app, scene.glass), None);
 
         let toon = app.world().resource::<Assets<ToonMaterial>>();
@@ -616,16 +624,14 @@ mod tests {
         let materials = scene_materials(&mut app);
         let scene = spawn_scene(&mut app, &materials);
         // The rule keeps alpha-masked materials standard; names come first (glass).
-        app.world_mut()
-            .entity_mut(scene.root)
-            .insert(
-                ToonScene::new(ToonShading::default())
-                    .with_material("Glass", ToonChoice::Toon(ToonShading::default()))
-                    .with_rule(|source| {
-                        matches!(source.material.alpha_mode, AlphaMode::Mask(_))
-                            .then_some(ToonChoice::Standard)
-                    }),
-            );
+        app.world_mut().entity_mut(scene.root).insert(
+            ToonScene::new(ToonShading::default())
+                .with_material("Glass", ToonChoice::Toon(ToonShading::default()))
+                .with_rule(|source| {
+                    matches!(source.material.alpha_mode, AlphaMode::Mask(_))
+                        .then_some(ToonChoice::Standard)
+                }),
+        );
         app.update();
         assert_eq!(toon_of(&app, scene.leaves), None);
         assert!(toon_of(&app, scene.glass).is_some());

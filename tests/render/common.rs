@@ -155,13 +155,32 @@ pub fn render_floats(
     )
 }
 
-fn render_on(
-    mut renderer: HeadlessRenderer,
+/// Like [`render_scene`] with the plugin, for a scene whose frames never repeat bit for
+/// bit (TAA's jitter, SSR's noise): captured `frames` frames after the pipelines
+/// settle rather than once the image is stable.
+pub fn render_scene_after(
+    size: UVec2,
+    view: View,
+    frames: u32,
+    scene: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(size);
+    spawn_view(&mut renderer, true, view, scene, camera_extra);
+    renderer
+        .render_after(frames)
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"))
+}
+
+/// The plugin (when `npr`), the scene and a camera on the renderer's target.
+fn spawn_view(
+    renderer: &mut HeadlessRenderer,
     npr: bool,
     view: View,
     scene: impl FnOnce(&mut World),
     camera_extra: impl FnOnce(&mut EntityWorldMut),
-) -> Frame {
+) {
     if npr {
         renderer.app_mut().add_plugins(NprPlugin);
     }
@@ -175,6 +194,16 @@ fn render_on(
         view.projection(),
     ));
     camera_extra(&mut camera);
+}
+
+fn render_on(
+    mut renderer: HeadlessRenderer,
+    npr: bool,
+    view: View,
+    scene: impl FnOnce(&mut World),
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    spawn_view(&mut renderer, npr, view, scene, camera_extra);
     renderer
         .render()
         .unwrap_or_else(|e| panic!("headless render failed: {e}"))

@@ -45,12 +45,18 @@ fn two_spheres(
                 ));
                 extra(&mut entity);
             };
-            spawn(LEFT, Box::new(|e| {
-                e.insert(left);
-            }));
-            spawn(RIGHT, Box::new(|e| {
-                e.insert(right);
-            }));
+            spawn(
+                LEFT,
+                Box::new(|e| {
+                    e.insert(left);
+                }),
+            );
+            spawn(
+                RIGHT,
+                Box::new(|e| {
+                    e.insert(right);
+                }),
+            );
             if wall {
                 let wall = world
                     .resource_mut::<Assets<Mesh>>()
@@ -68,6 +74,11 @@ fn two_spheres(
         },
         move |camera| {
             test_camera(camera);
+            // Bright ambient: no surface is near black but the lines.
+            camera.insert(AmbientLight {
+                brightness: 3_000.0,
+                ..default()
+            });
             camera_extra(camera);
         },
     )
@@ -90,7 +101,9 @@ fn ring(frame: &Frame, centre: Vec3) -> (usize, f32, f32) {
 /// [`ring`] of the pixels `wanted` picks.
 fn ring_of(frame: &Frame, centre: Vec3, wanted: fn([u8; 4]) -> bool) -> (usize, f32, f32) {
     let middle = view().project(centre, frame.size).as_vec2() + 0.5;
-    let edge = view().project(centre + Vec3::Y * RADIUS, frame.size).as_vec2();
+    let edge = view()
+        .project(centre + Vec3::Y * RADIUS, frame.size)
+        .as_vec2();
     let radius = (middle.y - edge.y).abs();
     let (mut count, mut outside, mut inside) = (0, 0.0f32, f32::MAX);
     for y in 0..frame.size.y {
@@ -112,14 +125,9 @@ fn ring_of(frame: &Frame, centre: Vec3, wanted: fn([u8; 4]) -> bool) -> (usize, 
 #[test]
 fn only_the_marked_sphere_gets_its_line() {
     for msaa in [Msaa::Off, Msaa::Sample4] {
-        let frame = two_spheres(
-            EntityOutline::line(GREEN),
-            (),
-            false,
-            |camera| {
-                camera.insert(msaa);
-            },
-        );
+        let frame = two_spheres(EntityOutline::line(GREEN), (), false, |camera| {
+            camera.insert(msaa);
+        });
         frame
             .save_png(out_path(&format!("entity_lines_marked_{}", msaa.samples())))
             .unwrap();
@@ -135,7 +143,10 @@ fn only_the_marked_sphere_gets_its_line() {
         assert!(marked > 150, "the marked sphere's line: {marked} pixels");
         // Outside the disk (one pixel of slack for the projected radius) and no wider
         // than its width and the anti-aliased pixel beyond.
-        assert!(inside > -1.5, "the line reaches {inside:.1} px into the sphere");
+        assert!(
+            inside > -1.5,
+            "the line reaches {inside:.1} px into the sphere"
+        );
         assert!(outside < 3.0 + 1.5, "the line reaches {outside:.1} px out");
         assert!(take_warnings().is_empty());
     }
@@ -156,7 +167,10 @@ fn an_x_ray_line_shows_through_a_wall() {
     let (hidden, ..) = ring(&frame, RIGHT);
     println!("behind a wall: x-ray {x_ray} green pixels, not x-ray {hidden}");
     assert!(x_ray > 150, "the x-ray line: {x_ray} pixels");
-    assert_eq!(hidden, 0, "a line that is not x-ray showed through the wall");
+    assert_eq!(
+        hidden, 0,
+        "a line that is not x-ray showed through the wall"
+    );
 }
 
 /// A marked sphere that is hidden, or on a render layer the camera does not see, gets
@@ -171,7 +185,11 @@ fn hidden_entities_and_other_layers_get_no_line() {
     );
     let (left, ..) = ring(&frame, LEFT);
     let (right, ..) = ring(&frame, RIGHT);
-    assert_eq!((left, right), (0, 0), "lines of entities the camera does not see");
+    assert_eq!(
+        (left, right),
+        (0, 0),
+        "lines of entities the camera does not see"
+    );
 }
 
 /// `EntityOutline::Hidden` takes the camera's `Outlines` off one entity: of two
@@ -185,6 +203,9 @@ fn a_hidden_entity_gets_none_of_the_cameras_lines() {
     let (hidden, ..) = ring_of(&frame, LEFT, is_black);
     let (drawn, ..) = ring_of(&frame, RIGHT, is_black);
     println!("camera lines: hidden entity {hidden} black pixels, the other {drawn}");
-    assert!(drawn > 100, "the unmarked sphere's silhouette: {drawn} pixels");
+    assert!(
+        drawn > 100,
+        "the unmarked sphere's silhouette: {drawn} pixels"
+    );
     assert_eq!(hidden, 0, "the hidden sphere kept the camera's lines");
 }

@@ -5,7 +5,7 @@
 
 use bevy::{
     anti_alias::{fxaa::Fxaa, smaa::Smaa, taa::TemporalAntiAliasing},
-    camera::{Hdr, RenderTarget},
+    camera::Hdr,
     core_pipeline::tonemapping::Tonemapping,
     post_process::{bloom::Bloom, dof::DepthOfField},
     prelude::*,
@@ -25,40 +25,46 @@ fn view() -> View {
 /// TAA never repeats a frame bit for bit, so every render runs a fixed number of
 /// frames after the pipelines settle instead of waiting for a stable image.
 fn render(npr: bool, effect: impl FnOnce(&mut EntityWorldMut)) -> Frame {
-    let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    renderer.app_mut().add_plugins(NprPlugin);
-    let target = renderer.target();
-    let world = renderer.app_mut().world_mut();
-    spawn_box_on_plane(world, 1.0, true);
-    let mut camera = world.spawn((
-        Camera3d::default(),
-        RenderTarget::Image(target.into()),
-        view().transform(),
-        view().projection(),
-        Msaa::Off,
-        Tonemapping::None,
-    ));
-    if npr {
-        camera.insert((Ssao::high(), Outlines::default()));
-    }
-    effect(&mut camera);
-    renderer
-        .render_after(20)
-        .unwrap_or_else(|e| panic!("headless render failed: {e}"))
+    render_scene_after(
+        SIZE,
+        view(),
+        20,
+        |world| spawn_box_on_plane(world, 1.0, true),
+        |camera| {
+            camera.insert((Msaa::Off, Tonemapping::None));
+            if npr {
+                camera.insert((Ssao::high(), Outlines::default()));
+            }
+            effect(camera);
+        },
+    )
 }
 
 fn luminance(p: [u8; 4]) -> f32 {
     (0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32) / 255.0
 }
 
-/// Pixels drawn nearly black: the lines (the lit scene has none).
+/// Pixels less than half as bright as the brightest within 2 pixels: sharp dark
+/// lines. Bloom and depth of field lighten and soften our black lines, but keep them
+/// well below the surfaces beside them; the AO's gradients are too smooth to count.
 fn line_pixels(frame: &Frame) -> usize {
-    frame
-        .rgba
-        .chunks_exact(4)
-        .filter(|p| luminance([p[0], p[1], p[2], p[3]]) < 0.08)
-        .count()
+    let brightness = |x: u32, y: u32| {
+        let p = frame.pixel(x, y);
+        luminance([p[0], p[1], p[2], p[3]])
+    };
+    let mut count = 0;
+    for y in 2..frame.size.y - 2 {
+        for x in 2..frame.size.x - 2 {
+            let brightest = (y - 2..=y + 2)
+                .flat_map(|v| (x - 2..=x + 2).map(move |u| (u, v)))
+                .map(|(u, v)| brightness(u, v))
+                .fold(0.0, f32::max);
+            if brightness(x, y) < 0.5 * brightest {
+                count += 1;
+            }
+        }
+    }
+    count
 }
 
 /// How much darker the floor is beside the box (its contact shadow from the AO) than
@@ -105,7 +111,9 @@ fn lines_and_ao_survive_bevys_post_processing() {
     ];
     for (name, effect) in effects {
         let frame = render(true, effect);
-        frame.save_png(out_path(&format!("post_process_{name}"))).unwrap();
+        frame
+            .save_png(out_path(&format!("post_process_{name}")))
+            .unwrap();
         let (lines, contact) = (line_pixels(&frame), contact_darkening(&frame));
         println!("{name}: {lines} line pixels, contact {contact:.3}");
         let warnings = take_warnings();
@@ -114,7 +122,10 @@ fn lines_and_ao_survive_bevys_post_processing() {
             "{name}: {warnings:#?}"
         );
         // The box's silhouette and creases: a few hundred pixels of line at this size.
-        assert!(lines > plain_lines + 100, "{name}: only {lines} line pixels");
+        assert!(
+            lines > plain_lines + 100,
+            "{name}: only {lines} line pixels"
+        );
         // The AO's contact shadow: beside the box the floor is darker than in plain
         // Bevy (whose floor has no AO) by a tenth of its brightness at least.
         assert!(

@@ -97,7 +97,10 @@ fn ambient_light_lights_the_shade_in_scene_mode_only() {
                 );
             }
             _ => {
-                assert!((ratio - 1.0).abs() < 0.01, "fixed ambient moved: {ratio:.3}x");
+                assert!(
+                    (ratio - 1.0).abs() < 0.01,
+                    "fixed ambient moved: {ratio:.3}x"
+                );
                 let expected = GREY * ToonShading::default().shadow_color.to_linear().red;
                 assert!(
                     (single.x - expected).abs() < 0.04 * expected,
@@ -113,7 +116,11 @@ fn ambient_light_lights_the_shade_in_scene_mode_only() {
 /// `SceneBanded` mode; `Fixed` keeps the grey-blue `shadow_color`.
 #[test]
 fn an_environment_maps_colour_reaches_the_shade() {
-    for mode in [ToonAmbient::Scene, ToonAmbient::SceneBanded, ToonAmbient::Fixed] {
+    for mode in [
+        ToonAmbient::Scene,
+        ToonAmbient::SceneBanded,
+        ToonAmbient::Fixed,
+    ] {
         let frame = shaded_sphere(scene_shading(mode), |camera| {
             let map = camera.world_scope(|world| {
                 EnvironmentMapLight::solid_color(
@@ -160,7 +167,9 @@ fn unlit_toon_material_draws_its_base_colour() {
             View::new(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO),
             true,
             move |world| {
-                let cube = world.resource_mut::<Assets<Mesh>>().add(Cuboid::from_length(1.2));
+                let cube = world
+                    .resource_mut::<Assets<Mesh>>()
+                    .add(Cuboid::from_length(1.2));
                 world.spawn((
                     DirectionalLight::default(),
                     Transform::from_xyz(1.0, 2.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
@@ -178,7 +187,9 @@ fn unlit_toon_material_draws_its_base_colour() {
                     mesh.insert(MeshMaterial3d(material));
                 } else {
                     let material = mesh.world_scope(|world| {
-                        world.resource_mut::<Assets<StandardMaterial>>().add(standard)
+                        world
+                            .resource_mut::<Assets<StandardMaterial>>()
+                            .add(standard)
                     });
                     mesh.insert(MeshMaterial3d(material));
                 }
@@ -187,7 +198,11 @@ fn unlit_toon_material_draws_its_base_colour() {
         )
     });
     let difference = max_difference(&toon_frame, &standard_frame);
-    let covered = toon_frame.rgba.chunks_exact(4).filter(|p| !is_background(p)).count();
+    let covered = toon_frame
+        .rgba
+        .chunks_exact(4)
+        .filter(|p| !is_background(p))
+        .count();
     println!("unlit toon vs standard: {difference}/255 over {covered} pixels");
     assert!(covered > 500, "the cube is drawn ({covered} pixels)");
     assert!(difference <= 1, "unlit toon differs by {difference}/255");
@@ -203,10 +218,11 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
     let mut floors = Vec::new();
     for ssr in [false, true] {
         let view = View::new(Vec3::new(0.0, 0.3, 4.0), Vec3::ZERO);
-        let frame = render_scene(
+        // SSR's noise changes every frame: a fixed number of frames, not a stable image.
+        let frame = render_scene_after(
             SIZE,
             view,
-            true,
+            20,
             |world| {
                 world.insert_resource(DefaultOpaqueRendererMethod::deferred());
                 let sphere = world
@@ -217,14 +233,16 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
                 let floor = world
                     .resource_mut::<Assets<Mesh>>()
                     .add(Plane3d::default().mesh().size(6.0, 6.0));
-                let mirror = world
-                    .resource_mut::<Assets<StandardMaterial>>()
-                    .add(StandardMaterial {
-                        base_color: Color::srgb(0.2, 0.2, 0.2),
-                        metallic: 1.0,
-                        perceptual_roughness: 0.05,
-                        ..default()
-                    });
+                let mirror =
+                    world
+                        .resource_mut::<Assets<StandardMaterial>>()
+                        .add(StandardMaterial {
+                            base_color: Color::srgb(0.2, 0.2, 0.2),
+                            metallic: 1.0,
+                            // Inside SSR's default roughness range (0.12..0.55).
+                            perceptual_roughness: 0.2,
+                            ..default()
+                        });
                 world.spawn((
                     Mesh3d(floor),
                     MeshMaterial3d(mirror),
@@ -240,7 +258,12 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
             },
             move |camera| {
                 test_camera(camera);
-                camera.insert((DepthPrepass, DeferredPrepass, Ssao::high(), Outlines::default()));
+                camera.insert((
+                    DepthPrepass,
+                    DeferredPrepass,
+                    Ssao::high(),
+                    Outlines::default(),
+                ));
                 if ssr {
                     camera.insert(ScreenSpaceReflections::default());
                 }
@@ -255,21 +278,26 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
             .filter(|w| w.contains("ToonMaterial is drawn forward"))
             .count();
         assert_eq!(drawn_forward, 1, "one warning: {warnings:#?}");
-        // The sphere's rows (the floor is below them).
-        let sphere_rows = view.project(Vec3::new(0.0, 0.9, 0.0), SIZE).y
-            ..view.project(Vec3::new(0.0, -0.5, 1.0), SIZE).y;
-        let mut upper = frame.clone();
+        // The sphere's pixels only (the floor shows beside and below it).
+        let centre = view.project(Vec3::ZERO, SIZE).as_vec2();
+        let top = view.project(Vec3::Y, SIZE).as_vec2();
+        let radius = centre.distance(top) - 2.0;
+        let mut sphere = frame.clone();
         for y in 0..SIZE.y {
-            if !sphere_rows.contains(&y) {
-                for x in 0..SIZE.x {
+            for x in 0..SIZE.x {
+                if Vec2::new(x as f32, y as f32).distance(centre) > radius {
                     let i = 4 * (y * SIZE.x + x) as usize;
-                    upper.rgba[i..i + 4].copy_from_slice(&[255, 0, 255, 255]);
+                    sphere.rgba[i..i + 4].copy_from_slice(&[255, 0, 255, 255]);
                 }
             }
         }
-        let found = levels(&upper, 0..SIZE.x);
+        let found = levels(&sphere, 0..SIZE.x);
         println!("deferred, SSR {ssr}: levels {found:?}");
-        assert_eq!(found.len(), 3, "three bands under deferred (SSR {ssr}): {found:?}");
+        assert_eq!(
+            found.len(),
+            3,
+            "three bands under deferred (SSR {ssr}): {found:?}"
+        );
         floors.push(frame);
     }
     // Where the sphere is reflected in the floor, SSR changed the picture.
@@ -277,5 +305,8 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
     let reflection = view.project(Vec3::new(0.0, -1.0, 1.2), SIZE);
     let changed = max_difference_in(&floors[0], &floors[1], reflection.x - 8..reflection.x + 8);
     println!("SSR changed the floor by {changed}/255");
-    assert!(changed > 8, "SSR still reflects in the deferred floor: {changed}/255");
+    assert!(
+        changed > 8,
+        "SSR still reflects in the deferred floor: {changed}/255"
+    );
 }

@@ -14,7 +14,8 @@ use bevy::{
     math::FloatOrd,
     mesh::MeshVertexBufferLayoutRef,
     pbr::{
-        DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags, RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup,
+        DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags,
+        RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup,
         SetMeshViewBindingArrayBindGroup, ViewKeyCache,
     },
     platform::collections::{HashMap, HashSet},
@@ -39,9 +40,7 @@ use bevy::{
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
         sync_world::MainEntity,
         texture::{CachedTexture, TextureCache},
-        view::{
-            ExtractedView, RenderVisibleEntities, RetainedViewEntity, ViewDepthTexture,
-        },
+        view::{ExtractedView, RenderVisibleEntities, RetainedViewEntity, ViewDepthTexture},
     },
 };
 use indexmap::IndexMap;
@@ -426,8 +425,12 @@ fn prepare_entity_masks(
         if phase.items.is_empty() {
             continue;
         }
-        let slot_of = |item: &EntityMask3d| outlines.entities.get(&item.main_entity()).map(|o| o.slot);
-        let has_hidden = phase.items.values().any(|i| slot_of(i) == Some(HIDDEN_SLOT));
+        let slot_of =
+            |item: &EntityMask3d| outlines.entities.get(&item.main_entity()).map(|o| o.slot);
+        let has_hidden = phase
+            .items
+            .values()
+            .any(|i| slot_of(i) == Some(HIDDEN_SLOT));
         let has_lines = phase
             .items
             .values()
@@ -497,7 +500,11 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetMaskSlotBindGroup<I> 
         (masks, slots, outlines): SystemParamItem<'w, '_, Self::Param>,
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
-        let (masks, slots, outlines) = (masks.into_inner(), slots.into_inner(), outlines.into_inner());
+        let (masks, slots, outlines) = (
+            masks.into_inner(),
+            slots.into_inner(),
+            outlines.into_inner(),
+        );
         let group = masks
             .0
             .get(&view.retained_view_entity)

@@ -229,7 +229,9 @@ fn extract_entity_outlines(
                 ExtractedEntityOutline { slot, x_ray }
             }
         };
-        outlines.entities.insert(MainEntity::from(entity), extracted);
+        outlines
+            .entities
+            .insert(MainEntity::from(entity), extracted);
     }
 }
 
@@ -250,7 +252,13 @@ mod tests {
             panic!("still a line");
         };
         assert_eq!(width, EntityOutline::MAX_WIDTH);
-        assert!(color.to_linear().to_f32_array().iter().all(|c| c.is_finite()));
+        assert!(
+            color
+                .to_linear()
+                .to_f32_array()
+                .iter()
+                .all(|c| c.is_finite())
+        );
         let EntityOutline::Line { width, .. } = (EntityOutline::Line {
             color: Color::WHITE,
             width: f32::NAN,
