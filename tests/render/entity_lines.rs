@@ -148,7 +148,12 @@ fn only_the_marked_sphere_gets_its_line() {
             "the line reaches {inside:.1} px into the sphere"
         );
         assert!(outside < 3.0 + 1.5, "the line reaches {outside:.1} px out");
-        assert!(take_warnings().is_empty());
+        // Ours (Bevy names the plugins WebGL2-class limits switch off).
+        let warnings: Vec<String> = take_warnings()
+            .into_iter()
+            .filter(|w| w.contains("bevy_npr_ssao") || w.starts_with("ERROR"))
+            .collect();
+        assert!(warnings.is_empty(), "{warnings:#?}");
     }
 }
 

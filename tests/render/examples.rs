@@ -219,3 +219,40 @@ fn forest_sun_shadows_move() {
         "the sun's shadows moved on only {moved} still pixels"
     );
 }
+
+/// The glTF example: the camp toon-shaded (it differs from the same file in Bevy's PBR,
+/// `--standard`), and with `--select` an orange line round the character that the
+/// plain run does not have.
+#[test]
+fn gltf_scene_runs_and_draws() {
+    let toon = run("gltf_scene", &["--frames", "30"], "example_gltf_scene");
+    assert_not_blank("gltf_scene", &toon);
+    let standard = run(
+        "gltf_scene",
+        &["--frames", "30", "--standard"],
+        "example_gltf_scene_standard",
+    );
+    let difference = max_difference(&toon, &standard);
+    assert!(
+        difference > 40,
+        "toon and PBR differ by {difference}/255 only"
+    );
+    let selected = run(
+        "gltf_scene",
+        &["--frames", "30", "--select"],
+        "example_gltf_scene_select",
+    );
+    let orange = |frame: &Frame| {
+        frame
+            .rgba
+            .chunks_exact(4)
+            .filter(|p| p[0] > 200 && (90..190).contains(&p[1]) && p[2] < 80)
+            .count()
+    };
+    let (plain, marked) = (orange(&toon), orange(&selected));
+    println!("gltf_scene: orange pixels {plain} plain, {marked} selected");
+    assert!(
+        marked > plain + 60,
+        "the selection line: {marked} vs {plain} orange pixels"
+    );
+}

@@ -38,6 +38,7 @@ mod examples;
 mod extremes;
 mod first_contact;
 mod first_frame;
+mod gltf;
 #[cfg(feature = "inspector")]
 mod inspector;
 mod lifecycle;

@@ -12,7 +12,7 @@ const WEBGL2: &[(&str, &str)] = &[("WGPU_SETTINGS_PRIO", "webgl2")];
 
 #[test]
 fn examples_render_under_webgl2_limits() {
-    for name in ["statue", "compare", "forest"] {
+    for name in ["statue", "compare", "forest", "gltf_scene"] {
         let frame = run_with(
             name,
             &["--frames", "30"],
@@ -45,6 +45,10 @@ const PROPERTY_TESTS: &[&str] = &[
     "ao_apply::ambient_only_keeps_a_sunlit_crease_and_darkens_a_shadowed_one",
     "ao_apply::band_shift_gives_only_band_colours",
     "suggestive::a_torus_gets_suggestive_contours_and_a_plane_none",
+    "entity_lines::only_the_marked_sphere_gets_its_line",
+    "entity_lines::an_x_ray_line_shows_through_a_wall",
+    "entity_lines::a_hidden_entity_gets_none_of_the_cameras_lines",
+    "scene_light::ambient_light_lights_the_shade_in_scene_mode_only",
 ];
 
 #[test]

@@ -362,7 +362,7 @@ fn queue_entity_masks(
             };
             // The key Bevy's materials build, so that the mesh bind group matches.
             let mut mesh_key = view_key | MeshPipelineKey::from_bits_retain(mesh.key_bits.bits());
-            if instance.lightmap_slab_index().is_some() {
+            if outline.lightmapped {
                 mesh_key |= MeshPipelineKey::LIGHTMAPPED;
             }
             if view_key.contains(MeshPipelineKey::MOTION_VECTOR_PREPASS) {

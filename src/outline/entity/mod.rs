@@ -22,6 +22,7 @@ mod mask;
 
 use bevy::{
     camera::visibility::ViewVisibility,
+    pbr::Lightmap,
     platform::collections::HashMap,
     prelude::*,
     render::{
@@ -127,6 +128,9 @@ pub(crate) struct ExtractedEntityOutline {
     /// Its style's slot in the mask, or [`HIDDEN_SLOT`].
     pub slot: u8,
     pub x_ray: bool,
+    /// Whether it has a `Lightmap` (Bevy then binds its lightmapped mesh bind group;
+    /// the render world's own flag for it is unset on the CPU-building path).
+    pub lightmapped: bool,
 }
 
 /// Render world: this frame's marked, visible entities and their line styles (slot `i`
@@ -190,14 +194,16 @@ type StyleKey = [u32; 5];
 
 fn extract_entity_outlines(
     mut outlines: ResMut<EntityOutlines>,
-    entities: Extract<Query<(Entity, &EntityOutline, &ViewVisibility), With<Mesh3d>>>,
+    entities: Extract<
+        Query<(Entity, &EntityOutline, &ViewVisibility, Has<Lightmap>), With<Mesh3d>>,
+    >,
     mut warned: Local<bool>,
 ) {
     let outlines = &mut *outlines;
     outlines.entities.clear();
     outlines.styles.clear();
     let mut slots: HashMap<StyleKey, u8> = HashMap::default();
-    for (entity, outline, visibility) in &entities {
+    for (entity, outline, visibility, lightmapped) in &entities {
         if !visibility.get() {
             continue;
         }
@@ -205,6 +211,7 @@ fn extract_entity_outlines(
             EntityOutline::Hidden => ExtractedEntityOutline {
                 slot: HIDDEN_SLOT,
                 x_ray: false,
+                lightmapped,
             },
             EntityOutline::Line {
                 color,
@@ -226,7 +233,11 @@ fn extract_entity_outlines(
                     }
                     outlines.styles.len() as u8
                 });
-                ExtractedEntityOutline { slot, x_ray }
+                ExtractedEntityOutline {
+                    slot,
+                    x_ray,
+                    lightmapped,
+                }
             }
         };
         outlines
