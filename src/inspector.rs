@@ -74,16 +74,29 @@ type CameraItem<'a> = (
     Option<&'a NprDebugView>,
 );
 
+/// What the panel edits besides the cameras: lights, materials, entities and scenes.
+#[derive(bevy::ecs::system::SystemParam)]
+struct Edited<'w, 's> {
+    lights: Query<'w, 's, (Entity, Option<&'static Name>, &'static mut ToonLight)>,
+    materials: ResMut<'w, Assets<ToonMaterial>>,
+    entity_lines: Query<'w, 's, (Entity, Option<&'static Name>, &'static mut EntityOutline)>,
+    scenes: Query<'w, 's, (Entity, Option<&'static Name>, &'static mut ToonScene)>,
+}
+
 fn inspector_panel(
     mut contexts: EguiContexts,
     mut state: ResMut<NprInspector>,
     mut cameras: Query<CameraItem, With<Camera3d>>,
-    mut lights: Query<(Entity, Option<&Name>, &mut ToonLight)>,
-    mut materials: ResMut<Assets<ToonMaterial>>,
-    mut entity_lines: Query<(Entity, Option<&Name>, &mut EntityOutline)>,
+    edited: Edited,
     diagnostics: Res<DiagnosticsStore>,
     mut commands: Commands,
 ) -> Result {
+    let Edited {
+        mut lights,
+        mut materials,
+        mut entity_lines,
+        mut scenes,
+    } = edited;
     let ctx = contexts.ctx_mut()?;
     let mut changes = Vec::new();
     egui::Window::new("NPR")
@@ -158,6 +171,7 @@ fn inspector_panel(
                 toon_materials(ui, &mut materials, &mut state.ramps);
             });
             ui.collapsing("entity lines", |ui| entity_outlines(ui, &mut entity_lines));
+            ui.collapsing("toon scenes", |ui| toon_scenes(ui, &mut scenes));
         });
     for change in changes {
         match change {
@@ -262,6 +276,34 @@ fn toon_materials(
             && let Some(mut material) = materials.get_mut(id)
         {
             material.extension = toon;
+        }
+    }
+}
+
+/// Every `ToonScene`'s shading (its bands and ambient; a change converts the scene's
+/// meshes again). Written only when the panel changed it.
+fn toon_scenes(ui: &mut egui::Ui, scenes: &mut Query<(Entity, Option<&Name>, &mut ToonScene)>) {
+    if scenes.is_empty() {
+        ui.label("no ToonScene");
+    }
+    for (entity, name, mut scene) in scenes {
+        let mut shading = scene.shading.clone();
+        ui.push_id(entity, |ui| {
+            ui.label(name.map_or_else(|| format!("scene {entity}"), |n| n.to_string()));
+            ui.add(egui::Slider::new(&mut shading.bands, 1..=ToonShading::MAX_BANDS).text("bands"));
+            ui.horizontal(|ui| {
+                ui.label("ambient");
+                ui.radio_value(&mut shading.ambient, ToonAmbient::Fixed, "shadow colour");
+                ui.radio_value(&mut shading.ambient, ToonAmbient::Scene, "scene");
+                ui.radio_value(
+                    &mut shading.ambient,
+                    ToonAmbient::SceneBanded,
+                    "scene, banded",
+                );
+            });
+        });
+        if shading != scene.shading {
+            scene.shading = shading;
         }
     }
 }

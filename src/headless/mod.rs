@@ -79,7 +79,9 @@ pub enum HeadlessError {
 
 /// Assets a headless render waits for, loaded with their dependencies, before it counts
 /// a frame as settled: a glTF scene that spawns asynchronously, say. Insert it into the
-/// renderer's world; a window app ignores it.
+/// renderer's world; a window app ignores it. Only assets the `AssetServer` loads count
+/// as loaded (one made with `Assets::add` never does: the render then times out and
+/// names it).
 #[derive(Resource, Default, Clone)]
 pub struct AwaitedAssets(pub Vec<UntypedHandle>);
 
@@ -242,7 +244,7 @@ impl HeadlessRenderer {
     }
 
     fn timeout(&self, frames: u32) -> HeadlessError {
-        let pending = self
+        let mut pending: Vec<String> = self
             .app
             .get_sub_app(RenderApp)
             .and_then(|app| app.world().get_resource::<PipelineCache>())
@@ -260,6 +262,22 @@ impl HeadlessRenderer {
                     .collect()
             })
             .unwrap_or_default();
+        let world = self.app.world();
+        if let (Some(awaited), Some(server)) = (
+            world.get_resource::<AwaitedAssets>(),
+            world.get_resource::<AssetServer>(),
+        ) {
+            pending.extend(
+                awaited
+                    .0
+                    .iter()
+                    .filter(|handle| !server.is_loaded_with_dependencies(handle.id()))
+                    .map(|handle| match handle.path() {
+                        Some(path) => format!("asset {path}"),
+                        None => format!("asset {:?} (not loaded from a file)", handle.id()),
+                    }),
+            );
+        }
         HeadlessError::Timeout { frames, pending }
     }
 

@@ -111,7 +111,7 @@ fn crease(
         return vec3(0.0);
     }
     let other = local + axis;
-    let other_mark = line_mark(vec2<i32>(view.viewport.xy) + other);
+    let other_mark = line_mark(other, other_tap.x);
     if other_mark == 2u {
         return vec3(0.0);
     }
@@ -132,17 +132,47 @@ fn crease(
 }
 
 // A pixel's outline mark: its material's (`outline_mark`: 0 drawn, 1 accent, 2 hidden),
-// or hidden where the visible surface is an `EntityOutline::Hidden` mesh. The entity
-// mask (`outline/entity`) is the edge pass's group 1, bound only for views that draw
-// a hidden mesh into it (ENTITY_MASK); it is the target's size, as the prepass.
-fn line_mark(texel: vec2<i32>) -> u32 {
+// or hidden where the visible surface is an `EntityOutline::Hidden` mesh. `depth` is the
+// pixel's linear depth.
+fn line_mark(local: vec2<i32>, depth: f32) -> u32 {
 #ifdef ENTITY_MASK
-    if u32(round(textureLoad(input, texel, 0).r * 255.0)) == #{HIDDEN_SLOT}u {
+    if entity_hidden(local, depth) {
         return 2u;
     }
 #endif
-    return outline_mark(texel);
+    return outline_mark(vec2<i32>(view.viewport.xy) + local);
 }
+
+#ifdef ENTITY_MASK
+// The entity mask (`outline/entity`) is the edge pass's group 1, bound only for views
+// that draw a hidden mesh into it; it is the target's size, as the prepass.
+fn mask_slot(local: vec2<i32>) -> u32 {
+    let texel = vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
+    return u32(round(textureLoad(input, texel, 0).r * 255.0));
+}
+
+// Under MSAA the prepass is read at sample 0, up to half a pixel from the centre the
+// mask was drawn at, so an edge pixel may show a hidden mesh's surface where the mask
+// just missed it: a neighbour in the mask on the same surface (no silhouette's depth
+// jump between them) stands for it.
+fn hidden_beside(local: vec2<i32>, offset: vec2<i32>, depth: f32) -> bool {
+    let other = local + offset;
+    return inside(other) && mask_slot(other) == #{HIDDEN_SLOT}u
+        && abs(depth_at(other) - depth) < settings.edge_thresholds.x * depth;
+}
+
+fn entity_hidden(local: vec2<i32>, depth: f32) -> bool {
+    if mask_slot(local) == #{HIDDEN_SLOT}u {
+        return true;
+    }
+#ifdef MULTISAMPLED
+    return hidden_beside(local, vec2(1, 0), depth) || hidden_beside(local, vec2(-1, 0), depth)
+        || hidden_beside(local, vec2(0, 1), depth) || hidden_beside(local, vec2(0, -1), depth);
+#else
+    return false;
+#endif
+}
+#endif
 
 // Pass 1, into a viewport-sized texture: (silhouette, ridge, valley) flags. A silhouette
 // is flagged on the nearer side only and a crease on one side only, so every edge is
@@ -154,7 +184,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     let local = vec2<i32>(floor(position.xy));
     let texel = vec2<i32>(view.viewport.xy) + local;
     let centre = tap(local);
-    let mark = line_mark(texel);
+    let mark = line_mark(local, centre.x);
     if is_sky(centre.x) || mark == 2u {
         return vec4(0.0);
     }

@@ -19,6 +19,10 @@ use super::ToonMaterial;
 
 pub(crate) struct ToonForwardPlugin;
 
+/// Where toon materials are set forward (in `PostUpdate`, before the asset events).
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct ToonForwardSystems;
+
 impl Plugin for ToonForwardPlugin {
     fn build(&self, app: &mut App) {
         // Before the asset events go out, so a material added this frame is extracted

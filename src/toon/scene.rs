@@ -13,7 +13,7 @@
 use std::sync::Arc;
 
 use bevy::{
-    asset::AssetPath,
+    asset::{AssetPath, LoadState},
     ecs::{entity::EntityHashSet, system::SystemState},
     platform::collections::HashMap,
     prelude::*,
@@ -236,25 +236,27 @@ impl Plugin for ToonScenePlugin {
             .register_type::<ToonConverted>()
             .init_resource::<ToonSceneCache>()
             // After scenes spawn (Bevy's `SpawnScene` schedule runs before
-            // `PostUpdate`), so a scene is toon from its first drawn frame.
-            .add_systems(PostUpdate, convert_toon_scenes);
+            // `PostUpdate`), and before the asset events go out and toon materials are
+            // set forward under a deferred default: a scene is toon from its first
+            // drawn frame.
+            .add_systems(
+                PostUpdate,
+                convert_toon_scenes
+                    .before(super::forward::ToonForwardSystems)
+                    .before(bevy::asset::AssetEventSystems),
+            );
     }
 }
 
 /// What may need converting (or restoring) this frame.
 type ChangedMeshes<'w, 's> = (
-    Query<
-        'w,
-        's,
-        Entity,
-        (
-            Or<(With<MeshMaterial3d<StandardMaterial>>, With<ToonConverted>)>,
-            Or<(Changed<MeshMaterial3d<StandardMaterial>>, Changed<ChildOf>)>,
-        ),
-    >,
+    // A mesh given a StandardMaterial (a converted one too: that is its new source).
+    Query<'w, 's, Entity, Changed<MeshMaterial3d<StandardMaterial>>>,
+    // Anything moved, with what is under it: a glTF node carries its meshes as
+    // children, so the mesh entities themselves keep their parent.
+    Query<'w, 's, Entity, Changed<ChildOf>>,
     Query<'w, 's, Entity, Changed<ToonScene>>,
     RemovedComponents<'w, 's, ToonScene>,
-    // A mesh taken out of its parent (and so, perhaps, out of its scene).
     RemovedComponents<'w, 's, ChildOf>,
     MessageReader<'w, 's, AssetEvent<StandardMaterial>>,
 );
@@ -263,23 +265,39 @@ type ChangedMeshes<'w, 's> = (
 /// that left one, and updates toon copies whose source material changed. Exclusive:
 /// a glTF material's name is read through reflection, which needs the whole world.
 fn convert_toon_scenes(world: &mut World, changes: &mut SystemState<ChangedMeshes>) {
-    let Ok((meshes, scenes, mut removed, mut orphaned, mut events)) = changes.get_mut(world) else {
+    let Ok((meshes, moved, scenes, mut removed, mut orphaned, mut events)) = changes.get_mut(world)
+    else {
         return;
     };
-    let mut candidates: EntityHashSet = meshes.iter().chain(orphaned.read()).collect();
-    let roots: Vec<Entity> = scenes.iter().chain(removed.read()).collect();
-    let modified: Vec<AssetId<StandardMaterial>> = events
-        .read()
-        .filter_map(|event| match *event {
-            AssetEvent::Modified { id } => Some(id),
-            _ => None,
-        })
+    let mut candidates: EntityHashSet = meshes.iter().collect();
+    let roots: Vec<Entity> = (moved.iter().chain(orphaned.read()))
+        .chain(scenes.iter().chain(removed.read()))
         .collect();
+    let (mut modified, mut gone) = (Vec::new(), Vec::new());
+    for event in events.read() {
+        match *event {
+            AssetEvent::Modified { id } => modified.push(id),
+            AssetEvent::Removed { id } => gone.push(id),
+            _ => {}
+        }
+    }
     for root in roots {
         collect_meshes(world, root, &mut candidates);
     }
     world.resource_scope(|world, mut cache: Mut<ToonSceneCache>| {
-        candidates.extend(cache.waiting.drain());
+        for id in gone {
+            cache.copies.remove(&id);
+        }
+        // A mesh whose material failed to load waits no more.
+        let server = world.resource::<AssetServer>();
+        let failed = |entity: &Entity| {
+            let source = world
+                .get::<MeshMaterial3d<StandardMaterial>>(*entity)
+                .map(|m| m.id());
+            source.is_some_and(|id| matches!(server.get_load_state(id), Some(LoadState::Failed(_))))
+        };
+        let waiting: Vec<Entity> = cache.waiting.drain().filter(|e| !failed(e)).collect();
+        candidates.extend(waiting);
         if candidates.is_empty() && modified.is_empty() {
             return;
         }
@@ -336,7 +354,10 @@ fn update_copies(
             };
             for (_, id) in copies {
                 if let Some(mut copy) = toon.get_mut(*id) {
+                    // The render method stays what `forward.rs` set it to.
+                    let method = copy.base.opaque_render_method;
                     copy.base = material.clone();
+                    copy.base.opaque_render_method = method;
                 }
             }
         }
@@ -349,11 +370,12 @@ fn convert(world: &mut World, entity: Entity, cache: &mut ToonSceneCache, names:
         return;
     };
     let converted = entity_ref.get::<ToonConverted>().map(|c| c.source.clone());
-    let Some(source) = converted.clone().or_else(|| {
-        entity_ref
-            .get::<MeshMaterial3d<StandardMaterial>>()
-            .map(|m| m.0.clone())
-    }) else {
+    // A StandardMaterial the game set on a converted mesh is its new source.
+    let Some(source) = entity_ref
+        .get::<MeshMaterial3d<StandardMaterial>>()
+        .map(|m| m.0.clone())
+        .or_else(|| converted.clone())
+    else {
         return;
     };
     let choice = match scene_of(world, entity) {
@@ -375,10 +397,15 @@ fn convert(world: &mut World, entity: Entity, cache: &mut ToonSceneCache, names:
     match choice {
         ToonChoice::Standard => {
             if converted.is_some() {
-                world
-                    .entity_mut(entity)
-                    .remove::<(MeshMaterial3d<ToonMaterial>, ToonConverted)>()
-                    .insert(MeshMaterial3d(source));
+                let mut entity = world.entity_mut(entity);
+                entity.remove::<(MeshMaterial3d<ToonMaterial>, ToonConverted)>();
+                if entity
+                    .get::<MeshMaterial3d<StandardMaterial>>()
+                    .map(|m| &m.0)
+                    != Some(&source)
+                {
+                    entity.insert(MeshMaterial3d(source));
+                }
             }
         }
         ToonChoice::Toon(shading) => {
@@ -430,263 +457,5 @@ impl GltfNameReader {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    use bevy::{gltf::GltfMaterialName, reflect::TypePath};
-
-    #[test]
-    fn the_gltf_material_name_is_where_bevy_keeps_it() {
-        assert_eq!(GltfMaterialName::type_path(), GLTF_MATERIAL_NAME);
-    }
-
-    fn app() -> App {
-        let mut app = App::new();
-        app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-            .init_asset::<Image>()
-            .init_asset::<StandardMaterial>()
-            .init_asset::<ToonMaterial>()
-            .register_type::<GltfMaterialName>()
-            .add_plugins(ToonScenePlugin);
-        app
-    }
-
-    fn standard(app: &mut App, material: StandardMaterial) -> Handle<StandardMaterial> {
-        app.world_mut()
-            .resource_mut::<Assets<StandardMaterial>>()
-            .add(material)
-    }
-
-    fn toon_of(app: &App, entity: Entity) -> Option<Handle<ToonMaterial>> {
-        let entity = app.world().entity(entity);
-        assert_eq!(
-            entity.contains::<MeshMaterial3d<ToonMaterial>>(),
-            !entity.contains::<MeshMaterial3d<StandardMaterial>>(),
-            "a mesh has exactly one of the two materials"
-        );
-        entity
-            .get::<MeshMaterial3d<ToonMaterial>>()
-            .map(|m| m.0.clone())
-    }
-
-    fn toon_count(app: &App) -> usize {
-        app.world().resource::<Assets<ToonMaterial>>().len()
-    }
-
-    /// Materials of a small game scene: `shared` (textured, on three meshes, one of
-    /// them two levels down), `leaves` (alpha-masked), `sign` (unlit) and `glass`
-    /// (blended, kept standard by name).
-    struct Scene {
-        root: Entity,
-        shared: [Entity; 3],
-        leaves: Entity,
-        sign: Entity,
-        glass: Entity,
-    }
-
-    fn spawn_scene(app: &mut App, materials: &[Handle<StandardMaterial>; 4]) -> Scene {
-        let [shared, leaves, sign, glass] = materials.clone();
-        let world = app.world_mut();
-        let root = world
-            .spawn(
-                ToonScene::new(ToonShading {
-                    bands: 4,
-                    ..default()
-                })
-                .with_material("Glass", ToonChoice::Standard),
-            )
-            .id();
-        let mesh = |world: &mut World, parent: Entity, material: &Handle<StandardMaterial>| {
-            world
-                .spawn((MeshMaterial3d(material.clone()), ChildOf(parent)))
-                .id()
-        };
-        let trunk = mesh(world, root, &shared);
-        let branch = world.spawn(ChildOf(trunk)).id();
-        let deep = mesh(world, branch, &shared);
-        let shared = [trunk, mesh(world, root, &shared), deep];
-        let leaves = mesh(world, branch, &leaves);
-        let sign = mesh(world, root, &sign);
-        let glass = mesh(world, root, &glass);
-        world
-            .entity_mut(glass)
-            .insert(GltfMaterialName("Glass".into()));
-        Scene {
-            root,
-            shared,
-            leaves,
-            sign,
-            glass,
-        }
-    }
-
-    fn scene_materials(app: &mut App) -> [Handle<StandardMaterial>; 4] {
-        let texture = app
-            .world_mut()
-            .resource_mut::<Assets<Image>>()
-            .add(Image::default());
-        [
-            standard(
-                app,
-                StandardMaterial {
-                    base_color: Color::srgb(0.6, 0.4, 0.2),
-                    base_color_texture: Some(texture.clone()),
-                    normal_map_texture: Some(texture),
-                    emissive: LinearRgba::rgb(0.1, 0.0, 0.0),
-                    double_sided: true,
-                    cull_mode: None,
-                    ..default()
-                },
-            ),
-            standard(
-                app,
-                StandardMaterial {
-                    alpha_mode: AlphaMode::Mask(0.4),
-                    ..default()
-                },
-            ),
-            standard(
-                app,
-                StandardMaterial {
-                    unlit: true,
-                    ..default()
-                },
-            ),
-            standard(
-                app,
-                StandardMaterial {
-                    alpha_mode: AlphaMode::Blend,
-                    ..default()
-                },
-            ),
-        ]
-    }
-
-    #[test]
-    fn a_scene_converts_once_per_material_and_keeps_every_field() {
-        let mut app = app();
-        let materials = scene_materials(&mut app);
-        let scene = spawn_scene(&mut app, &materials);
-        app.update();
-
-        // Three toon materials for the four sources: the glass stays standard.
-        assert_eq!(toon_count(&app), 3);
-        assert_eq!(app.world().resource::<ToonSceneCache>().conversions(), 3);
-        let shared: Vec<_> = scene.shared.iter().map(|e| toon_of(&app, *e)).collect();
-        assert!(shared[0].is_some());
-        assert!(
-            shared.iter().all(|h| *h == shared[0]),
-            "shared stays shared"
-        );
-        assert_eq!(toon_of(&app, scene.glass), None);
-
-        let toon = app.world().resource::<Assets<ToonMaterial>>();
-        let standard = app.world().resource::<Assets<StandardMaterial>>();
-        let copy = toon.get(shared[0].as_ref().unwrap()).unwrap();
-        let source = standard.get(&materials[0]).unwrap();
-        assert_eq!(copy.base.base_color, source.base_color);
-        assert_eq!(copy.base.base_color_texture, source.base_color_texture);
-        assert_eq!(copy.base.normal_map_texture, source.normal_map_texture);
-        assert_eq!(copy.base.emissive, source.emissive);
-        assert!(copy.base.double_sided && copy.base.cull_mode.is_none());
-        assert_eq!(copy.extension.bands, 4);
-        let leaves = toon.get(&toon_of(&app, scene.leaves).unwrap()).unwrap();
-        assert_eq!(leaves.base.alpha_mode, AlphaMode::Mask(0.4));
-        let sign = toon.get(&toon_of(&app, scene.sign).unwrap()).unwrap();
-        assert!(sign.base.unlit);
-        let converted = app.world().get::<ToonConverted>(scene.leaves).unwrap();
-        assert_eq!(converted.source, materials[1]);
-
-        // A second instance converts nothing new.
-        let second = spawn_scene(&mut app, &materials);
-        app.update();
-        assert_eq!(toon_count(&app), 3);
-        assert_eq!(app.world().resource::<ToonSceneCache>().conversions(), 3);
-        assert_eq!(toon_of(&app, second.shared[2]), shared[0]);
-
-        // A mesh added later, deep in the scene, is converted too.
-        let late = standard_mesh_under(&mut app, scene.shared[2]);
-        app.update();
-        assert!(toon_of(&app, late).is_some());
-        assert_eq!(toon_count(&app), 4);
-    }
-
-    fn standard_mesh_under(app: &mut App, parent: Entity) -> Entity {
-        let material = standard(app, StandardMaterial::default());
-        app.world_mut()
-            .spawn((MeshMaterial3d(material), ChildOf(parent)))
-            .id()
-    }
-
-    #[test]
-    fn rules_edits_and_removal() {
-        let mut app = app();
-        let materials = scene_materials(&mut app);
-        let scene = spawn_scene(&mut app, &materials);
-        // The rule keeps alpha-masked materials standard; names come first (glass).
-        app.world_mut().entity_mut(scene.root).insert(
-            ToonScene::new(ToonShading::default())
-                .with_material("Glass", ToonChoice::Toon(ToonShading::default()))
-                .with_rule(|source| {
-                    matches!(source.material.alpha_mode, AlphaMode::Mask(_))
-                        .then_some(ToonChoice::Standard)
-                }),
-        );
-        app.update();
-        assert_eq!(toon_of(&app, scene.leaves), None);
-        assert!(toon_of(&app, scene.glass).is_some());
-
-        // Editing a source material updates its toon copy.
-        let colour = Color::srgb(0.1, 0.9, 0.1);
-        app.world_mut()
-            .resource_mut::<Assets<StandardMaterial>>()
-            .get_mut(&materials[0])
-            .unwrap()
-            .base_color = colour;
-        app.update();
-        app.update();
-        let copy = toon_of(&app, scene.shared[0]).unwrap();
-        let toon = app.world().resource::<Assets<ToonMaterial>>();
-        assert_eq!(toon.get(&copy).unwrap().base.base_color, colour);
-
-        // Moving a mesh out of the scene gives it its material back.
-        app.world_mut().entity_mut(scene.sign).remove::<ChildOf>();
-        app.update();
-        assert_eq!(toon_of(&app, scene.sign), None);
-
-        // Removing the component restores every mesh it converted.
-        app.world_mut().entity_mut(scene.root).remove::<ToonScene>();
-        app.update();
-        for entity in scene.shared {
-            assert_eq!(toon_of(&app, entity), None);
-            let material = app.world().get::<MeshMaterial3d<StandardMaterial>>(entity);
-            assert_eq!(material.map(|m| &m.0), Some(&materials[0]));
-            assert!(app.world().get::<ToonConverted>(entity).is_none());
-        }
-    }
-
-    #[test]
-    fn a_material_that_loads_later_is_converted_when_it_arrives() {
-        let mut app = app();
-        let handle = app
-            .world()
-            .resource::<Assets<StandardMaterial>>()
-            .reserve_handle();
-        let root = app
-            .world_mut()
-            .spawn(ToonScene::new(ToonShading::default()))
-            .id();
-        let mesh = app
-            .world_mut()
-            .spawn((MeshMaterial3d(handle.clone()), ChildOf(root)))
-            .id();
-        app.update();
-        assert_eq!(toon_of(&app, mesh), None);
-        app.world_mut()
-            .resource_mut::<Assets<StandardMaterial>>()
-            .insert(&handle, StandardMaterial::default())
-            .unwrap();
-        app.update();
-        assert!(toon_of(&app, mesh).is_some());
-    }
-}
+#[path = "scene_tests.rs"]
+mod tests;

@@ -100,10 +100,20 @@ fn ring(frame: &Frame, centre: Vec3) -> (usize, f32, f32) {
 
 /// [`ring`] of the pixels `wanted` picks.
 fn ring_of(frame: &Frame, centre: Vec3, wanted: fn([u8; 4]) -> bool) -> (usize, f32, f32) {
-    let middle = view().project(centre, frame.size).as_vec2() + 0.5;
-    let edge = view()
-        .project(centre + Vec3::Y * RADIUS, frame.size)
-        .as_vec2();
+    ring_in(frame, centre, UVec2::ZERO, frame.size, wanted)
+}
+
+/// [`ring_of`] for a camera drawing into the viewport at `offset` of `size` pixels.
+fn ring_in(
+    frame: &Frame,
+    centre: Vec3,
+    offset: UVec2,
+    size: UVec2,
+    wanted: fn([u8; 4]) -> bool,
+) -> (usize, f32, f32) {
+    let at = |p: Vec3| (view().project(p, size) + offset).as_vec2();
+    let middle = at(centre) + 0.5;
+    let edge = at(centre + Vec3::Y * RADIUS);
     let radius = (middle.y - edge.y).abs();
     let (mut count, mut outside, mut inside) = (0, 0.0f32, f32::MAX);
     for y in 0..frame.size.y {
@@ -141,10 +151,11 @@ fn only_the_marked_sphere_gets_its_line() {
         assert_eq!(unmarked, 0, "the unmarked sphere got a line");
         // A 3 px ring round a disk of about 15 px radius: 2 pi r w is about 280.
         assert!(marked > 150, "the marked sphere's line: {marked} pixels");
-        // Outside the disk (one pixel of slack for the projected radius) and no wider
+        // Outside the disk (one pixel of slack for the projected radius, half a pixel
+        // more under MSAA, whose resolved edge pixels blend the sphere in) and no wider
         // than its width and the anti-aliased pixel beyond.
         assert!(
-            inside > -1.5,
+            inside > -2.5,
             "the line reaches {inside:.1} px into the sphere"
         );
         assert!(outside < 3.0 + 1.5, "the line reaches {outside:.1} px out");
@@ -161,35 +172,57 @@ fn only_the_marked_sphere_gets_its_line() {
 /// x-ray shows none, nor does an unmarked one.
 #[test]
 fn an_x_ray_line_shows_through_a_wall() {
-    let frame = two_spheres(
-        EntityOutline::x_ray(GREEN),
-        EntityOutline::line(GREEN),
-        true,
-        |_| {},
-    );
-    frame.save_png(out_path("entity_lines_x_ray")).unwrap();
-    let (x_ray, ..) = ring(&frame, LEFT);
-    let (hidden, ..) = ring(&frame, RIGHT);
-    println!("behind a wall: x-ray {x_ray} green pixels, not x-ray {hidden}");
-    assert!(x_ray > 150, "the x-ray line: {x_ray} pixels");
-    assert_eq!(
-        hidden, 0,
-        "a line that is not x-ray showed through the wall"
-    );
+    for msaa in [Msaa::Off, Msaa::Sample4] {
+        let frame = two_spheres(
+            EntityOutline::x_ray(GREEN),
+            EntityOutline::line(GREEN),
+            true,
+            |camera| {
+                camera.insert(msaa);
+            },
+        );
+        frame
+            .save_png(out_path(&format!("entity_lines_x_ray_{}", msaa.samples())))
+            .unwrap();
+        let (x_ray, ..) = ring(&frame, LEFT);
+        let (hidden, ..) = ring(&frame, RIGHT);
+        println!(
+            "MSAA {}, behind a wall: x-ray {x_ray} green pixels, not x-ray {hidden}",
+            msaa.samples()
+        );
+        assert!(x_ray > 150, "the x-ray line: {x_ray} pixels");
+        assert_eq!(
+            hidden, 0,
+            "a line that is not x-ray showed through the wall"
+        );
+    }
 }
 
 /// A marked sphere that is hidden, or on a render layer the camera does not see, gets
 /// no line.
 #[test]
 fn hidden_entities_and_other_layers_get_no_line() {
-    let frame = two_spheres(
+    // The control: both spheres seen, both lined.
+    let seen = two_spheres(
+        (EntityOutline::line(GREEN), Visibility::Visible),
+        (EntityOutline::line(GREEN), RenderLayers::layer(0)),
+        false,
+        |_| {},
+    );
+    let (left, ..) = ring(&seen, LEFT);
+    let (right, ..) = ring(&seen, RIGHT);
+    assert!(
+        left > 150 && right > 150,
+        "both seen: {left} and {right} pixels"
+    );
+    let unseen = two_spheres(
         (EntityOutline::line(GREEN), Visibility::Hidden),
         (EntityOutline::line(GREEN), RenderLayers::layer(1)),
         false,
         |_| {},
     );
-    let (left, ..) = ring(&frame, LEFT);
-    let (right, ..) = ring(&frame, RIGHT);
+    let (left, ..) = ring(&unseen, LEFT);
+    let (right, ..) = ring(&unseen, RIGHT);
     assert_eq!(
         (left, right),
         (0, 0),
@@ -197,20 +230,117 @@ fn hidden_entities_and_other_layers_get_no_line() {
     );
 }
 
+fn is_blue(p: [u8; 4]) -> bool {
+    p[2] > 200 && p[0] < 60 && p[1] < 60
+}
+
+/// Two styles in one frame, each round its own sphere: a green line on the left, a
+/// blue one on the right; with the camera drawing into a viewport offset in its target
+/// (the mask is the target's size, the passes draw at the viewport's place). An
+/// `EntityOutline` on a node without a mesh lines the meshes under it.
+#[test]
+fn two_styles_in_a_viewport_and_a_marked_parent() {
+    let offset = UVec2::new(24, 16);
+    let size = UVec2::new(96, 72);
+    let frame = render_scene(
+        SIZE,
+        view(),
+        true,
+        |world| {
+            let sphere = world
+                .resource_mut::<Assets<Mesh>>()
+                .add(Sphere::new(RADIUS).mesh().ico(5).unwrap());
+            let grey = world
+                .resource_mut::<Assets<StandardMaterial>>()
+                .add(StandardMaterial::from_color(Color::srgb(0.5, 0.5, 0.5)));
+            world.spawn((
+                Mesh3d(sphere.clone()),
+                MeshMaterial3d(grey.clone()),
+                Transform::from_translation(LEFT),
+                EntityOutline::line(GREEN),
+            ));
+            // The right sphere is the child of a marked node without a mesh.
+            let node = world
+                .spawn((
+                    Transform::from_translation(RIGHT),
+                    Visibility::default(),
+                    EntityOutline::line(Color::srgb(0.0, 0.0, 1.0)),
+                ))
+                .id();
+            world.spawn((Mesh3d(sphere), MeshMaterial3d(grey), ChildOf(node)));
+            world.spawn((
+                DirectionalLight::default(),
+                Transform::from_xyz(1.0, 2.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+            ));
+        },
+        |camera| {
+            test_camera(camera);
+            camera.insert((
+                AmbientLight {
+                    brightness: 3_000.0,
+                    ..default()
+                },
+                Camera {
+                    viewport: Some(bevy::camera::Viewport {
+                        physical_position: offset,
+                        physical_size: size,
+                        ..default()
+                    }),
+                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+                    ..default()
+                },
+            ));
+        },
+    );
+    frame
+        .save_png(out_path("entity_lines_two_styles_viewport"))
+        .unwrap();
+    let (left_green, outside, inside) = ring_in(&frame, LEFT, offset, size, is_green);
+    let (left_blue, ..) = ring_in(&frame, LEFT, offset, size, is_blue);
+    let (right_blue, ..) = ring_in(&frame, RIGHT, offset, size, is_blue);
+    let (right_green, ..) = ring_in(&frame, RIGHT, offset, size, is_green);
+    println!(
+        "viewport: left {left_green} green ({inside:.1}..{outside:.1} px) / {left_blue} blue, \
+         right {right_blue} blue / {right_green} green"
+    );
+    // Rings of about 2 pi r w = 230 pixels at this viewport's scale.
+    assert!(
+        left_green > 120 && right_blue > 120,
+        "{left_green} and {right_blue}"
+    );
+    assert_eq!(
+        (left_blue, right_green),
+        (0, 0),
+        "each line in its own style"
+    );
+    assert!(
+        inside > -1.5 && outside < 4.5,
+        "the ring sits at the sphere's edge"
+    );
+}
+
 /// `EntityOutline::Hidden` takes the camera's `Outlines` off one entity: of two
 /// identical spheres only the other gets its black silhouette.
 #[test]
 fn a_hidden_entity_gets_none_of_the_cameras_lines() {
-    let frame = two_spheres(EntityOutline::Hidden, (), false, |camera| {
-        camera.insert(Outlines::default());
-    });
-    frame.save_png(out_path("entity_lines_hidden")).unwrap();
-    let (hidden, ..) = ring_of(&frame, LEFT, is_black);
-    let (drawn, ..) = ring_of(&frame, RIGHT, is_black);
-    println!("camera lines: hidden entity {hidden} black pixels, the other {drawn}");
-    assert!(
-        drawn > 100,
-        "the unmarked sphere's silhouette: {drawn} pixels"
-    );
-    assert_eq!(hidden, 0, "the hidden sphere kept the camera's lines");
+    for msaa in [Msaa::Off, Msaa::Sample4] {
+        let frame = two_spheres(EntityOutline::Hidden, (), false, |camera| {
+            camera.insert((Outlines::default(), msaa));
+        });
+        frame
+            .save_png(out_path(&format!("entity_lines_hidden_{}", msaa.samples())))
+            .unwrap();
+        let (hidden, ..) = ring_of(&frame, LEFT, is_black);
+        let (drawn, ..) = ring_of(&frame, RIGHT, is_black);
+        println!(
+            "MSAA {}, camera lines: hidden entity {hidden} black pixels, the other {drawn}",
+            msaa.samples()
+        );
+        // The silhouette of a sphere of about 15 px radius: 2 pi r, about 100 pixels.
+        assert!(
+            drawn > 80,
+            "the unmarked sphere's silhouette: {drawn} pixels"
+        );
+        assert_eq!(hidden, 0, "the hidden sphere kept the camera's lines");
+    }
 }

@@ -67,6 +67,17 @@ fn line_pixels(frame: &Frame) -> usize {
     count
 }
 
+/// Mean luminance of the 100 darkest pixels: 0 where black lines are left as drawn.
+fn darkest(frame: &Frame) -> f32 {
+    let mut values: Vec<f32> = frame
+        .rgba
+        .chunks_exact(4)
+        .map(|p| luminance([p[0], p[1], p[2], p[3]]))
+        .collect();
+    values.sort_by(f32::total_cmp);
+    values[..100].iter().sum::<f32>() / 100.0
+}
+
 /// How much darker the floor is beside the box (its contact shadow from the AO) than
 /// in the open, as a fraction of the open floor's brightness.
 fn contact_darkening(frame: &Frame) -> f32 {
@@ -133,4 +144,50 @@ fn lines_and_ao_survive_bevys_post_processing() {
             "{name}: contact darkening {contact:.3} (plain {plain_contact:.3})"
         );
     }
+}
+
+/// The effects that run after the lines process them: bloom spreads light over the
+/// black lines (their darkest pixels are no longer black), and depth of field focused
+/// just in front of the camera blurs them (far fewer sharp dark pixels than in focus).
+/// Were the lines drawn after either, they would stay black and sharp.
+#[test]
+fn bloom_and_depth_of_field_see_the_lines() {
+    let sharp = render(true, |_| {});
+    let bloomed = render(true, |c| {
+        c.insert((Hdr, Bloom::NATURAL));
+    });
+    let defocused = render(true, |c| {
+        c.insert((
+            Hdr,
+            // Focused 0.3 m away at f/0.5: the box, 3.5 m away, has a circle of
+            // confusion of about 17 px at this size (Bevy's physical camera: a 22 mm
+            // lens for the 45 degree view on its 18.66 mm sensor).
+            DepthOfField {
+                focal_distance: 0.3,
+                aperture_f_stops: 0.5,
+                ..default()
+            },
+        ));
+    });
+    defocused
+        .save_png(out_path("post_process_depth_of_field_defocused"))
+        .unwrap();
+    let (plain, bloom) = (darkest(&sharp), darkest(&bloomed));
+    let (in_focus, out_of_focus) = (line_pixels(&sharp), line_pixels(&defocused));
+    println!(
+        "darkest pixels {plain:.3} -> {bloom:.3} with bloom; line pixels {in_focus} -> \
+         {out_of_focus} out of focus"
+    );
+    // Black lines read 0; bloom lifts them by a few percent of the white floor's glow.
+    assert!(
+        plain < 0.01,
+        "the lines are black without bloom: {plain:.3}"
+    );
+    assert!(bloom > 0.02, "bloom lifts the lines: {bloom:.3}");
+    // Out of focus, the box's lines (about 200 pixels, beside the horizon's 270 that
+    // plain Bevy has too: sky against floor stays a hard edge) blur into its faces.
+    assert!(
+        out_of_focus + 150 < in_focus,
+        "depth of field blurs the lines: {out_of_focus} of {in_focus} remain"
+    );
 }

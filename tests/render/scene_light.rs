@@ -112,6 +112,33 @@ fn ambient_light_lights_the_shade_in_scene_mode_only() {
     }
 }
 
+/// The app's `GlobalAmbientLight` lights the shade as the camera's own `AmbientLight`
+/// does, where the camera has none: doubling it doubles the shade.
+#[test]
+fn global_ambient_light_lights_the_shade_too() {
+    let [single, double] = [300.0, 600.0].map(|brightness| {
+        shade(&shaded_sphere(
+            scene_shading(ToonAmbient::Scene),
+            move |camera| {
+                camera.world_scope(|world| {
+                    world.insert_resource(GlobalAmbientLight {
+                        color: Color::WHITE,
+                        brightness,
+                        ..default()
+                    });
+                });
+            },
+        ))
+    });
+    let ratio = double.x / single.x;
+    println!("global ambient: shade {single} -> {double} ({ratio:.3}x)");
+    // As above: half a byte of sRGB read-back.
+    assert!(
+        (ratio - 2.0).abs() < 0.04,
+        "doubled global ambient: {ratio:.3}x"
+    );
+}
+
 /// A red environment map (and no ambient light) turns the shade red in `Scene` and
 /// `SceneBanded` mode; `Fixed` keeps the grey-blue `shadow_color`.
 #[test]
@@ -228,8 +255,16 @@ fn toon_keeps_its_bands_under_deferred_rendering() {
                 let sphere = world
                     .resource_mut::<Assets<Mesh>>()
                     .add(Sphere::new(1.0).mesh().ico(5).unwrap());
-                let material = toon(world, Color::WHITE, crate::toon::black_floor(3));
-                world.spawn((Mesh3d(sphere), material));
+                // A StandardMaterial sphere that `ToonScene` converts: the copy is set
+                // forward as a hand-made toon material is.
+                let white = world
+                    .resource_mut::<Assets<StandardMaterial>>()
+                    .add(StandardMaterial::from_color(Color::WHITE));
+                world.spawn((
+                    Mesh3d(sphere),
+                    MeshMaterial3d(white),
+                    ToonScene::new(crate::toon::black_floor(3)),
+                ));
                 let floor = world
                     .resource_mut::<Assets<Mesh>>()
                     .add(Plane3d::default().mesh().size(6.0, 6.0));

@@ -48,6 +48,8 @@ impl Plugin for EntityLinesPlugin {
 
 /// Slots a style table holds: slot 0 (no marked mesh) and the styles.
 const STYLE_SLOTS: usize = EntityOutline::MAX_STYLES + 1;
+/// Rows of four widths the table holds.
+const STYLE_WIDTH_ROWS: usize = STYLE_SLOTS.div_ceil(4);
 
 /// The line styles by slot; mirrors `Styles` in `lines.wgsl`.
 #[derive(ShaderType, Clone)]
@@ -55,14 +57,14 @@ struct EntityLineStylesUniform {
     /// Linear colour of each slot's line (straight alpha).
     colors: [Vec4; STYLE_SLOTS],
     /// Width of each slot's line, four to a vector.
-    widths: [Vec4; STYLE_SLOTS / 4],
+    widths: [Vec4; STYLE_WIDTH_ROWS],
 }
 
 impl Default for EntityLineStylesUniform {
     fn default() -> Self {
         Self {
             colors: [Vec4::ZERO; STYLE_SLOTS],
-            widths: [Vec4::ZERO; STYLE_SLOTS / 4],
+            widths: [Vec4::ZERO; STYLE_WIDTH_ROWS],
         }
     }
 }
@@ -117,6 +119,8 @@ impl SpecializedRenderPipeline for EntityLinesPipeline {
             vec![
                 ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32),
                 ShaderDefVal::UInt("HIDDEN_SLOT".into(), HIDDEN_SLOT.into()),
+                ShaderDefVal::UInt("STYLE_SLOTS".into(), STYLE_SLOTS as u32),
+                ShaderDefVal::UInt("STYLE_WIDTH_ROWS".into(), STYLE_WIDTH_ROWS as u32),
             ],
             ColorTargetState {
                 format,

@@ -2,11 +2,12 @@
 // its style's width of it, takes the style's colour; coverage falls off over the last
 // pixel, so the line is anti-aliased at any width.
 
+// Mirrors `EntityLineStylesUniform` in lines.rs, whose sizes arrive as shader defs.
 struct Styles {
     // Slot i's line colour (linear, straight alpha); slot 0 is no marked mesh.
-    colors: array<vec4<f32>, 64>,
+    colors: array<vec4<f32>, #{STYLE_SLOTS}>,
     // Slot i's width in pixels: widths[i / 4][i % 4].
-    widths: array<vec4<f32>, 16>,
+    widths: array<vec4<f32>, #{STYLE_WIDTH_ROWS}>,
 }
 
 @group(0) @binding(0) var mask: texture_2d<f32>;

@@ -245,6 +245,9 @@ impl SpecializedMeshPipeline for EntityMaskPipeline {
         if key.x_ray {
             fragment.shader_defs.push("X_RAY".into());
         }
+        // Both sides: a double-sided mesh (leaf cards) seen from behind is the mesh too,
+        // and a closed mesh's back faces lose to its front ones in the mask's depth.
+        descriptor.primitive.cull_mode = None;
         fragment.targets = vec![Some(ColorTargetState {
             format: MASK_FORMAT,
             blend: None,
@@ -262,10 +265,11 @@ impl SpecializedMeshPipeline for EntityMaskPipeline {
     }
 }
 
-/// A mesh's slot, as the mask stores it.
+/// A mesh's slot, as the mask stores it (in `x`; a whole vector, as WebGL2's uniform
+/// blocks are laid out in 16-byte rows).
 #[derive(ShaderType, Clone, Copy)]
 struct MaskSlotUniform {
-    value: f32,
+    value: Vec4,
 }
 
 /// Render world: one uniform per slot, bound with a dynamic offset, and the offset of
@@ -332,6 +336,7 @@ fn queue_entity_masks(
     views: Query<(&ExtractedView, &RenderVisibleEntities)>,
     view_key_cache: Res<ViewKeyCache>,
     outlines: Res<EntityOutlines>,
+    mut warned: Local<(bool, bool)>,
 ) {
     let draw = draw_functions.read().id::<DrawEntityMask>();
     for (view, visible) in &views {
@@ -374,14 +379,26 @@ fn queue_entity_masks(
                     mesh_key |= MeshPipelineKey::HAS_PREVIOUS_MORPH;
                 }
             }
+            // WebGL2 cannot read the multisampled depth a line that is not x-ray is
+            // tested against: there, such a line is drawn as x-ray.
+            let unreadable_depth = cfg!(target_arch = "wasm32") && view_key.msaa_samples() > 1;
+            if unreadable_depth && !outline.x_ray && !std::mem::replace(&mut warned.0, true) {
+                warn!(
+                    "EntityOutline: WebGL2 cannot read a multisampled depth buffer, so lines                      are drawn through occluders (x-ray) on cameras with MSAA; spawn the                      camera with Msaa::Off for lines hidden where the entity is"
+                );
+            }
             let key = EntityMaskKey {
                 mesh: mesh_key,
-                x_ray: outline.x_ray,
+                x_ray: outline.x_ray || unreadable_depth,
             };
             let id = match pipelines.specialize(&pipeline_cache, &pipeline, key, &mesh.layout) {
                 Ok(id) => id,
                 Err(error) => {
-                    error!("EntityOutline mask pipeline: {error}");
+                    if !std::mem::replace(&mut warned.1, true) {
+                        error!(
+                            "EntityOutline: no mask pipeline for a mesh ({error}); its line is not drawn"
+                        );
+                    }
                     continue;
                 }
             };
@@ -455,7 +472,7 @@ fn prepare_entity_masks(
     let used = (1..=outlines.styles.len() as u8).chain([HIDDEN_SLOT]);
     for slot in used {
         let offset = slots.buffer.push(&MaskSlotUniform {
-            value: f32::from(slot) / 255.0,
+            value: Vec4::new(f32::from(slot) / 255.0, 0.0, 0.0, 0.0),
         });
         slots.offsets.insert(slot, offset);
     }

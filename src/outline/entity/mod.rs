@@ -5,9 +5,9 @@
 //! 1. **mask** (`mask.rs`): the marked meshes only, drawn by Bevy's mesh pipeline
 //!    (skinned and morphed meshes at their pose) into an `R8Unorm` texture of the
 //!    target's size, each writing its style's slot, with a depth buffer of its own so
-//!    the nearest marked surface wins. A line that is not x-ray keeps only the
-//!    fragments where the mesh is the scene's visible surface (its depth equals the
-//!    view's depth buffer there); an x-ray one keeps all.
+//!    the nearest marked surface wins. A line that is not x-ray drops the fragments a
+//!    nearer surface of the scene covers (the view's depth buffer); an x-ray one
+//!    keeps all.
 //! 2. **lines** (`lines.rs`): a fullscreen pass over the camera's colour, before
 //!    tonemapping and after the camera's own `Outlines`: every pixel outside a marked
 //!    shape within its style's width of it takes the style's colour, anti-aliased by
@@ -37,7 +37,9 @@ use crate::validation::{Fixes, Sanitize, warn_when_invalid};
 pub(crate) use mask::{EntityMaskViews, HIDDEN_SLOT};
 
 /// Lines for one mesh entity, whatever its material (`StandardMaterial` included): a
-/// selected unit, a hovered item, an interactable object. Composes with the camera's
+/// selected unit, a hovered item, an interactable object. On an entity without a mesh
+/// (a glTF scene's root, a unit's node) it applies to every mesh under it that has no
+/// `EntityOutline` of its own. Composes with the camera's
 /// [`Outlines`](super::Outlines) (drawn on top of them) and a toon material's
 /// `MaterialOutline`. Respects `Visibility` and `RenderLayers`: a camera draws the lines
 /// of the marked entities it sees. Every 3D camera draws them, with or without
@@ -61,7 +63,7 @@ pub enum EntityOutline {
         width: f32,
         /// Drawn through whatever stands in front (a unit behind a wall): the line
         /// follows the mesh's whole shape. Otherwise it follows what of the mesh is seen.
-        /// An x-ray mask is the mesh's triangles: alpha-masked holes are filled.
+        /// The line follows the mesh's triangles: alpha-masked holes are filled.
         x_ray: bool,
     },
     /// No lines on this entity: neither the camera's silhouettes and creases nor one of
@@ -192,27 +194,23 @@ fn sampleable_view_depth(
 /// Style key: the bits of the linear colour and width, so equal styles share a slot.
 type StyleKey = [u32; 5];
 
+/// A mesh the extraction may mark: whether it is visible and lightmapped.
+type MarkableMesh = (&'static ViewVisibility, Has<Lightmap>);
+
 fn extract_entity_outlines(
     mut outlines: ResMut<EntityOutlines>,
-    entities: Extract<
-        Query<(Entity, &EntityOutline, &ViewVisibility, Has<Lightmap>), With<Mesh3d>>,
-    >,
+    marked: Extract<Query<(Entity, &EntityOutline)>>,
+    meshes: Extract<Query<MarkableMesh, With<Mesh3d>>>,
+    children: Extract<Query<&Children>>,
     mut warned: Local<bool>,
 ) {
     let outlines = &mut *outlines;
     outlines.entities.clear();
     outlines.styles.clear();
     let mut slots: HashMap<StyleKey, u8> = HashMap::default();
-    for (entity, outline, visibility, lightmapped) in &entities {
-        if !visibility.get() {
-            continue;
-        }
-        let extracted = match outline.sanitized().0 {
-            EntityOutline::Hidden => ExtractedEntityOutline {
-                slot: HIDDEN_SLOT,
-                x_ray: false,
-                lightmapped,
-            },
+    for (entity, outline) in &marked {
+        let (slot, x_ray) = match outline.sanitized().0 {
+            EntityOutline::Hidden => (HIDDEN_SLOT, false),
             EntityOutline::Line {
                 color,
                 width,
@@ -233,16 +231,36 @@ fn extract_entity_outlines(
                     }
                     outlines.styles.len() as u8
                 });
-                ExtractedEntityOutline {
-                    slot,
-                    x_ray,
-                    lightmapped,
-                }
+                (slot, x_ray)
             }
         };
-        outlines
-            .entities
-            .insert(MainEntity::from(entity), extracted);
+        // The entity's own mesh, or, on an entity without one (a glTF scene's root, a
+        // unit's node), every mesh under it that has no EntityOutline of its own.
+        let mut stack = vec![entity];
+        while let Some(current) = stack.pop() {
+            if current != entity && marked.contains(current) {
+                // Marked itself: its own outline decides, for it and under it.
+                continue;
+            }
+            if let Ok((visibility, lightmapped)) = meshes.get(current) {
+                if visibility.get() {
+                    let extracted = ExtractedEntityOutline {
+                        slot,
+                        x_ray,
+                        lightmapped,
+                    };
+                    outlines
+                        .entities
+                        .insert(MainEntity::from(current), extracted);
+                }
+                if current == entity {
+                    continue;
+                }
+            }
+            if let Ok(below) = children.get(current) {
+                stack.extend(below.iter());
+            }
+        }
     }
 }
 
