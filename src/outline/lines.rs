@@ -28,7 +28,7 @@ use super::pipeline::{
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::NprSystems;
 use crate::fullscreen::{
-    draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group,
+    draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group, texture_layout,
 };
 use crate::prepass::{PrepassKey, StageUniform};
 use crate::validation::{Sanitize, validate};
@@ -136,7 +136,7 @@ fn prepare_outline_pipelines(
             suggestive: outlines.0.suggestive_radius().map(|radius| {
                 [
                     specialize(OutlinePass::Facing),
-                    specialize(OutlinePass::Suggestive),
+                    specialize(OutlinePass::Suggestive { entity_mask }),
                     specialize(OutlinePass::SuggestiveLines {
                         format: target.main_texture_format(),
                         radius,
@@ -236,6 +236,11 @@ fn prepare_outline_bind_groups(
     entity_masks: Res<EntityMaskViews>,
 ) {
     for (entity, extracted, uniform, textures, prepass, msaa) in &views {
+        let mask = entity_masks
+            .0
+            .get(&extracted.retained_view_entity)
+            .filter(|mask| mask.has_hidden)
+            .map(|mask| &mask.mask.default_view);
         let Some(view) = uniform.view_bind_group(
             "npr_outline_view_bind_group",
             &render_device,
@@ -262,20 +267,31 @@ fn prepare_outline_bind_groups(
                 .as_ref()
                 .map(|texture| single("npr_outline_distance_bind_group", texture)),
             suggestive: textures.suggestive.as_ref().map(|[facing, flags]| {
-                [
-                    render_device.create_bind_group(
+                let layout = pipeline_cache.get_bind_group_layout(&facing_layout(mask.is_some()));
+                let facing_group = match mask {
+                    Some(mask) => render_device.create_bind_group(
                         "npr_outline_facing_bind_group",
-                        &pipeline_cache.get_bind_group_layout(&facing_layout()),
+                        &layout,
+                        &BindGroupEntries::with_indices(((0, mask), (1, &facing.default_view))),
+                    ),
+                    None => render_device.create_bind_group(
+                        "npr_outline_facing_bind_group",
+                        &layout,
                         &BindGroupEntries::with_indices(((1, &facing.default_view),)),
                     ),
+                };
+                [
+                    facing_group,
                     single("npr_outline_suggestive_bind_group", flags),
                 ]
             }),
-            entity_mask: entity_masks
-                .0
-                .get(&extracted.retained_view_entity)
-                .filter(|mask| mask.has_hidden)
-                .map(|mask| single("npr_outline_entity_mask_bind_group", &mask.mask)),
+            entity_mask: mask.map(|mask| {
+                render_device.create_bind_group(
+                    "npr_outline_entity_mask_bind_group",
+                    &pipeline_cache.get_bind_group_layout(&texture_layout()),
+                    &BindGroupEntries::single(mask),
+                )
+            }),
         });
     }
 }

@@ -416,7 +416,7 @@ fn dips(local: vec2<i32>, d: vec2<i32>, centre: Facing, reach: i32) -> bool {
 @fragment
 fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    let mark = outline_mark(vec2<i32>(view.viewport.xy) + local);
+    let mark = line_mark(local, depth_at(local));
     let centre = stored_facing(local);
     if centre.n_dot_v > 1.5 || mark == 2u {
         return vec4(0.0);

@@ -35,16 +35,38 @@ pub(super) const SUGGESTIVE_FORMAT: TextureFormat = TextureFormat::Rg8Unorm;
 /// `n . v` at every tap, added 113 ms.
 pub(super) const FACING_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
-/// The layout of the flag pass's group 1: the facing texture at binding 1 (binding 0
-/// is the other passes' float input, and one shader module declares both).
-pub(super) fn facing_layout() -> BindGroupLayoutDescriptor {
-    BindGroupLayoutDescriptor::new(
-        "npr_outline_facing_layout",
-        &BindGroupLayoutEntries::with_indices(
-            ShaderStages::FRAGMENT,
-            ((1, texture_2d(TextureSampleType::Uint)),),
-        ),
-    )
+/// The layout of the flag pass's group 1: the facing texture at binding 1 and, with
+/// `entity_mask`, the entity mask at binding 0 (the float input the other passes read
+/// there, and the edge pass its mask; one shader module declares both).
+pub(super) fn facing_layout(entity_mask: bool) -> BindGroupLayoutDescriptor {
+    let facing = (1, texture_2d(TextureSampleType::Uint));
+    if entity_mask {
+        let mask = (
+            0,
+            texture_2d(TextureSampleType::Float { filterable: false }),
+        );
+        BindGroupLayoutDescriptor::new(
+            "npr_outline_facing_mask_layout",
+            &BindGroupLayoutEntries::with_indices(ShaderStages::FRAGMENT, (mask, facing)),
+        )
+    } else {
+        BindGroupLayoutDescriptor::new(
+            "npr_outline_facing_layout",
+            &BindGroupLayoutEntries::with_indices(ShaderStages::FRAGMENT, (facing,)),
+        )
+    }
+}
+
+/// The defs of a pass that may read the entity mask (`ENTITY_MASK`).
+fn entity_mask_defs(entity_mask: bool) -> Vec<ShaderDefVal> {
+    let mut defs = vec![ShaderDefVal::UInt(
+        "HIDDEN_SLOT".into(),
+        super::entity::HIDDEN_SLOT.into(),
+    )];
+    if entity_mask {
+        defs.push("ENTITY_MASK".into());
+    }
+    defs
 }
 
 pub(super) fn outline_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
@@ -95,8 +117,10 @@ pub(super) enum OutlinePass {
     },
     /// Every pixel's `n . v` and depth, for the suggestive-contour flags.
     Facing,
-    /// Suggestive-contour flags (`Outlines::suggestive`).
-    Suggestive,
+    /// Suggestive-contour flags (`Outlines::suggestive`); `entity_mask` as for `Edges`.
+    Suggestive {
+        entity_mask: bool,
+    },
     /// Suggestive contours onto the main texture, straight from their flags.
     SuggestiveLines {
         format: TextureFormat,
@@ -146,18 +170,8 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 } else {
                     vec![view]
                 },
-                {
-                    // The radius is unused by this entry point, but the module names it.
-                    let mut defs = radius_def(0);
-                    defs.push(ShaderDefVal::UInt(
-                        "HIDDEN_SLOT".into(),
-                        super::entity::HIDDEN_SLOT.into(),
-                    ));
-                    if entity_mask {
-                        defs.push("ENTITY_MASK".into());
-                    }
-                    defs
-                },
+                // The radius is unused by this entry point, but the module names it.
+                [radius_def(0), entity_mask_defs(entity_mask)].concat(),
                 ColorTargetState::from(EDGES_FORMAT),
             ),
             OutlinePass::Distance { radius } => (
@@ -196,11 +210,11 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 radius_def(0),
                 ColorTargetState::from(FACING_FORMAT),
             ),
-            OutlinePass::Suggestive => (
+            OutlinePass::Suggestive { entity_mask } => (
                 "npr_outline_suggestive_pipeline",
                 "detect_suggestive",
-                vec![view, facing_layout()],
-                radius_def(0),
+                vec![view, facing_layout(entity_mask)],
+                [radius_def(0), entity_mask_defs(entity_mask)].concat(),
                 ColorTargetState::from(SUGGESTIVE_FORMAT),
             ),
             OutlinePass::SuggestiveLines { format, radius } => (

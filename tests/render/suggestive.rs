@@ -58,6 +58,11 @@ fn light(world: &mut World) {
 
 /// A smooth torus lying flat, seen from a little above its plane.
 fn torus(outlines: Outlines, msaa: Msaa) -> Frame {
+    torus_with(outlines, msaa, ())
+}
+
+/// [`torus`] with `extra` on the torus.
+fn torus_with(outlines: Outlines, msaa: Msaa, extra: impl Bundle) -> Frame {
     let view = View::new(Vec3::new(0.0, 1.3, 4.6), Vec3::ZERO);
     render_scene(
         SIZE,
@@ -71,7 +76,7 @@ fn torus(outlines: Outlines, msaa: Msaa) -> Frame {
                     .major_resolution(192),
             );
             let material = grey_material(world);
-            world.spawn((Mesh3d(mesh), material));
+            world.spawn((Mesh3d(mesh), material, extra));
             light(world);
         },
         move |camera| {
@@ -160,4 +165,14 @@ fn a_torus_gets_suggestive_contours_and_a_plane_none() {
         println!("{name}: {found}");
         assert_eq!(found, 0, "suggestive contours on a {name}");
     }
+}
+
+/// `EntityOutline::Hidden` takes the suggestive contours off its entity too (the flag
+/// pass reads the entity mask as the edge pass does).
+#[test]
+fn a_hidden_entity_gets_no_suggestive_contours() {
+    let frame = torus_with(red_suggestive_only(true), Msaa::Off, EntityOutline::Hidden);
+    let found = red_pixels(&frame);
+    println!("hidden torus: {found} suggestive-contour pixels");
+    assert_eq!(found, 0, "a hidden entity kept its suggestive contours");
 }

@@ -2,21 +2,14 @@
 //! Bevy's mesh pipeline (its vertex stage, so skinned and morphed meshes are at their
 //! pose) with `mask.wgsl` writing each mesh's style slot into an `R8Unorm` texture.
 
-use std::ops::Range;
-
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
     core_pipeline::schedule::Core3d,
-    ecs::{
-        entity::EntityHash,
-        system::{SystemParamItem, lifetimeless::SRes},
-    },
     math::FloatOrd,
     mesh::MeshVertexBufferLayoutRef,
     pbr::{
-        DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags,
-        RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup,
-        SetMeshViewBindingArrayBindGroup, ViewKeyCache,
+        MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags,
+        RenderMeshInstances, ViewKeyCache,
     },
     platform::collections::{HashMap, HashSet},
     prelude::*,
@@ -28,24 +21,21 @@ use bevy::{
         mesh::RenderMesh,
         render_asset::RenderAssets,
         render_phase::{
-            AddRenderCommand, CachedRenderPipelinePhaseItem, DrawFunctionId, DrawFunctions,
-            PhaseItem, PhaseItemExtraIndex, RenderCommand, RenderCommandResult, SetItemPipeline,
-            SortedPhaseItem, SortedRenderPhasePlugin, TrackedRenderPass, ViewSortedRenderPhases,
-            sort_phase_system,
+            AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex,
+            SortedRenderPhasePlugin, ViewSortedRenderPhases, sort_phase_system,
         },
         render_resource::{
             binding_types::{texture_depth_2d, texture_depth_2d_multisampled, uniform_buffer},
             *,
         },
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
-        sync_world::MainEntity,
         texture::{CachedTexture, TextureCache},
         view::{ExtractedView, RenderVisibleEntities, RetainedViewEntity, ViewDepthTexture},
     },
 };
-use indexmap::IndexMap;
 
 use super::EntityOutlines;
+use super::phase::{DrawEntityMask, EntityMask3d};
 use crate::NprSystems;
 use crate::fullscreen::render_target_texture;
 
@@ -96,85 +86,6 @@ impl Plugin for EntityMaskPlugin {
             .add_systems(Core3d, entity_mask_node.in_set(NprSystems::EntityMask));
     }
 }
-
-/// One marked mesh in a view's mask phase.
-pub(super) struct EntityMask3d {
-    distance: FloatOrd,
-    entity: (Entity, MainEntity),
-    pipeline: CachedRenderPipelineId,
-    draw_function: DrawFunctionId,
-    batch_range: Range<u32>,
-    extra_index: PhaseItemExtraIndex,
-    indexed: bool,
-}
-
-impl PhaseItem for EntityMask3d {
-    /// One draw per mesh: each binds its own slot.
-    const AUTOMATIC_BATCHING: bool = false;
-
-    fn entity(&self) -> Entity {
-        self.entity.0
-    }
-
-    fn main_entity(&self) -> MainEntity {
-        self.entity.1
-    }
-
-    fn draw_function(&self) -> DrawFunctionId {
-        self.draw_function
-    }
-
-    fn batch_range(&self) -> &Range<u32> {
-        &self.batch_range
-    }
-
-    fn batch_range_mut(&mut self) -> &mut Range<u32> {
-        &mut self.batch_range
-    }
-
-    fn extra_index(&self) -> PhaseItemExtraIndex {
-        self.extra_index.clone()
-    }
-
-    fn batch_range_and_extra_index_mut(&mut self) -> (&mut Range<u32>, &mut PhaseItemExtraIndex) {
-        (&mut self.batch_range, &mut self.extra_index)
-    }
-}
-
-impl SortedPhaseItem for EntityMask3d {
-    type SortKey = FloatOrd;
-
-    /// Unordered: the mask's own depth test picks the nearest mesh.
-    fn sort_key(&self) -> FloatOrd {
-        self.distance
-    }
-
-    /// Set when queued (every frame: the items are transient).
-    fn recalculate_sort_keys(
-        _items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>,
-        _view: &ExtractedView,
-    ) {
-    }
-
-    fn indexed(&self) -> bool {
-        self.indexed
-    }
-}
-
-impl CachedRenderPipelinePhaseItem for EntityMask3d {
-    fn cached_pipeline(&self) -> CachedRenderPipelineId {
-        self.pipeline
-    }
-}
-
-type DrawEntityMask = (
-    SetItemPipeline,
-    SetMeshViewBindGroup<0>,
-    SetMeshViewBindingArrayBindGroup<1>,
-    SetMeshBindGroup<2>,
-    SetMaskSlotBindGroup<3>,
-    DrawMesh,
-);
 
 /// Group 3 of the mask pipelines: the mesh's slot (a dynamic offset per slot) and the
 /// view's depth, single- or multisampled.
@@ -275,9 +186,9 @@ struct MaskSlotUniform {
 /// Render world: one uniform per slot, bound with a dynamic offset, and the offset of
 /// each slot.
 #[derive(Resource, Default)]
-struct MaskSlots {
+pub(super) struct MaskSlots {
     buffer: DynamicUniformBuffer<MaskSlotUniform>,
-    offsets: HashMap<u8, u32>,
+    pub offsets: HashMap<u8, u32>,
 }
 
 /// Render world: this frame's per-view mask state, keyed by view (rebuilt every frame,
@@ -297,7 +208,7 @@ pub(crate) struct EntityMaskView {
     pub mask: CachedTexture,
     depth: CachedTexture,
     /// Group 3 of the mask pipelines, once the view's depth is known.
-    slot_group: Option<BindGroup>,
+    pub slot_group: Option<BindGroup>,
     /// Whether a `Hidden` mesh is drawn into it (the camera's edge pass then reads it).
     pub has_hidden: bool,
     /// Whether a mesh with a line is drawn into it (the lines pass then runs).
@@ -499,42 +410,6 @@ fn prepare_mask_bind_groups(
             &pipeline_cache.get_bind_group_layout(&slot_layout(multisampled)),
             &BindGroupEntries::sequential((slot_binding.clone(), depth.view())),
         ));
-    }
-}
-
-/// Binds the drawn mesh's slot and the view's depth.
-struct SetMaskSlotBindGroup<const I: usize>;
-
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetMaskSlotBindGroup<I> {
-    type Param = (SRes<EntityMaskViews>, SRes<MaskSlots>, SRes<EntityOutlines>);
-    type ViewQuery = &'static ExtractedView;
-    type ItemQuery = ();
-
-    fn render<'w>(
-        item: &P,
-        view: &'w ExtractedView,
-        _entity: Option<()>,
-        (masks, slots, outlines): SystemParamItem<'w, '_, Self::Param>,
-        pass: &mut TrackedRenderPass<'w>,
-    ) -> RenderCommandResult {
-        let (masks, slots, outlines) = (
-            masks.into_inner(),
-            slots.into_inner(),
-            outlines.into_inner(),
-        );
-        let group = masks
-            .0
-            .get(&view.retained_view_entity)
-            .and_then(|mask| mask.slot_group.as_ref());
-        let offset = outlines
-            .entities
-            .get(&item.main_entity())
-            .and_then(|outline| slots.offsets.get(&outline.slot));
-        let (Some(group), Some(&offset)) = (group, offset) else {
-            return RenderCommandResult::Skip;
-        };
-        pass.set_bind_group(I, group, &[offset]);
-        RenderCommandResult::Success
     }
 }
 

@@ -19,6 +19,7 @@
 
 mod lines;
 mod mask;
+mod phase;
 
 use bevy::{
     camera::visibility::ViewVisibility,

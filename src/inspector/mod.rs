@@ -17,6 +17,10 @@ use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 
 use crate::prelude::*;
 
+mod materials;
+
+use materials::{entity_outlines, toon_materials, toon_scenes};
+
 /// Adds the panel (and `bevy_egui`, frame-time and render diagnostics if missing).
 pub struct NprInspectorPlugin;
 
@@ -186,173 +190,6 @@ fn inspector_panel(
     }
     state.frames_drawn += 1;
     Ok(())
-}
-
-/// Every `ToonMaterial`'s shading; an asset is written only when the panel changed it
-/// (writing marks it modified, which re-prepares it).
-fn toon_materials(
-    ui: &mut egui::Ui,
-    materials: &mut Assets<ToonMaterial>,
-    ramps: &mut bevy::platform::collections::HashMap<AssetId<ToonMaterial>, Handle<Image>>,
-) {
-    let ids: Vec<AssetId<ToonMaterial>> = materials.ids().collect();
-    if ids.is_empty() {
-        ui.label("no toon material");
-    }
-    for (index, id) in ids.into_iter().enumerate() {
-        let Some(material) = materials.get(id) else {
-            continue;
-        };
-        let mut toon = material.extension.clone();
-        ui.push_id(id, |ui| {
-            ui.collapsing(format!("material {index}"), |ui| {
-                ui.add(
-                    egui::Slider::new(&mut toon.bands, 1..=ToonShading::MAX_BANDS).text("bands"),
-                );
-                ui.add(
-                    egui::Slider::new(
-                        &mut toon.band_smoothness,
-                        0.0..=ToonShading::MAX_BAND_SMOOTHNESS,
-                    )
-                    .text("band smoothness"),
-                );
-                ui.add(
-                    egui::Slider::new(
-                        &mut toon.texture_levels,
-                        0..=ToonShading::MAX_TEXTURE_LEVELS,
-                    )
-                    .text("texture L* levels"),
-                );
-                ui.horizontal(|ui| {
-                    ui.label("banding");
-                    ui.radio_value(&mut toon.banding, ToonBanding::PerLight, "per light");
-                    ui.radio_value(&mut toon.banding, ToonBanding::Summed, "summed");
-                });
-                ui.horizontal(|ui| {
-                    ui.label("ambient");
-                    ui.radio_value(&mut toon.ambient, ToonAmbient::Fixed, "shadow colour");
-                    ui.radio_value(&mut toon.ambient, ToonAmbient::Scene, "scene");
-                    ui.radio_value(&mut toon.ambient, ToonAmbient::SceneBanded, "scene, banded");
-                });
-                ui.horizontal(|ui| {
-                    ui.label("shadow filter");
-                    ui.radio_value(&mut toon.shadow_filter, ToonShadowFilter::Hard, "hard");
-                    ui.radio_value(
-                        &mut toon.shadow_filter,
-                        ToonShadowFilter::Camera,
-                        "camera's",
-                    );
-                });
-                ui.horizontal(|ui| {
-                    ui.label("outlines");
-                    ui.radio_value(&mut toon.outline, MaterialOutline::Drawn, "drawn");
-                    ui.radio_value(&mut toon.outline, MaterialOutline::Hidden, "hidden");
-                    ui.radio_value(&mut toon.outline, MaterialOutline::Accent, "accent");
-                });
-                if let Some(ramp) = toon.ramp.clone().or_else(|| ramps.get(&id).cloned()) {
-                    let mut on = toon.ramp.is_some();
-                    ui.checkbox(&mut on, "ramp");
-                    if on {
-                        toon.ramp = Some(ramp);
-                        ramps.remove(&id);
-                    } else {
-                        toon.ramp = None;
-                        ramps.insert(id, ramp);
-                    }
-                }
-                ui.horizontal(|ui| {
-                    ui.label("shadow");
-                    color_button(ui, &mut toon.shadow_color);
-                    ui.label("specular");
-                    color_button(ui, &mut toon.specular_color);
-                    ui.label("rim");
-                    color_button(ui, &mut toon.rim_color);
-                });
-                ui.add(egui::Slider::new(&mut toon.specular_size, 0.0..=1.0).text("specular size"));
-                ui.add(egui::Slider::new(&mut toon.rim_width, 0.0..=1.0).text("rim width"));
-            });
-        });
-        if toon != material.extension
-            && let Some(mut material) = materials.get_mut(id)
-        {
-            material.extension = toon;
-        }
-    }
-}
-
-/// Every `ToonScene`'s shading (its bands and ambient; a change converts the scene's
-/// meshes again). Written only when the panel changed it.
-fn toon_scenes(ui: &mut egui::Ui, scenes: &mut Query<(Entity, Option<&Name>, &mut ToonScene)>) {
-    if scenes.is_empty() {
-        ui.label("no ToonScene");
-    }
-    for (entity, name, mut scene) in scenes {
-        let mut shading = scene.shading.clone();
-        ui.push_id(entity, |ui| {
-            ui.label(name.map_or_else(|| format!("scene {entity}"), |n| n.to_string()));
-            ui.add(egui::Slider::new(&mut shading.bands, 1..=ToonShading::MAX_BANDS).text("bands"));
-            ui.horizontal(|ui| {
-                ui.label("ambient");
-                ui.radio_value(&mut shading.ambient, ToonAmbient::Fixed, "shadow colour");
-                ui.radio_value(&mut shading.ambient, ToonAmbient::Scene, "scene");
-                ui.radio_value(
-                    &mut shading.ambient,
-                    ToonAmbient::SceneBanded,
-                    "scene, banded",
-                );
-            });
-        });
-        if shading != scene.shading {
-            scene.shading = shading;
-        }
-    }
-}
-
-/// Every entity's `EntityOutline`: hidden or a line, its colour, width and x-ray. A
-/// component is written only when the panel changed it.
-fn entity_outlines(
-    ui: &mut egui::Ui,
-    entities: &mut Query<(Entity, Option<&Name>, &mut EntityOutline)>,
-) {
-    if entities.is_empty() {
-        ui.label("no entity with an EntityOutline");
-    }
-    for (entity, name, mut outline) in entities {
-        let mut edited = outline.clone();
-        ui.push_id(entity, |ui| {
-            ui.label(name.map_or_else(|| format!("entity {entity}"), |n| n.to_string()));
-            let mut hidden = edited == EntityOutline::Hidden;
-            ui.checkbox(&mut hidden, "hidden (no lines at all)");
-            match (&mut edited, hidden) {
-                (EntityOutline::Line { .. }, true) => edited = EntityOutline::Hidden,
-                (EntityOutline::Hidden, false) => edited = EntityOutline::default(),
-                (
-                    EntityOutline::Line {
-                        color,
-                        width,
-                        x_ray,
-                    },
-                    false,
-                ) => {
-                    ui.horizontal(|ui| {
-                        color_button(ui, color);
-                        ui.checkbox(x_ray, "x-ray");
-                    });
-                    ui.add(
-                        egui::Slider::new(
-                            width,
-                            EntityOutline::MIN_WIDTH..=EntityOutline::MAX_WIDTH,
-                        )
-                        .text("width"),
-                    );
-                }
-                (EntityOutline::Hidden, true) => {}
-            }
-        });
-        if edited != *outline {
-            *outline = edited;
-        }
-    }
 }
 
 /// Frame time and the GPU time of every `npr/*` pass.
@@ -572,7 +409,7 @@ fn camera_settings(
 }
 
 /// A colour button editing `color` (sRGB with alpha).
-fn color_button(ui: &mut egui::Ui, color: &mut Color) {
+pub(super) fn color_button(ui: &mut egui::Ui, color: &mut Color) {
     let mut rgba = color.to_srgba().to_f32_array();
     if ui.color_edit_button_rgba_unmultiplied(&mut rgba).changed() {
         *color = Color::srgba(rgba[0], rgba[1], rgba[2], rgba[3]);
