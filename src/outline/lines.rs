@@ -220,19 +220,22 @@ pub struct OutlineBindGroups {
     entity_mask: Option<BindGroup>,
 }
 
+/// A view's outline state that its bind groups are made of.
+type OutlineViewData = (
+    Entity,
+    &'static ExtractedView,
+    &'static OutlineUniform,
+    &'static OutlineTextures,
+    &'static ViewPrepassTextures,
+    Option<&'static Msaa>,
+);
+
 fn prepare_outline_bind_groups(
     mut commands: Commands,
     render_device: Res<RenderDevice>,
     pipeline_cache: Res<PipelineCache>,
     view_uniforms: Res<ViewUniforms>,
-    views: Query<(
-        Entity,
-        &ExtractedView,
-        &OutlineUniform,
-        &OutlineTextures,
-        &ViewPrepassTextures,
-        Option<&Msaa>,
-    )>,
+    views: Query<OutlineViewData>,
     entity_masks: Res<EntityMaskViews>,
 ) {
     for (entity, extracted, uniform, textures, prepass, msaa) in &views {

@@ -70,12 +70,15 @@ pub struct ToonSource<'a> {
     pub entity: Entity,
 }
 
+/// A per-material rule of a [`ToonScene`] (see [`ToonScene::with_rule`]).
+type ToonRule = dyn Fn(&ToonSource) -> Option<ToonChoice> + Send + Sync;
+
 /// The per-material exceptions of a [`ToonScene`]; see [`ToonScene::with_material`] and
 /// [`ToonScene::with_rule`].
 #[derive(Clone, Default)]
 pub struct ToonOverrides {
     by_name: HashMap<String, ToonChoice>,
-    rule: Option<Arc<dyn Fn(&ToonSource) -> Option<ToonChoice> + Send + Sync>>,
+    rule: Option<Arc<ToonRule>>,
 }
 
 impl std::fmt::Debug for ToonOverrides {
@@ -141,7 +144,10 @@ impl ToonScene {
 
     /// The materials named `name` (in their glTF file, or by their asset path's label
     /// where they have no glTF name) get `choice` instead. Names are checked before
-    /// [`with_rule`](Self::with_rule)'s rule.
+    /// [`with_rule`](Self::with_rule)'s rule. A glTF name is Bevy's `GltfMaterialName`,
+    /// read by reflection: it needs the type registered, which Bevy's default
+    /// `reflect_auto_register` feature does (`bevy_gltf` itself does not); without it
+    /// only asset labels (`"Material0"`) match.
     pub fn with_material(mut self, name: impl Into<String>, choice: ToonChoice) -> Self {
         self.overrides.by_name.insert(name.into(), choice);
         self

@@ -220,23 +220,12 @@ fn forest_sun_shadows_move() {
     );
 }
 
-/// The glTF example: the camp toon-shaded (it differs from the same file in Bevy's PBR,
-/// `--standard`), and with `--select` an orange line round the character that the
-/// plain run does not have.
+/// The glTF example: the camp drawn (the conversion itself is `gltf.rs`'s), and with
+/// `--select` an orange line round the character that the plain run does not have.
 #[test]
 fn gltf_scene_runs_and_draws() {
     let toon = run("gltf_scene", &["--frames", "30"], "example_gltf_scene");
     assert_not_blank("gltf_scene", &toon);
-    let standard = run(
-        "gltf_scene",
-        &["--frames", "30", "--standard"],
-        "example_gltf_scene_standard",
-    );
-    let difference = max_difference(&toon, &standard);
-    assert!(
-        difference > 40,
-        "toon and PBR differ by {difference}/255 only"
-    );
     let selected = run(
         "gltf_scene",
         &["--frames", "30", "--select"],

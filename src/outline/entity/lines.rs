@@ -8,8 +8,8 @@ use bevy::{
     prelude::*,
     render::{
         Render, RenderApp, RenderStartup, RenderSystems,
-        camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
+        render_phase::{PhaseItem, SortedRenderPhase, ViewSortedRenderPhases},
         render_resource::{
             binding_types::{texture_2d, uniform_buffer},
             *,
@@ -20,9 +20,10 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
+use super::phase::EntityMask3d;
 use super::{EntityMaskViews, EntityOutline, EntityOutlines, HIDDEN_SLOT};
 use crate::NprSystems;
-use crate::fullscreen::{FullscreenPass, draw_over_view};
+use crate::fullscreen::FullscreenPass;
 use crate::prepass::PrepassKey;
 
 pub(super) struct EntityLinesPlugin;
@@ -73,9 +74,67 @@ impl Default for EntityLineStylesUniform {
 #[derive(Resource, Default)]
 struct EntityLineStyles(UniformBuffer<EntityLineStylesUniform>);
 
+/// One view's line pass this frame: its pipeline, bind group and the part of the
+/// target it draws over (the marked meshes' boxes, widened by the widest line).
+struct EntityLineView {
+    pipeline: CachedRenderPipelineId,
+    group: BindGroup,
+    scissor: URect,
+}
+
 /// Render world: each view's line pass this frame (rebuilt every frame).
 #[derive(Resource, Default)]
-struct EntityLineViews(HashMap<RetainedViewEntity, (CachedRenderPipelineId, BindGroup)>);
+struct EntityLineViews(HashMap<RetainedViewEntity, EntityLineView>);
+
+/// The pixels of `viewport` (origin, size) that the marked meshes of `phase` with a line
+/// can be drawn over, widened by `radius`; `None` if none. A mesh without bounds, or
+/// with a corner behind the camera, takes the whole viewport.
+fn line_scissor(
+    view: &ExtractedView,
+    phase: &SortedRenderPhase<EntityMask3d>,
+    outlines: &EntityOutlines,
+    radius: u32,
+) -> Option<URect> {
+    let viewport = URect::from_corners(view.viewport.xy(), view.viewport.xy() + view.viewport.zw());
+    let clip_from_world = view
+        .clip_from_world
+        .unwrap_or_else(|| view.clip_from_view * view.world_from_view.to_matrix().inverse());
+    let mut covered: Option<Rect> = None;
+    for item in phase.items.values() {
+        let Some(outline) = outlines.entities.get(&item.main_entity()) else {
+            continue;
+        };
+        if outline.slot == HIDDEN_SLOT {
+            continue;
+        }
+        let Some([low, high]) = outline.bounds else {
+            return Some(viewport);
+        };
+        for corner in 0..8 {
+            let point = Vec3::select(
+                BVec3::new(corner & 1 != 0, corner & 2 != 0, corner & 4 != 0),
+                high,
+                low,
+            );
+            let clip = clip_from_world * point.extend(1.0);
+            if clip.w <= 1e-6 {
+                return Some(viewport);
+            }
+            let ndc = clip.truncate() / clip.w;
+            let pixel = viewport.min.as_vec2()
+                + Vec2::new(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * viewport.size().as_vec2();
+            let here = Rect::from_corners(pixel, pixel);
+            covered = Some(covered.map_or(here, |rect| rect.union(here)));
+        }
+    }
+    let covered = covered?.inflate(radius as f32 + 1.0);
+    let rect = URect::from_corners(
+        covered.min.floor().max(Vec2::ZERO).as_uvec2(),
+        covered.max.ceil().max(Vec2::ZERO).as_uvec2(),
+    )
+    .intersect(viewport);
+    (!rect.is_empty()).then_some(rect)
+}
 
 fn lines_layout() -> BindGroupLayoutDescriptor {
     BindGroupLayoutDescriptor::new(
@@ -138,6 +197,7 @@ fn prepare_entity_lines(
     mut styles: ResMut<EntityLineStyles>,
     mut views: ResMut<EntityLineViews>,
     targets: Query<(&ExtractedView, &ViewTarget)>,
+    phases: Res<ViewSortedRenderPhases<EntityMask3d>>,
     mut pipelines: ResMut<SpecializedRenderPipelines<EntityLinesPipeline>>,
     pipeline: Res<EntityLinesPipeline>,
     pipeline_cache: Res<PipelineCache>,
@@ -164,9 +224,16 @@ fn prepare_entity_lines(
         let Some(mask) = masks.0.get(&view.retained_view_entity) else {
             continue;
         };
-        if !mask.has_lines {
+        let Some(phase) = phases.get(&view.retained_view_entity) else {
             continue;
-        }
+        };
+        let Some(scissor) = mask
+            .has_lines
+            .then(|| line_scissor(view, phase, &outlines, radius))
+            .flatten()
+        else {
+            continue;
+        };
         let id = pipelines.specialize(
             &pipeline_cache,
             &pipeline,
@@ -177,34 +244,53 @@ fn prepare_entity_lines(
             &pipeline_cache.get_bind_group_layout(&lines_layout()),
             &BindGroupEntries::sequential((&mask.mask.default_view, styles.clone())),
         );
-        views.0.insert(view.retained_view_entity, (id, group));
+        views.0.insert(
+            view.retained_view_entity,
+            EntityLineView {
+                pipeline: id,
+                group,
+                scissor,
+            },
+        );
     }
 }
 
 fn entity_lines_node(
-    view: ViewQuery<(&ExtractedCamera, &ExtractedView, &ViewTarget)>,
+    view: ViewQuery<(&ExtractedView, &ViewTarget)>,
     views: Res<EntityLineViews>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, extracted, target) = view.into_inner();
-    let Some((id, group)) = views.0.get(&extracted.retained_view_entity) else {
+    let (extracted, target) = view.into_inner();
+    let Some(lines) = views.0.get(&extracted.retained_view_entity) else {
         return;
     };
-    let Some(pipeline) = pipeline_cache.get_render_pipeline(*id) else {
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(lines.pipeline) else {
         return;
     };
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/entity_lines");
-    // Onto the resolved image, as the camera's own lines.
-    draw_over_view(
-        &mut ctx,
-        "npr_entity_lines",
-        target.get_unsampled_color_attachment(),
-        camera.viewport.as_ref(),
-        pipeline,
-        &[(group, &[])],
+    // Onto the resolved image, as the camera's own lines, over the marked meshes' part
+    // of it only.
+    let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some("npr_entity_lines"),
+        color_attachments: &[Some(target.get_unsampled_color_attachment())],
+        ..default()
+    });
+    let URect { min, max } = lines.scissor;
+    pass.set_viewport(
+        min.x as f32,
+        min.y as f32,
+        (max.x - min.x) as f32,
+        (max.y - min.y) as f32,
+        0.0,
+        1.0,
     );
+    pass.set_scissor_rect(min.x, min.y, max.x - min.x, max.y - min.y);
+    pass.set_render_pipeline(pipeline);
+    pass.set_bind_group(0, &lines.group, &[]);
+    pass.draw(0..3, 0..1);
+    drop(pass);
     span.end(ctx.command_encoder());
 }

@@ -5,11 +5,13 @@
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
     core_pipeline::schedule::Core3d,
+    ecs::system::{SystemParamItem, lifetimeless::SRes},
     math::FloatOrd,
     mesh::MeshVertexBufferLayoutRef,
     pbr::{
-        MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags,
-        RenderMeshInstances, ViewKeyCache,
+        DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, RenderMeshInstanceFlags,
+        RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup,
+        SetMeshViewBindingArrayBindGroup, ViewKeyCache,
     },
     platform::collections::{HashMap, HashSet},
     prelude::*,
@@ -21,8 +23,9 @@ use bevy::{
         mesh::RenderMesh,
         render_asset::RenderAssets,
         render_phase::{
-            AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex,
-            SortedRenderPhasePlugin, ViewSortedRenderPhases, sort_phase_system,
+            AddRenderCommand, DrawFunctions, PhaseItem, PhaseItemExtraIndex, RenderCommand,
+            RenderCommandResult, SetItemPipeline, SortedRenderPhasePlugin, TrackedRenderPass,
+            ViewSortedRenderPhases, sort_phase_system,
         },
         render_resource::{
             binding_types::{texture_depth_2d, texture_depth_2d_multisampled, uniform_buffer},
@@ -35,7 +38,7 @@ use bevy::{
 };
 
 use super::EntityOutlines;
-use super::phase::{DrawEntityMask, EntityMask3d};
+use super::phase::EntityMask3d;
 use crate::NprSystems;
 use crate::fullscreen::render_target_texture;
 
@@ -186,9 +189,9 @@ struct MaskSlotUniform {
 /// Render world: one uniform per slot, bound with a dynamic offset, and the offset of
 /// each slot.
 #[derive(Resource, Default)]
-pub(super) struct MaskSlots {
+struct MaskSlots {
     buffer: DynamicUniformBuffer<MaskSlotUniform>,
-    pub offsets: HashMap<u8, u32>,
+    offsets: HashMap<u8, u32>,
 }
 
 /// Render world: this frame's per-view mask state, keyed by view (rebuilt every frame,
@@ -466,4 +469,49 @@ fn entity_mask_node(
     }
     drop(pass);
     span.end(ctx.command_encoder());
+}
+
+type DrawEntityMask = (
+    SetItemPipeline,
+    SetMeshViewBindGroup<0>,
+    SetMeshViewBindingArrayBindGroup<1>,
+    SetMeshBindGroup<2>,
+    SetMaskSlotBindGroup<3>,
+    DrawMesh,
+);
+
+/// Binds the drawn mesh's slot and the view's depth.
+struct SetMaskSlotBindGroup<const I: usize>;
+
+impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetMaskSlotBindGroup<I> {
+    type Param = (SRes<EntityMaskViews>, SRes<MaskSlots>, SRes<EntityOutlines>);
+    type ViewQuery = &'static ExtractedView;
+    type ItemQuery = ();
+
+    fn render<'w>(
+        item: &P,
+        view: &'w ExtractedView,
+        _entity: Option<()>,
+        (masks, slots, outlines): SystemParamItem<'w, '_, Self::Param>,
+        pass: &mut TrackedRenderPass<'w>,
+    ) -> RenderCommandResult {
+        let (masks, slots, outlines) = (
+            masks.into_inner(),
+            slots.into_inner(),
+            outlines.into_inner(),
+        );
+        let group = masks
+            .0
+            .get(&view.retained_view_entity)
+            .and_then(|mask| mask.slot_group.as_ref());
+        let offset = outlines
+            .entities
+            .get(&item.main_entity())
+            .and_then(|outline| slots.offsets.get(&outline.slot));
+        let (Some(group), Some(&offset)) = (group, offset) else {
+            return RenderCommandResult::Skip;
+        };
+        pass.set_bind_group(I, group, &[offset]);
+        RenderCommandResult::Success
+    }
 }

@@ -22,7 +22,8 @@ mod mask;
 mod phase;
 
 use bevy::{
-    camera::visibility::ViewVisibility,
+    camera::{primitives::Aabb, visibility::ViewVisibility},
+    mesh::{morph::MeshMorphWeights, skinning::SkinnedMesh},
     pbr::Lightmap,
     platform::collections::HashMap,
     prelude::*,
@@ -48,11 +49,13 @@ pub(crate) use mask::{EntityMaskViews, HIDDEN_SLOT};
 ///
 /// # Cost
 /// Nothing while no visible entity has one. Otherwise, per camera that sees one: each
-/// marked mesh drawn once more (into a one-byte-a-pixel mask, with a 4-byte depth
-/// buffer of its own), and one fullscreen pass that reads `(2r + 1)^2` mask texels a
-/// pixel, `r` the widest line's width rounded up. The view's depth texture is made
+/// marked mesh drawn once more (into an `R8Unorm` mask with a `Depth32Float` depth
+/// buffer of its own, both the target's size: 5 bytes a pixel of the target), and one
+/// fullscreen pass that reads `(2r + 1)^2` mask texels a pixel, `r` the widest line's
+/// width rounded up. Once any entity has one, every 3D camera's depth texture is made
 /// sampleable (`Camera3d::depth_texture_usages`, as Bevy's order-independent
-/// transparency does) so that a line that is not x-ray can tell where its mesh is seen.
+/// transparency and depth of field do), so that a line that is not x-ray can tell
+/// where its mesh is covered; it stays so.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub enum EntityOutline {
@@ -134,6 +137,27 @@ pub(crate) struct ExtractedEntityOutline {
     /// Whether it has a `Lightmap` (Bevy then binds its lightmapped mesh bind group;
     /// the render world's own flag for it is unset on the CPU-building path).
     pub lightmapped: bool,
+    /// Its world-space bounding box (min, max), where it is known to hold the mesh: the
+    /// line pass draws only over the part of the view that the boxes cover. `None` for
+    /// skinned and morphed meshes, whose pose can leave their bind-pose box.
+    pub bounds: Option<[Vec3; 2]>,
+}
+
+/// The world-space box (min, max) of a local `aabb` placed by `transform`.
+fn world_bounds(aabb: &Aabb, transform: &GlobalTransform) -> [Vec3; 2] {
+    let (centre, half) = (Vec3::from(aabb.center), Vec3::from(aabb.half_extents));
+    let matrix = transform.to_matrix();
+    let mut bounds = [Vec3::INFINITY, Vec3::NEG_INFINITY];
+    for corner in 0..8 {
+        let sign = Vec3::new(
+            if corner & 1 == 0 { -1.0 } else { 1.0 },
+            if corner & 2 == 0 { -1.0 } else { 1.0 },
+            if corner & 4 == 0 { -1.0 } else { 1.0 },
+        );
+        let point = matrix.transform_point3(centre + sign * half);
+        bounds = [bounds[0].min(point), bounds[1].max(point)];
+    }
+    bounds
 }
 
 /// Render world: this frame's marked, visible entities and their line styles (slot `i`
@@ -195,8 +219,16 @@ fn sampleable_view_depth(
 /// Style key: the bits of the linear colour and width, so equal styles share a slot.
 type StyleKey = [u32; 5];
 
-/// A mesh the extraction may mark: whether it is visible and lightmapped.
-type MarkableMesh = (&'static ViewVisibility, Has<Lightmap>);
+/// A mesh the extraction may mark: whether it is visible and lightmapped, its bounds
+/// and whether its pose can leave them.
+type MarkableMesh = (
+    &'static ViewVisibility,
+    Has<Lightmap>,
+    Option<&'static Aabb>,
+    &'static GlobalTransform,
+    Has<SkinnedMesh>,
+    Has<MeshMorphWeights>,
+);
 
 fn extract_entity_outlines(
     mut outlines: ResMut<EntityOutlines>,
@@ -243,12 +275,18 @@ fn extract_entity_outlines(
                 // Marked itself: its own outline decides, for it and under it.
                 continue;
             }
-            if let Ok((visibility, lightmapped)) = meshes.get(current) {
+            if let Ok((visibility, lightmapped, aabb, transform, skinned, morphed)) =
+                meshes.get(current)
+            {
+                let posed = skinned || morphed;
                 if visibility.get() {
                     let extracted = ExtractedEntityOutline {
                         slot,
                         x_ray,
                         lightmapped,
+                        bounds: aabb
+                            .filter(|_| !posed)
+                            .map(|aabb| world_bounds(aabb, transform)),
                     };
                     outlines
                         .entities

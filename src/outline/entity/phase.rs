@@ -1,21 +1,15 @@
-//! The mask's render phase: one sorted, unbatched item per marked mesh and view, and the
-//! draw that binds the mesh's slot.
+//! The mask's render phase: one sorted, unbatched item per marked mesh and view.
 
 use std::ops::Range;
 
 use bevy::{
-    ecs::{
-        entity::EntityHash,
-        system::{SystemParamItem, lifetimeless::SRes},
-    },
+    ecs::entity::EntityHash,
     math::FloatOrd,
-    pbr::{DrawMesh, SetMeshBindGroup, SetMeshViewBindGroup, SetMeshViewBindingArrayBindGroup},
     prelude::*,
     render::{
         render_phase::{
             CachedRenderPipelinePhaseItem, DrawFunctionId, PhaseItem, PhaseItemExtraIndex,
-            RenderCommand, RenderCommandResult, SetItemPipeline, SortedPhaseItem,
-            TrackedRenderPass,
+            SortedPhaseItem,
         },
         render_resource::CachedRenderPipelineId,
         sync_world::MainEntity,
@@ -23,9 +17,6 @@ use bevy::{
     },
 };
 use indexmap::IndexMap;
-
-use super::EntityOutlines;
-use super::mask::{EntityMaskViews, MaskSlots};
 
 /// One marked mesh in a view's mask phase.
 pub(crate) struct EntityMask3d {
@@ -94,50 +85,5 @@ impl SortedPhaseItem for EntityMask3d {
 impl CachedRenderPipelinePhaseItem for EntityMask3d {
     fn cached_pipeline(&self) -> CachedRenderPipelineId {
         self.pipeline
-    }
-}
-
-pub(super) type DrawEntityMask = (
-    SetItemPipeline,
-    SetMeshViewBindGroup<0>,
-    SetMeshViewBindingArrayBindGroup<1>,
-    SetMeshBindGroup<2>,
-    SetMaskSlotBindGroup<3>,
-    DrawMesh,
-);
-
-/// Binds the drawn mesh's slot and the view's depth.
-pub(super) struct SetMaskSlotBindGroup<const I: usize>;
-
-impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetMaskSlotBindGroup<I> {
-    type Param = (SRes<EntityMaskViews>, SRes<MaskSlots>, SRes<EntityOutlines>);
-    type ViewQuery = &'static ExtractedView;
-    type ItemQuery = ();
-
-    fn render<'w>(
-        item: &P,
-        view: &'w ExtractedView,
-        _entity: Option<()>,
-        (masks, slots, outlines): SystemParamItem<'w, '_, Self::Param>,
-        pass: &mut TrackedRenderPass<'w>,
-    ) -> RenderCommandResult {
-        let (masks, slots, outlines) = (
-            masks.into_inner(),
-            slots.into_inner(),
-            outlines.into_inner(),
-        );
-        let group = masks
-            .0
-            .get(&view.retained_view_entity)
-            .and_then(|mask| mask.slot_group.as_ref());
-        let offset = outlines
-            .entities
-            .get(&item.main_entity())
-            .and_then(|outline| slots.offsets.get(&outline.slot));
-        let (Some(group), Some(&offset)) = (group, offset) else {
-            return RenderCommandResult::Skip;
-        };
-        pass.set_bind_group(I, group, &[offset]);
-        RenderCommandResult::Success
     }
 }
