@@ -22,7 +22,10 @@ mod mask;
 mod phase;
 
 use bevy::{
-    camera::{primitives::Aabb, visibility::ViewVisibility},
+    camera::{
+        primitives::Aabb,
+        visibility::{DynamicSkinnedMeshBounds, ViewVisibility},
+    },
     mesh::{morph::MeshMorphWeights, skinning::SkinnedMesh},
     pbr::Lightmap,
     platform::collections::HashMap,
@@ -139,7 +142,8 @@ pub(crate) struct ExtractedEntityOutline {
     pub lightmapped: bool,
     /// Its world-space bounding box (min, max), where it is known to hold the mesh: the
     /// line pass draws only over the part of the view that the boxes cover. `None` for
-    /// skinned and morphed meshes, whose pose can leave their bind-pose box.
+    /// morphed meshes and skinned ones without `DynamicSkinnedMeshBounds`, whose pose
+    /// can leave their box.
     pub bounds: Option<[Vec3; 2]>,
 }
 
@@ -227,6 +231,7 @@ type MarkableMesh = (
     Option<&'static Aabb>,
     &'static GlobalTransform,
     Has<SkinnedMesh>,
+    Has<DynamicSkinnedMeshBounds>,
     Has<MeshMorphWeights>,
 );
 
@@ -275,10 +280,12 @@ fn extract_entity_outlines(
                 // Marked itself: its own outline decides, for it and under it.
                 continue;
             }
-            if let Ok((visibility, lightmapped, aabb, transform, skinned, morphed)) =
+            if let Ok((visibility, lightmapped, aabb, transform, skinned, followed, morphed)) =
                 meshes.get(current)
             {
-                let posed = skinned || morphed;
+                // Bevy keeps a skinned mesh's box round its pose only with
+                // `DynamicSkinnedMeshBounds` (glTF skins get it).
+                let posed = (skinned && !followed) || morphed;
                 if visibility.get() {
                     let extracted = ExtractedEntityOutline {
                         slot,
