@@ -344,3 +344,20 @@ fn a_hidden_entity_gets_none_of_the_cameras_lines() {
         assert_eq!(hidden, 0, "the hidden sphere kept the camera's lines");
     }
 }
+
+/// An entity's line composes with the camera's `Outlines`: the marked sphere keeps its
+/// black silhouette and gets its green line outside it.
+#[test]
+fn an_entity_line_composes_with_the_cameras_outlines() {
+    let frame = two_spheres(EntityOutline::line(GREEN), (), false, |camera| {
+        camera.insert(Outlines::default());
+    });
+    frame
+        .save_png(out_path("entity_lines_with_outlines"))
+        .unwrap();
+    let (black, ..) = ring_of(&frame, LEFT, is_black);
+    let (green, ..) = ring_of(&frame, LEFT, is_green);
+    println!("with Outlines: the marked sphere has {black} black and {green} green pixels");
+    // As in the tests above: about 100 pixels of silhouette, over 150 of 3 px line.
+    assert!(black > 80 && green > 150, "{black} black, {green} green");
+}
