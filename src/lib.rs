@@ -11,7 +11,11 @@
 //! Use [`ToonMaterial`](toon::ToonMaterial) on meshes for banded lighting, and
 //! [`ToonLight`](toon::ToonLight) on lights to band each light its own way.
 //!
-//! A camera without these components renders exactly as plain Bevy and costs nothing.
+//! A camera without these components renders exactly as plain Bevy and costs nothing,
+//! but for two things other entities ask of it: while another camera's toon materials
+//! apply its AO (`Ssao::apply`), a clear of the shared material-AO texture before its
+//! main pass, and the lines of the meshes it sees that have an
+//! [`EntityOutline`](outline::EntityOutline).
 //! The passes run in the order of [`NprSystems`].
 //!
 //! ```no_run

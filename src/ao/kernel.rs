@@ -6,9 +6,10 @@
 //! sequence. Per unit volume that is denser near the shaded point than a uniform
 //! spread (density falling as `1/r`), but far less so than the common `t^2`: measured
 //! against a ray-traced reference (`examples/tradeoff`), `t^2` starves the outer
-//! half ball and reads wide corners too light (RMSE 0.135 on the room at
-//! `Ssao::high()`, bias +0.08); `sqrt(t)` gives 0.094 (bias +0.06) there and 0.099 ->
-//! 0.077 on the statue, at the same cost.
+//! half ball and reads wide corners too light (RMSE 0.135 on the room, bias +0.08, at
+//! the settings `Ssao::high()` had when it was a hemisphere preset; it is the horizon
+//! method now and uses no kernel, `low()` does); `sqrt(t)` gives 0.094 (bias +0.06)
+//! there and 0.099 -> 0.077 on the statue, at the same cost.
 
 use bevy::math::{Vec3, Vec4};
 

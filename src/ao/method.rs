@@ -9,10 +9,11 @@ use crate::validation::Fixes;
 ///
 /// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
 /// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
-/// blocked within `radius`): on the measured scenes (`docs/tradeoff.md`, 320x240), at
-/// the same number of depth reads (4x4 against 32 samples) it has 0.67-0.83 of the
-/// hemisphere's error on the room, the branches and the pebbles and about the same on
-/// the statue, and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
+/// blocked within `radius`): on the measured scenes (`docs/tradeoff.csv`, 320x240, full
+/// resolution, no blur), at the same number of depth reads (4x4 against 32 samples)
+/// it has 0.71 (room), 0.78 (rocks) and 0.84 (pebbles) of the hemisphere's error,
+/// about the same on the open field (0.95) and the statue (1.07), and 1.06x on thin
+/// branches; and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
 /// per sample; it measures the occupied fraction of a half ball, so it reads open
 /// corners too light and darkens the floor behind a body where the reference is open.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]

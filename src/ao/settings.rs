@@ -164,7 +164,8 @@ pub enum AoBlur {
     },
 }
 
-/// The box blur, as in every [`Ssao`] preset: it is on the measured front of speed
+/// The box blur, as in every [`Ssao`] preset but `ultra()` (which takes the bilateral
+/// blur at full resolution): at half resolution it is on the measured front of speed
 /// against accuracy, where the bilateral blur never was.
 impl Default for AoBlur {
     fn default() -> Self {

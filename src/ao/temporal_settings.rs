@@ -21,7 +21,8 @@ use crate::validation::{Fixes, Sanitize};
 /// # Cost
 /// One fullscreen pass of 10 reads per AO pixel, Bevy's motion-vector prepass, and two
 /// history textures of 16 bytes per AO pixel (a 1920x1080 camera at full resolution:
-/// 32 MiB). Cameras without it pay nothing.
+/// 2 x 16 x 2,073,600 bytes, 63 MiB; at half resolution 16 MiB). Cameras without it
+/// pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(Ssao, MotionVectorPrepass)]
