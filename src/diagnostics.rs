@@ -49,8 +49,9 @@ mod tests {
         for file in &files {
             for part in file.split("time_span(").skip(1) {
                 let label = part.split('"').nth(1).filter(|l| {
-                    l.strip_prefix("npr/")
-                        .is_some_and(|name| name.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+                    l.strip_prefix("npr/").is_some_and(|name| {
+                        name.chars().all(|c| c.is_ascii_lowercase() || c == '_')
+                    })
                 });
                 if let Some(label) = label {
                     recorded.push(label.to_string());
@@ -59,7 +60,10 @@ mod tests {
         }
         assert!(recorded.len() >= NPR_SPANS.len(), "found {recorded:?}");
         for label in &recorded {
-            assert!(NPR_SPANS.contains(&label.as_str()), "{label} is not in NPR_SPANS");
+            assert!(
+                NPR_SPANS.contains(&label.as_str()),
+                "{label} is not in NPR_SPANS"
+            );
         }
     }
 

@@ -15,11 +15,12 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         return vec4(1.0);
     }
 #ifdef BOX
-    // Offsets -2..1 cover exactly one 4x4 noise tile.
+    // Offsets -2..1 (for a 4x4 tile) cover exactly one noise tile.
+    let half = i32(#{NOISE_TILE}u / 2u);
     var sum = 0.0;
     var count = 0.0;
-    for (var y = -2; y < 2; y++) {
-        for (var x = -2; x < 2; x++) {
+    for (var y = -half; y < half; y++) {
+        for (var x = -half; x < half; x++) {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
             if !is_sky(gbuffer_depth(p)) {
                 sum += textureLoad(ao_input, p, 0).r;

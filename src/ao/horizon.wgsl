@@ -5,12 +5,10 @@
 // computes, (1/pi) * integral of V_R(w) cos(w, n) dw over the hemisphere, for a height
 // field; over a few it is taken relative to the same slices' unoccluded integral.
 #import bevy_npr_ssao::prepass::{view, is_sky, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth, ao_view_position}
-
-const PI: f32 = 3.14159265;
-const HALF_PI: f32 = 1.57079633;
-// Relative error of a linearised depth (see ssao.wgsl).
-const DEPTH_PRECISION: f32 = 1e-5;
+#import bevy_npr_ssao::ao::{
+    ao, gbuffer_texel, gbuffer_depth, ao_view_position, DEPTH_PRECISION, noise_at,
+}
+#import bevy_render::maths::{PI, HALF_PI}
 // Occluders fade out over this fraction of the radius, centred on the radius: the
 // reference's cut-off is hard (the mean of this fade is the same), a hard one here
 // would show the step pattern of the reads as rings.
@@ -82,9 +80,9 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         return vec4(1.0);
     }
 
-    // The 4x4 noise tile turns the slices (16 angles, all of one slice's range) and,
+    // The noise tile turns the slices (its 16 angles span one slice's range) and,
     // through the low bits of the same index, shifts the reads along them.
-    let noise = ao.noise[(pixel.x & 3) + (pixel.y & 3) * 4].xy;
+    let noise = noise_at(pixel).xy;
     let turn = fract(atan2(noise.y, noise.x) / (2.0 * PI) + 1.0);
     let jitter = fract(turn * 4.0);
 

@@ -53,21 +53,28 @@ fn van_der_corput(i: u32) -> f32 {
     i.reverse_bits() as f32 / 4_294_967_296.0
 }
 
-/// The 4x4 tile of unit rotation vectors in the tangent plane (Z = 0) that turns the
+/// Side of the rotation-noise tile, in pixels: the AO passes index the tile by
+/// `pixel % NOISE_TILE` and the box blur averages one tile. Reaches WGSL as the shader
+/// def `NOISE_TILE` (`resources.rs`).
+pub const NOISE_TILE: usize = 4;
+/// Texels of the noise tile.
+pub const NOISE_TEXELS: usize = NOISE_TILE * NOISE_TILE;
+
+/// The tile of unit rotation vectors in the tangent plane (Z = 0) that turns the
 /// kernel per pixel; the box blur averages exactly one tile.
-pub fn rotation_noise() -> [Vec4; 16] {
+pub fn rotation_noise() -> [Vec4; NOISE_TEXELS] {
     phase_noise(0, 1)
 }
 
 /// [`rotation_noise`] turned by `phase / phases` of the step between its angles: over
 /// the phases the tile covers `16 * phases` evenly spread angles.
-pub fn phase_noise(phase: u32, phases: u32) -> [Vec4; 16] {
+pub fn phase_noise(phase: u32, phases: u32) -> [Vec4; NOISE_TEXELS] {
     let offset = (phase % phases.max(1)) as f32 / phases.max(1) as f32;
     // A 4x4 ordered (Bayer) permutation of 16 evenly spread angles, so neighbouring
     // pixels get very different rotations and one tile covers the full circle.
-    const BAYER: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+    const BAYER: [u32; NOISE_TEXELS] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
     core::array::from_fn(|i| {
-        let angle = (BAYER[i] as f32 + 0.5 + offset) / 16.0 * core::f32::consts::TAU;
+        let angle = (BAYER[i] as f32 + 0.5 + offset) / NOISE_TEXELS as f32 * core::f32::consts::TAU;
         Vec4::new(angle.cos(), angle.sin(), 0.0, 0.0)
     })
 }

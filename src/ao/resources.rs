@@ -210,9 +210,13 @@ fn warn_radius_beyond_the_scene(
     }
 }
 
-/// Shader defs of every pass that imports `resources.wgsl`.
+/// Shader defs of every pass that imports `resources.wgsl`: the sizes of its arrays.
 pub(crate) fn ao_shader_defs() -> Vec<ShaderDefVal> {
-    vec![ShaderDefVal::UInt("MAX_SAMPLES".into(), Ssao::MAX_SAMPLES)]
+    vec![
+        ShaderDefVal::UInt("MAX_SAMPLES".into(), Ssao::MAX_SAMPLES),
+        ShaderDefVal::UInt("NOISE_TILE".into(), kernel::NOISE_TILE as u32),
+        ShaderDefVal::UInt("NOISE_TEXELS".into(), kernel::NOISE_TEXELS as u32),
+    ]
 }
 
 /// Per-view constants of the AO passes. Field order and types match `AoSettings` in
@@ -230,7 +234,7 @@ pub struct AoSettingsUniform {
     normal_sigma: f32,
     /// [`Ssao::tint`], linear RGB (alpha unused).
     tint: Vec4,
-    noise: [Vec4; 16],
+    noise: [Vec4; kernel::NOISE_TEXELS],
     kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
 }
 
@@ -257,7 +261,7 @@ impl AoSettingsUniform {
         ssao: &Ssao,
         ao_size: UVec2,
         kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
-        noise: [Vec4; 16],
+        noise: [Vec4; kernel::NOISE_TEXELS],
     ) -> Self {
         let (blur_radius, depth_sigma, normal_sigma) = match ssao.blur {
             AoBlur::Bilateral {

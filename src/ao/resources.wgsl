@@ -16,11 +16,22 @@ struct AoSettings {
     normal_sigma: f32,
     // The colour full occlusion darkens towards (linear RGB).
     tint: vec4<f32>,
-    noise: array<vec4<f32>, 16>,
+    // The rotation-noise tile, NOISE_TILE x NOISE_TILE (`ao/kernel.rs`), row by row.
+    noise: array<vec4<f32>, #{NOISE_TEXELS}>,
     kernel: array<vec4<f32>, #{MAX_SAMPLES}>,
 }
 
 @group(0) @binding(3) var<uniform> ao: AoSettings;
+
+// Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
+// of a far surface's distance, so no sample may count as occluded by less.
+const DEPTH_PRECISION: f32 = 1e-5;
+
+// The noise tile's rotation vector of `pixel`.
+fn noise_at(pixel: vec2<i32>) -> vec4<f32> {
+    let tile = i32(#{NOISE_TILE}u);
+    return ao.noise[(pixel.x % tile) + (pixel.y % tile) * tile];
+}
 
 // The G-buffer as the passes after it read it (group 1): linear depth as the bits of a
 // float in x, the world normal octahedral-encoded as two 16-bit snorms in y

@@ -1,11 +1,8 @@
 // Stage 3: hemisphere SSAO (Crytek-style, as in the paper), one fullscreen triangle.
 #import bevy_npr_ssao::prepass::{view, sky_depth, is_sky, view_normal}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth, ao_view_position}
-
-
-// Relative error of a linearised depth: a 32-bit float depth buffer holds about 2^-17
-// of a far surface's distance, so no sample may count as occluded by less.
-const DEPTH_PRECISION: f32 = 1e-5;
+#import bevy_npr_ssao::ao::{
+    ao, gbuffer_texel, gbuffer_depth, ao_view_position, DEPTH_PRECISION, noise_at,
+}
 
 // Smaller one-sided change of linear depth from `pixel` along `axis`; a sky
 // neighbour gives no step on its side, and sky on both sides counts as no change.
@@ -29,9 +26,9 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let origin = ao_view_position(pixel, depth);
     let normal = view_normal(centre.xyz);
 
-    // Tangent frame rotated by the 4x4 noise tile (Gram-Schmidt); fall back to any
-    // tangent when the noise vector is parallel to the normal.
-    let noise = ao.noise[(pixel.x & 3) + (pixel.y & 3) * 4].xyz;
+    // Tangent frame rotated by the noise tile (Gram-Schmidt); fall back to any tangent
+    // when the noise vector is parallel to the normal.
+    let noise = noise_at(pixel).xyz;
     var tangent = noise - normal * dot(noise, normal);
     if dot(tangent, tangent) < 1e-8 {
         tangent = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);

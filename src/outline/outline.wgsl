@@ -33,11 +33,13 @@ struct OutlineSettings {
 // A relative depth jump that stands for "the next surface is the sky".
 const SKY_JUMP: f32 = 1.0e4;
 // The row key stored when no edge is within the search radius: the largest an 8-bit
-// texel holds (keys of flagged pixels are at most 65).
-const NO_EDGE: f32 = 255.0;
+// texel holds, beyond any key of a flagged pixel (`pipeline.rs` checks it against the
+// widest line's search radius).
+const NO_EDGE: f32 = f32(#{NO_EDGE}u);
 // The search key of a class that is not flagged: beyond any key of a flagged pixel
-// (2 (32^2 + 32^2) + 1 at most), exact in f32.
-const NO_KEY: f32 = 1.0e6;
+// (2 (r^2 + r^2) + 1 at most for the widest search radius r), exact in f32 (checked
+// in `pipeline.rs`).
+const NO_KEY: f32 = f32(#{NO_KEY}u);
 // The depth `tap` gives a pixel beyond the viewport (depths are >= 0).
 const OUTSIDE: f32 = -1.0;
 
@@ -112,7 +114,7 @@ fn crease(
     }
     let other = local + axis;
     let other_mark = line_mark(other, other_tap.x);
-    if other_mark == 2u {
+    if other_mark == #{MARK_HIDDEN}u {
         return vec3(0.0);
     }
     let other_normal = world_normal(vec2<i32>(view.viewport.xy) + other);
@@ -128,16 +130,17 @@ fn crease(
     // Convex when the normals spread apart along the surface.
     let convex = dot(other_normal - normal, along) > 0.0;
     let flags = select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));
-    return vec3(flags, select(0.0, 1.0, other_mark == 1u && any(flags > vec2(0.5))));
+    return vec3(flags, select(0.0, 1.0, other_mark == #{MARK_ACCENT}u && any(flags > vec2(0.5))));
 }
 
-// A pixel's outline mark: its material's (`outline_mark`: 0 drawn, 1 accent, 2 hidden),
+// A pixel's outline mark: its material's (`outline_mark`: MARK_ACCENT, MARK_HIDDEN or
+// a drawn one),
 // or hidden where the visible surface is an `EntityOutline::Hidden` mesh. `depth` is the
 // pixel's linear depth.
 fn line_mark(local: vec2<i32>, depth: f32) -> u32 {
 #ifdef ENTITY_MASK
     if entity_hidden(local, depth) {
-        return 2u;
+        return #{MARK_HIDDEN}u;
     }
 #endif
     return outline_mark(vec2<i32>(view.viewport.xy) + local);
@@ -185,7 +188,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     let texel = vec2<i32>(view.viewport.xy) + local;
     let centre = tap(local);
     let mark = line_mark(local, centre.x);
-    if is_sky(centre.x) || mark == 2u {
+    if is_sky(centre.x) || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);
     }
     let right = tap(local + vec2(1, 0));
@@ -213,7 +216,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     // flagged pixel never reads 0). Alpha: a flagged pixel of an accent surface, or a
     // crease beside one.
     let scale = select(1.0, clamp(settings.falloff.x / centre.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
-    let accent = (mark == 1u && any(flags > vec3(0.5))) || creases.z > 0.5;
+    let accent = (mark == #{MARK_ACCENT}u && any(flags > vec3(0.5))) || creases.z > 0.5;
     return vec4(flags * scale, select(0.0, 1.0, accent));
 }
 
@@ -418,7 +421,7 @@ fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec
     let local = vec2<i32>(floor(position.xy));
     let mark = line_mark(local, depth_at(local));
     let centre = stored_facing(local);
-    if centre.n_dot_v > 1.5 || mark == 2u {
+    if centre.n_dot_v > 1.5 || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);
     }
     let reach = i32(settings.suggestive.z);
@@ -427,7 +430,7 @@ fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec
     // The linear depth back from `screen_linear`'s (1/d under a perspective projection).
     let depth = select(centre.depth, 1.0 / max(centre.depth, 1e-30), is_perspective());
     let scale = select(1.0, clamp(settings.falloff.x / depth, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
-    return vec4(select(0.0, scale, flagged), select(0.0, 1.0, flagged && mark == 1u), 0.0, 1.0);
+    return vec4(select(0.0, scale, flagged), select(0.0, 1.0, flagged && mark == #{MARK_ACCENT}u), 0.0, 1.0);
 }
 
 // Pass 3b, onto the main texture before the other lines: suggestive contours from

@@ -13,7 +13,7 @@ use bevy::{
     shader::ShaderDefVal,
 };
 
-use super::settings::OutlineSettingsUniform;
+use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::fullscreen::{FullscreenPass, texture_layout};
 use crate::prepass::{PrepassKey, view_layout};
 
@@ -154,13 +154,30 @@ fn onto_main(format: TextureFormat) -> ColorTargetState {
     }
 }
 
+/// The widest line's search radius, in pixels.
+const MAX_SEARCH_RADIUS: u32 = (Outlines::MAX_WIDTH as u32).div_ceil(2);
+/// The row key of "no edge within the search radius": the largest an 8-bit texel holds
+/// (`DISTANCE_FORMAT`), beyond the key of the farthest flagged pixel (`2 r + 1`).
+const NO_EDGE: u32 = u8::MAX as u32;
+const _: () = assert!(2 * MAX_SEARCH_RADIUS + 1 < NO_EDGE);
+/// The search key of a class that is not flagged: beyond the key of the farthest
+/// flagged pixel (`2 (r^2 + r^2) + 1`), and exact in f32.
+const NO_KEY: u32 = 1_000_000;
+const _: () = assert!(4 * MAX_SEARCH_RADIUS * MAX_SEARCH_RADIUS + 1 < NO_KEY);
+const _: () = assert!(NO_KEY < 1 << f32::MANTISSA_DIGITS);
+
 impl SpecializedRenderPipeline for OutlinePipeline {
     type Key = (OutlinePass, PrepassKey);
 
     fn specialize(&self, (pass, key): Self::Key) -> RenderPipelineDescriptor {
         let view = outline_view_layout(key);
-        let radius_def =
-            |radius: u32| vec![ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32)];
+        let radius_def = |radius: u32| {
+            vec![
+                ShaderDefVal::Int("SEARCH_RADIUS".into(), radius as i32),
+                ShaderDefVal::UInt("NO_EDGE".into(), NO_EDGE),
+                ShaderDefVal::UInt("NO_KEY".into(), NO_KEY),
+            ]
+        };
         let (label, entry, layout, defs, target) = match pass {
             OutlinePass::Edges { entity_mask } => (
                 "npr_outline_edges_pipeline",

@@ -89,10 +89,20 @@ pub fn view_step(
     (scaled * (1.0 / Vec2::new(p.x_axis.x, p.y_axis.y))).extend(-deeper)
 }
 
-/// The outline mark (`round(3 * alpha)` of the normal prepass texture's 2-bit alpha)
-/// of every material but `ToonMaterial`: Bevy's prepass writes alpha 1. The AO
-/// composite tells toon pixels by any other mark; the outline stage reads it as drawn.
-pub(crate) const OTHER_MATERIALS_MARK: u32 = 3;
+/// The outline marks, `round(MARK_LEVELS * alpha)` of the normal prepass texture's
+/// 2-bit alpha (`Rgb10a2Unorm`). `ToonMaterial` writes `MaterialOutline`'s
+/// (`toon/settings.rs`); every shader reads them as the shader defs of the same names.
+pub(crate) const MARK_LEVELS: u32 = 3;
+/// A toon material's `MaterialOutline::Drawn`.
+pub(crate) const MARK_DRAWN: u32 = 0;
+/// `MaterialOutline::Accent`: lines in the camera's accent colour.
+pub(crate) const MARK_ACCENT: u32 = 1;
+/// `MaterialOutline::Hidden` (and an `EntityOutline::Hidden` mesh): no lines.
+pub(crate) const MARK_HIDDEN: u32 = 2;
+/// The outline mark of every material but `ToonMaterial`: Bevy's prepass writes alpha 1.
+/// The AO composite tells toon pixels by any other mark; the outline stage reads it as
+/// drawn.
+pub(crate) const OTHER_MATERIALS_MARK: u32 = MARK_LEVELS;
 
 /// How a view's prepass textures are bound, which every NPR pipeline is specialised
 /// on: with MSAA on, Bevy's prepass is multisampled.
@@ -113,6 +123,9 @@ impl PrepassKey {
         let mut defs = vec![
             ShaderDefVal::UInt("SKY_DEPTH_BITS".into(), SKY_DEPTH.to_bits()),
             ShaderDefVal::UInt("OTHER_MATERIALS_MARK".into(), OTHER_MATERIALS_MARK),
+            ShaderDefVal::UInt("MARK_LEVELS".into(), MARK_LEVELS),
+            ShaderDefVal::UInt("MARK_ACCENT".into(), MARK_ACCENT),
+            ShaderDefVal::UInt("MARK_HIDDEN".into(), MARK_HIDDEN),
         ];
         if self.multisampled {
             defs.push("MULTISAMPLED".into());

@@ -85,7 +85,7 @@ fn world_normal(texel: vec2<i32>) -> vec3<f32> {
 // alpha (`MaterialOutline::prepass_alpha`): 2 hidden, 1 accent, 0 drawn; every other
 // material writes 1.0 (3), also drawn.
 fn outline_mark(texel: vec2<i32>) -> u32 {
-    return u32(round(textureLoad(prepass_normals, texel, 0).a * 3.0));
+    return u32(round(textureLoad(prepass_normals, texel, 0).a * f32(#{MARK_LEVELS}u)));
 }
 
 fn view_normal(world: vec3<f32>) -> vec3<f32> {

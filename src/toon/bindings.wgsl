@@ -11,7 +11,7 @@ struct ToonShading {
     band_smoothness: f32,
     specular_size: f32,
     rim_width: f32,
-    // 0: each light banded alone; 1: the banded lights' sum banded.
+    // BANDING_PER_LIGHT or BANDING_SUMMED (`settings.rs`; TOON_BANDING_SUMMED in toon.wgsl).
     banding: u32,
     // Texels in the ramp's row; 0: uniform bands.
     ramp_width: u32,

@@ -269,6 +269,10 @@ impl MaterialExtension for ToonShading {
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
             fragment.shader_defs.extend(light::shader_defs());
+            fragment.shader_defs.push(ShaderDefVal::UInt(
+                "TOON_BANDING_SUMMED".into(),
+                settings::BANDING_SUMMED,
+            ));
             // Blended (transparent) meshes draw after the AO's composite and get none,
             // whatever `Ssao::apply` says: the AO texture holds what lies behind them.
             // Without a material AO texture (no camera asks for it) nothing is read.

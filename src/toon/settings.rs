@@ -150,11 +150,13 @@ impl MaterialOutline {
     /// (`prepass::OTHER_MATERIALS_MARK`), which also reads as drawn: the AO composite
     /// tells toon pixels by any other mark.
     pub fn prepass_alpha(self) -> f32 {
-        match self {
-            Self::Drawn => 0.0,
-            Self::Hidden => 2.0 / 3.0,
-            Self::Accent => 1.0 / 3.0,
-        }
+        use crate::prepass::{MARK_ACCENT, MARK_DRAWN, MARK_HIDDEN, MARK_LEVELS};
+        let mark = match self {
+            Self::Drawn => MARK_DRAWN,
+            Self::Hidden => MARK_HIDDEN,
+            Self::Accent => MARK_ACCENT,
+        };
+        mark as f32 / MARK_LEVELS as f32
     }
 }
 
@@ -212,6 +214,12 @@ impl ToonShading {
     pub const MAX_BAND_SMOOTHNESS: f32 = 8.0;
 }
 
+/// `ToonShadingUniform::banding` of [`ToonBanding::PerLight`].
+pub(crate) const BANDING_PER_LIGHT: u32 = 0;
+/// `ToonShadingUniform::banding` of [`ToonBanding::Summed`]; the shader def
+/// `TOON_BANDING_SUMMED` in `toon.wgsl`.
+pub(crate) const BANDING_SUMMED: u32 = 1;
+
 /// GPU layout of [`ToonShading`]; matches `ToonShading` in `bindings.wgsl`.
 #[derive(ShaderType, Clone, Debug)]
 pub struct ToonShadingUniform {
@@ -223,7 +231,7 @@ pub struct ToonShadingUniform {
     band_smoothness: f32,
     specular_size: f32,
     rim_width: f32,
-    /// 0: [`ToonBanding::PerLight`], 1: [`ToonBanding::Summed`].
+    /// [`BANDING_PER_LIGHT`] or [`BANDING_SUMMED`].
     banding: u32,
     /// Texels in the ramp's row; 0 without a (usable) ramp.
     pub(crate) ramp_width: u32,
@@ -293,8 +301,8 @@ impl From<&ToonShading> for ToonShadingUniform {
             specular_size: toon.specular_size,
             rim_width: toon.rim_width,
             banding: match toon.banding {
-                ToonBanding::PerLight => 0,
-                ToonBanding::Summed => 1,
+                ToonBanding::PerLight => BANDING_PER_LIGHT,
+                ToonBanding::Summed => BANDING_SUMMED,
             },
             // Set where the ramp's image is known (`unprepared_bind_group`).
             ramp_width: 0,

@@ -23,6 +23,7 @@
 }
 #endif
 #import bevy_npr_ssao::lab::quantize_linear
+#import bevy_render::maths::PI
 #import bevy_npr_ssao::toon_bindings::toon
 
 #ifdef PREPASS_PIPELINE
@@ -102,7 +103,6 @@ fn light_settings(slot: u32) -> vec4<f32> {
     return vec4(1.0, 0.0, 1.0, 0.0);
 }
 
-const PI: f32 = 3.141592653589793;
 
 // CPU twins of `band_level`, `stepped_floor` and `lowered_bands`: `bands.rs`.
 // N.L in [-1, 1] to a banded level in {0, 1/n, ..., 1}: unlit below 0, then n equal
@@ -200,7 +200,7 @@ fn add_light(
     (*sum).reached += weight * facing * shadow;
     (*sum).brightness += weight;
 #endif
-    if toon.banding == 1u && settings.x > 0.5 {
+    if toon.banding == #{TOON_BANDING_SUMMED}u && settings.x > 0.5 {
         (*sum).colour += radiance;
         (*sum).total += weight;
         (*sum).lit += weight * saturate(n_dot_l);
