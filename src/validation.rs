@@ -31,7 +31,8 @@ pub(crate) fn first_npr_plugin(app: &App) -> bool {
 /// Settings whose fields can be brought into their valid ranges. The rule for every
 /// float: a non-finite value (NaN, infinity) falls back to the field's default, a
 /// finite one out of range clamps to the nearest bound; a colour with a non-finite
-/// component falls back to its default, and its alpha is clamped to `0..=1`.
+/// component falls back to its default, its channels are clamped to at least 0 (and at
+/// most 1 where the field says so) and its alpha to `0..=1`.
 pub trait Sanitize: Sized {
     /// The value with every field in range, and the names of the fields that changed.
     fn sanitized(&self) -> (Self, Vec<&'static str>);

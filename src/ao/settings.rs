@@ -187,7 +187,7 @@ impl AoBlur {
         }
     }
 
-    /// Smallest bilateral sigma: a finite sigma at or below zero clamps to it.
+    /// Smallest bilateral sigma: a finite sigma below it clamps to it.
     pub const MIN_SIGMA: f32 = 1e-3;
 
     fn sanitize_into(&mut self, fixes: &mut Fixes) {
@@ -215,7 +215,7 @@ impl AoBlur {
 }
 
 /// The radius clamps to `1..=16`; a sigma that is not a number falls back to
-/// [`AoBlur::bilateral`]'s, one at or below zero clamps to [`AoBlur::MIN_SIGMA`], a
+/// [`AoBlur::bilateral`]'s, one below [`AoBlur::MIN_SIGMA`] clamps to it, a
 /// normal sigma above 2 (the largest difference of unit normals) to 2.
 impl Sanitize for AoBlur {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {

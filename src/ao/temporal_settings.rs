@@ -32,7 +32,8 @@ pub struct TemporalAo {
     /// as many frames to show. 1 turns accumulation off.
     pub max_frames: u32,
     /// How much the surface's depth may differ from last frame's at the reprojected
-    /// pixel, relative to the depth (0.02 = 2 %), before the history is dropped.
+    /// pixel, relative to the depth (0.02 = 2 %), before the history is dropped;
+    /// `1e-4..=1` (`MIN_DEPTH_TOLERANCE`).
     pub depth_tolerance: f32,
 }
 

@@ -103,7 +103,8 @@ pub struct SilhouetteStyle {
     /// Line width in logical pixels (multiplied by the target's scale factor), `0..=64`.
     pub width: f32,
     /// Smallest depth jump that makes a silhouette, relative to the pixel's depth
-    /// (0.05 = 5 %). Relative, so it means the same near and far and at any scale.
+    /// (0.05 = 5 %), `0..=10`. Relative, so it means the same near and far and at any
+    /// scale.
     pub depth_threshold: f32,
 }
 

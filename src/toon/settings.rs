@@ -25,7 +25,7 @@ pub struct ToonShading {
     /// (aliased) step, `0..=8` (wider edges stop reading as bands).
     pub band_smoothness: f32,
     /// L* levels the base colour (texture times colour) is quantised into, keeping a*
-    /// and b*; 0 leaves it as it is.
+    /// and b*, `0..=64` (`MAX_TEXTURE_LEVELS`); 0 leaves it as it is.
     pub texture_levels: u32,
     /// Colour multiplied with the base colour where no light reaches: the floor below
     /// the lowest band. Used with [`ToonAmbient::Fixed`] only.

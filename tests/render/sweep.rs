@@ -40,6 +40,12 @@ struct Case {
     far_floor: bool,
     /// Whether anything of the scene is in view.
     visible: bool,
+    /// The fields out of their documented range, as our warnings name them
+    /// (`"Ssao::radius"`, `"ToonShading::bands"`). Written by hand from each field's
+    /// documentation, never derived from `Sanitize::sanitized()`: a field that
+    /// `sanitized()` forgets to check (or checks against the wrong range) must fail
+    /// here, not be expected to stay silent.
+    warns: Vec<&'static str>,
     /// Warnings beyond the out-of-range fields (substrings of the message).
     also_warns: Vec<&'static str>,
 }
@@ -64,346 +70,349 @@ impl Default for Case {
             degenerate_mesh: false,
             far_floor: false,
             visible: true,
+            warns: Vec::new(),
             also_warns: Vec::new(),
         }
     }
 }
 
-fn named(name: impl Into<String>, case: Case) -> Case {
-    Case {
-        name: name.into(),
-        ..case
-    }
+/// The fields a case's settings get wrong (see [`Case::warns`]).
+type Warns = &'static [&'static str];
+
+/// The default case, edited.
+fn case(name: impl Into<String>, edit: impl FnOnce(&mut Case)) -> Case {
+    let name = name.into();
+    let mut case = Case { name, ..default() };
+    edit(&mut case);
+    case
 }
 
 /// Ssao cases show the AO itself (computed in floats, so a NaN shows), which may
 /// rightly be 1 everywhere (intensity 0, a radius below a pixel): they check its range
 /// instead of whether it is blank.
-fn with_ssao(name: &str, ssao: Ssao) -> Case {
-    named(
-        name,
-        Case {
-            ssao: Some(ssao),
-            debug_view: NprDebugView::BlurredAo,
-            visible: false,
-            ..default()
-        },
-    )
+fn with_ssao(name: &str, warns: Warns, edit: impl FnOnce(&mut Ssao)) -> Case {
+    let mut ssao = Ssao::default();
+    edit(&mut ssao);
+    case(name, |c| {
+        (c.ssao, c.debug_view) = (Some(ssao), NprDebugView::BlurredAo);
+        (c.visible, c.warns) = (false, warns.to_vec());
+    })
 }
 
-fn with_outlines(name: &str, edit: impl FnOnce(&mut Outlines)) -> Case {
+fn with_outlines(name: &str, warns: Warns, edit: impl FnOnce(&mut Outlines)) -> Case {
     let mut outlines = Outlines::default();
     edit(&mut outlines);
-    named(
-        name,
-        Case {
-            outlines: Some(outlines),
-            ..default()
-        },
-    )
+    case(name, |c| {
+        (c.outlines, c.warns) = (Some(outlines), warns.to_vec())
+    })
 }
 
-fn with_toon(name: &str, edit: impl FnOnce(&mut ToonShading)) -> Case {
+fn with_toon(name: &str, warns: Warns, edit: impl FnOnce(&mut ToonShading)) -> Case {
     let mut toon = ToonShading::default();
     edit(&mut toon);
-    named(name, Case { toon, ..default() })
+    case(name, |c| (c.toon, c.warns) = (toon, warns.to_vec()))
 }
 
-fn cases() -> Vec<Case> {
-    let nan = f32::NAN;
-    let inf = f32::INFINITY;
+fn with_light(name: &str, warns: Warns, edit: impl FnOnce(&mut ToonLight)) -> Case {
+    let mut light = ToonLight::default();
+    edit(&mut light);
+    case(name, |c| (c.light, c.warns) = (light, warns.to_vec()))
+}
+
+const NAN: f32 = f32::NAN;
+const INF: f32 = f32::INFINITY;
+
+/// Ssao's fields: the radius is at least `Ssao::MIN_RADIUS` (1e-6), the intensity at
+/// least 0, the bias in `0..=1`, the samples in `1..=256`; NaN and infinity are wrong.
+fn ssao_cases() -> Vec<Case> {
     let mut cases = Vec::new();
-    // Ssao's fields.
-    for radius in [1e-2, 0.5, nan, inf] {
-        let case = with_ssao(
-            &format!("radius {radius}"),
-            Ssao {
-                radius,
-                ..default()
-            },
-        );
-        cases.push(case);
+    let radius: Warns = &["Ssao::radius"];
+    for (r, warns) in [(1e-2, &[][..]), (0.5, &[]), (NAN, radius), (INF, radius)] {
+        cases.push(with_ssao(&format!("radius {r}"), warns, |s| s.radius = r));
     }
     // Far beyond the scene: every sample lands off screen and the AO is uniformly 1.
     cases.push(Case {
         also_warns: vec!["times the distance to the farthest mesh"],
-        ..with_ssao(
-            "radius 1000",
-            Ssao {
-                radius: 1e3,
-                ..default()
-            },
-        )
+        ..with_ssao("radius 1000", &[], |s| s.radius = 1e3)
     });
     // Below half a pixel at the near plane (0 and -1 clamp to Ssao::MIN_RADIUS): the
     // AO view is uniformly 1, and says why.
-    for radius in [1e-6, 0.0, -1.0] {
+    for (r, warns) in [(1e-6, &[][..]), (0.0, radius), (-1.0, radius)] {
         cases.push(Case {
             also_warns: vec!["pixels even at the near plane"],
             visible: false,
-            ..with_ssao(
-                &format!("radius {radius}"),
-                Ssao {
-                    radius,
-                    ..default()
-                },
-            )
+            ..with_ssao(&format!("radius {r}"), warns, |s| s.radius = r)
         });
     }
-    for intensity in [0.0, 0.5, 4.0, 1e6, nan, -1.0] {
-        cases.push(with_ssao(
-            &format!("intensity {intensity}"),
-            Ssao {
-                intensity,
-                ..default()
-            },
-        ));
+    let intensity: Warns = &["Ssao::intensity"];
+    for (i, warns) in [
+        (0.0, &[][..]),
+        (0.5, &[]),
+        (4.0, &[]),
+        (1e6, &[]),
+        (NAN, intensity),
+        (-1.0, intensity),
+    ] {
+        cases.push(with_ssao(&format!("intensity {i}"), warns, |s| {
+            s.intensity = i
+        }));
     }
-    for bias in [0.0, 1.0, 2.0, nan, -0.1] {
-        cases.push(with_ssao(
-            &format!("bias {bias}"),
-            Ssao { bias, ..default() },
-        ));
+    let bias: Warns = &["Ssao::bias"];
+    for (b, warns) in [
+        (0.0, &[][..]),
+        (1.0, &[]),
+        (2.0, bias),
+        (NAN, bias),
+        (-0.1, bias),
+    ] {
+        cases.push(with_ssao(&format!("bias {b}"), warns, |s| s.bias = b));
     }
-    for samples in [0, 1, 7, 256, 1000] {
-        cases.push(with_ssao(
-            &format!("samples {samples}"),
-            Ssao {
-                samples,
-                ..default()
-            },
-        ));
+    let samples: Warns = &["Ssao::samples"];
+    for (n, warns) in [
+        (0, samples),
+        (1, &[]),
+        (7, &[]),
+        (256, &[]),
+        (1000, samples),
+    ] {
+        cases.push(with_ssao(&format!("samples {n}"), warns, |s| s.samples = n));
     }
     for (name, ssao) in Ssao::PRESETS {
-        cases.push(with_ssao(&format!("preset {name}"), ssao));
+        cases.push(with_ssao(&format!("preset {name}"), &[], |s| *s = ssao));
     }
-    // TemporalAo's (with the blurred AO shown).
-    for (name, max_frames, depth_tolerance) in [
-        ("temporal default", 8, 0.02),
-        ("temporal frames 0", 0, 0.02),
-        ("temporal frames 1", 1, 0.02),
-        ("temporal frames 1000", 1000, 0.02),
-        ("temporal tolerance NaN", 8, f32::NAN),
-        ("temporal tolerance -1", 8, -1.0),
-        ("temporal tolerance 5", 8, 5.0),
+    cases
+}
+
+/// TemporalAo's (with the blurred AO shown): frames in `1..=64`, the depth tolerance in
+/// `1e-4..=1`.
+fn temporal_cases() -> Vec<Case> {
+    let frames: Warns = &["TemporalAo::max_frames"];
+    let tolerance: Warns = &["TemporalAo::depth_tolerance"];
+    [
+        ("temporal default", 8, 0.02, &[][..]),
+        ("temporal frames 0", 0, 0.02, frames),
+        ("temporal frames 1", 1, 0.02, &[]),
+        ("temporal frames 1000", 1000, 0.02, frames),
+        ("temporal tolerance NaN", 8, NAN, tolerance),
+        ("temporal tolerance -1", 8, -1.0, tolerance),
+        ("temporal tolerance 5", 8, 5.0, tolerance),
+    ]
+    .into_iter()
+    .map(|(name, max_frames, depth_tolerance, warns)| Case {
+        temporal: Some(TemporalAo {
+            max_frames,
+            depth_tolerance,
+        }),
+        ..with_ssao(name, warns, |_| {})
+    })
+    .collect()
+}
+
+/// AoMethod's: the horizon method's directions in `1..=16`, its steps in `1..=32`.
+fn method_cases() -> Vec<Case> {
+    [
+        (0, 4, &["Ssao::method.directions"][..]),
+        (1, 1, &[]),
+        (4, 8, &[]),
+        (16, 32, &[]),
+        (99, 0, &["Ssao::method.directions", "Ssao::method.steps"]),
+    ]
+    .into_iter()
+    .map(|(directions, steps, warns)| {
+        with_ssao(&format!("horizon {directions}x{steps}"), warns, |s| {
+            s.method = AoMethod::horizon(directions, steps)
+        })
+    })
+    .collect()
+}
+
+/// AoBlur's, each at full and half resolution: the bilateral radius in `1..=16`, the
+/// sigmas above 0 (a finite one at or below it clamps to `AoBlur::MIN_SIGMA`), the
+/// normal sigma at most 2 (the largest difference of unit normals).
+fn blur_cases() -> Vec<Case> {
+    let bilateral = |radius, depth_sigma, normal_sigma| AoBlur::Bilateral {
+        radius,
+        depth_sigma,
+        normal_sigma,
+    };
+    let radius: Warns = &["Ssao::blur.radius"];
+    let sigmas: Warns = &["Ssao::blur.depth_sigma", "Ssao::blur.normal_sigma"];
+    let normal: Warns = &["Ssao::blur.normal_sigma"];
+    let mut cases = Vec::new();
+    for (name, blur, warns) in [
+        ("blur none", AoBlur::None, &[][..]),
+        ("blur bilateral", AoBlur::bilateral(), &[]),
+        ("blur radius 0", bilateral(0, 0.05, 0.4), radius),
+        ("blur radius 16", bilateral(16, 0.05, 0.4), &[]),
+        ("blur sigmas nan", bilateral(4, NAN, NAN), sigmas),
+        ("blur sigmas 0", bilateral(4, 0.0, 0.0), sigmas),
+        // The depth sigma has no upper bound; an infinite normal sigma is no number.
+        ("blur sigmas huge", bilateral(4, 1e30, INF), normal),
     ] {
-        cases.push(Case {
-            temporal: Some(TemporalAo {
-                max_frames,
-                depth_tolerance,
-            }),
-            ..with_ssao(name, Ssao::default())
-        });
+        cases.push(with_ssao(name, warns, |s| s.blur = blur));
+        cases.push(with_ssao(&format!("{name}, half resolution"), warns, |s| {
+            (s.blur, s.resolution) = (blur, AoResolution::Half)
+        }));
     }
-    // AoMethod's.
-    for (directions, steps) in [(0, 4), (1, 1), (4, 8), (16, 32), (99, 0)] {
-        cases.push(with_ssao(
-            &format!("horizon {directions}x{steps}"),
-            Ssao {
-                method: AoMethod::horizon(directions, steps),
-                ..default()
-            },
-        ));
-    }
-    // AoBlur's.
-    for (name, blur) in [
-        ("blur none", AoBlur::None),
-        ("blur bilateral", AoBlur::bilateral()),
-        (
-            "blur radius 0",
-            AoBlur::Bilateral {
-                radius: 0,
-                depth_sigma: 0.05,
-                normal_sigma: 0.4,
-            },
-        ),
-        (
-            "blur radius 16",
-            AoBlur::Bilateral {
-                radius: 16,
-                depth_sigma: 0.05,
-                normal_sigma: 0.4,
-            },
-        ),
-        (
-            "blur sigmas nan",
-            AoBlur::Bilateral {
-                radius: 4,
-                depth_sigma: nan,
-                normal_sigma: nan,
-            },
-        ),
-        (
-            "blur sigmas 0",
-            AoBlur::Bilateral {
-                radius: 4,
-                depth_sigma: 0.0,
-                normal_sigma: 0.0,
-            },
-        ),
-        (
-            "blur sigmas huge",
-            AoBlur::Bilateral {
-                radius: 4,
-                depth_sigma: 1e30,
-                normal_sigma: inf,
-            },
-        ),
+    cases
+}
+
+/// Outlines': widths in `0..=64` pixels, the depth threshold in `0..=10`, angles in
+/// `0..=180`; line colours may be HDR, a NaN channel is wrong and alpha is at most 1.
+fn outline_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let widths: Warns = &[
+        "Outlines::silhouette.width",
+        "Outlines::ridge.width",
+        "Outlines::valley.width",
+    ];
+    for (width, warns) in [
+        (0.0, &[][..]),
+        (64.0, &[]),
+        (1e6, widths),
+        (NAN, widths),
+        (-1.0, widths),
     ] {
-        cases.push(with_ssao(name, Ssao { blur, ..default() }));
-        cases.push(with_ssao(
-            &format!("{name}, half resolution"),
-            Ssao {
-                blur,
-                resolution: AoResolution::Half,
-                ..default()
-            },
-        ));
-    }
-    // Outlines'.
-    for width in [0.0, 64.0, 1e6, nan, -1.0] {
         cases.push(Case {
             // Lines 64 pixels wide cover all of a 48x40 image.
             visible: width.is_nan() || width < 64.0,
-            ..with_outlines(&format!("widths {width}"), |o| {
+            ..with_outlines(&format!("widths {width}"), warns, |o| {
                 o.silhouette.width = width;
                 o.ridge.width = width;
                 o.valley.width = width;
             })
         });
     }
-    for threshold in [0.0, 10.0, nan, inf, -1.0] {
-        cases.push(with_outlines(
-            &format!("depth threshold {threshold}"),
-            |o| {
-                o.silhouette.depth_threshold = threshold;
-            },
-        ));
-    }
-    for angle in [0.0, 180.0, 400.0, nan] {
-        cases.push(with_outlines(&format!("crease angles {angle}"), |o| {
-            o.ridge.angle_degrees = angle;
-            o.valley.angle_degrees = angle;
+    let threshold: Warns = &["Outlines::silhouette.depth_threshold"];
+    for (t, warns) in [
+        (0.0, &[][..]),
+        (10.0, &[]),
+        (NAN, threshold),
+        (INF, threshold),
+        (-1.0, threshold),
+    ] {
+        cases.push(with_outlines(&format!("depth threshold {t}"), warns, |o| {
+            o.silhouette.depth_threshold = t;
         }));
     }
-    for (name, color) in [
-        ("line colour nan", Color::linear_rgba(nan, 0.0, 0.0, 1.0)),
-        ("line colour hdr", Color::linear_rgba(5.0, 0.0, 0.0, 1.0)),
-        (
-            "line colour alpha 2",
-            Color::linear_rgba(0.0, 0.0, 0.0, 2.0),
-        ),
-        ("line colour transparent", Color::NONE),
+    let angles: Warns = &[
+        "Outlines::ridge.angle_degrees",
+        "Outlines::valley.angle_degrees",
+    ];
+    for (a, warns) in [(0.0, &[][..]), (180.0, &[]), (400.0, angles), (NAN, angles)] {
+        cases.push(with_outlines(&format!("crease angles {a}"), warns, |o| {
+            (o.ridge.angle_degrees, o.valley.angle_degrees) = (a, a)
+        }));
+    }
+    // The silhouette's colour, then the ridge's on an HDR camera; whether it is wrong.
+    let rgba = Color::linear_rgba;
+    for (name, color, wrong) in [
+        ("line colour nan", rgba(NAN, 0.0, 0.0, 1.0), true),
+        ("line colour hdr", rgba(5.0, 0.0, 0.0, 1.0), false),
+        ("line colour alpha 2", rgba(0.0, 0.0, 0.0, 2.0), true),
+        ("line colour transparent", Color::NONE, false),
     ] {
-        cases.push(with_outlines(name, |o| o.silhouette.color = color));
+        let warns = |field: Warns| if wrong { field } else { &[] };
+        let silhouette = warns(&["Outlines::silhouette.color"]);
+        cases.push(with_outlines(name, silhouette, |o| {
+            o.silhouette.color = color
+        }));
+        let ridge = warns(&["Outlines::ridge.color"]);
         cases.push(Case {
             hdr: true,
-            ..with_outlines(&format!("{name}, hdr"), |o| o.ridge.color = color)
+            ..with_outlines(&format!("{name}, hdr"), ridge, |o| o.ridge.color = color)
         });
     }
-    cases.push(with_outlines("lines off", |o| {
+    cases.push(with_outlines("lines off", &[], |o| {
         o.silhouette.enabled = false;
         o.ridge.enabled = false;
         o.valley.enabled = false;
     }));
-    // ToonShading's.
-    for bands in [0, 1, 16, 99] {
-        cases.push(with_toon(&format!("bands {bands}"), |t| t.bands = bands));
+    cases
+}
+
+/// ToonShading's: bands in `1..=16`, band smoothness in `0..=8`, texture levels in
+/// `0..=64` (`ToonShading::MAX_TEXTURE_LEVELS`), specular size and rim width in `0..=1`;
+/// colours may be HDR, a NaN channel is wrong.
+fn toon_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let bands: Warns = &["ToonShading::bands"];
+    for (b, warns) in [(0, bands), (1, &[][..]), (16, &[]), (99, bands)] {
+        cases.push(with_toon(&format!("bands {b}"), warns, |t| t.bands = b));
     }
-    for smoothness in [0.0, 8.0, nan, 100.0] {
-        cases.push(with_toon(&format!("band smoothness {smoothness}"), |t| {
-            t.band_smoothness = smoothness
-        }));
+    let smooth: Warns = &["ToonShading::band_smoothness"];
+    for (s, warns) in [(0.0, &[][..]), (8.0, &[]), (NAN, smooth), (100.0, smooth)] {
+        let name = format!("band smoothness {s}");
+        cases.push(with_toon(&name, warns, |t| t.band_smoothness = s));
     }
-    for levels in [0, 64, 1000] {
-        cases.push(with_toon(&format!("texture levels {levels}"), |t| {
-            t.texture_levels = levels
-        }));
+    let levels: Warns = &["ToonShading::texture_levels"];
+    for (n, warns) in [(0, &[][..]), (64, &[]), (1000, levels)] {
+        let name = format!("texture levels {n}");
+        cases.push(with_toon(&name, warns, |t| t.texture_levels = n));
     }
-    cases.push(with_toon("toon colours nan", |t| {
-        let bad = Color::linear_rgb(nan, 1.0, 0.0);
+    let colours = &[
+        "ToonShading::shadow_color",
+        "ToonShading::specular_color",
+        "ToonShading::rim_color",
+    ];
+    cases.push(with_toon("toon colours nan", colours, |t| {
+        let bad = Color::linear_rgb(NAN, 1.0, 0.0);
         t.shadow_color = bad;
         t.specular_color = bad;
         t.rim_color = bad;
     }));
-    cases.push(with_toon("specular and rim extremes", |t| {
+    let extremes = &["ToonShading::specular_size", "ToonShading::rim_width"];
+    cases.push(with_toon("specular and rim extremes", extremes, |t| {
         t.specular_color = Color::WHITE;
-        t.specular_size = nan;
+        t.specular_size = NAN;
         t.rim_color = Color::WHITE;
-        t.rim_width = inf;
+        t.rim_width = INF;
     }));
-    cases.push(with_toon("specular size -1", |t| t.specular_size = -1.0));
-    // ToonLight's.
-    for (name, light) in [("light bands 0", Some(0)), ("light bands 99", Some(99))] {
-        cases.push(named(
-            name,
-            Case {
-                light: ToonLight {
-                    bands: light,
-                    ..default()
-                },
-                ..default()
-            },
-        ));
+    let size = &["ToonShading::specular_size"];
+    cases.push(with_toon("specular size -1", size, |t| {
+        t.specular_size = -1.0
+    }));
+    cases
+}
+
+/// ToonLight's: a band override in `1..=16`, the shadow strength in `0..=1`.
+fn light_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
+    let bands = &["ToonLight::bands"];
+    for (name, b) in [("light bands 0", Some(0)), ("light bands 99", Some(99))] {
+        cases.push(with_light(name, bands, |l| l.bands = b));
     }
-    for strength in [nan, -1.0, 2.0] {
-        cases.push(named(
-            format!("shadow strength {strength}"),
-            Case {
-                light: ToonLight {
-                    shadow_strength: strength,
-                    ..default()
-                },
-                ..default()
-            },
-        ));
+    let strength = &["ToonLight::shadow_strength"];
+    for s in [NAN, -1.0, 2.0] {
+        let name = format!("shadow strength {s}");
+        cases.push(with_light(&name, strength, |l| l.shadow_strength = s));
     }
-    cases.push(named(
-        "light smooth",
-        Case {
-            light: ToonLight {
-                banded: false,
-                ..default()
-            },
-            ..default()
-        },
-    ));
-    // The camera's.
+    cases.push(with_light("light smooth", &[], |l| l.banded = false));
+    cases
+}
+
+/// The camera's, with every setting of ours in range.
+fn camera_cases() -> Vec<Case> {
+    let mut cases = Vec::new();
     for near in [1e-6, 1e-4, 10.0] {
-        cases.push(named(
-            format!("near {near}"),
-            Case {
-                near,
-                // A near plane of 10 clips most of the scene.
-                visible: near < 1.0,
-                ..default()
-            },
-        ));
+        cases.push(case(format!("near {near}"), |c| {
+            c.near = near;
+            // A near plane of 10 clips most of the scene.
+            c.visible = near < 1.0;
+        }));
     }
-    cases.push(named(
-        "far floor at 1e6",
-        Case {
-            far_floor: true,
-            ..default()
-        },
-    ));
+    cases.push(case("far floor at 1e6", |c| c.far_floor = true));
     for height in [1e-4, 1.0, 1e4] {
-        cases.push(named(
-            format!("orthographic {height}"),
-            Case {
-                orthographic: Some(height),
-                // 1e-4 units across sees one flat patch of one face; 1e4 units across
-                // shrinks the 20-unit scene below a pixel.
-                visible: height == 1.0,
-                // At 1e4 units across, a radius of 0.5 is far below a pixel.
-                also_warns: if height > 1e3 {
-                    vec!["pixels even at the near plane"]
-                } else {
-                    vec![]
-                },
-                ..default()
-            },
-        ));
+        cases.push(case(format!("orthographic {height}"), |c| {
+            c.orthographic = Some(height);
+            // 1e-4 units across sees one flat patch of one face; 1e4 units across
+            // shrinks the 20-unit scene below a pixel.
+            c.visible = height == 1.0;
+            // At 1e4 units across, a radius of 0.5 is far below a pixel.
+            if height > 1e3 {
+                c.also_warns = vec!["pixels even at the near plane"];
+            }
+        }));
     }
     for size in [
         UVec2::new(1, 1),
@@ -411,74 +420,40 @@ fn cases() -> Vec<Case> {
         UVec2::new(4096, 1),
         UVec2::new(3, 1000),
     ] {
-        cases.push(named(
-            format!("target {size}"),
-            Case {
-                size,
-                visible: false,
-                ..default()
-            },
-        ));
+        cases.push(case(format!("target {size}"), |c| {
+            (c.size, c.visible) = (size, false)
+        }));
     }
-    cases.push(named(
-        "hdr",
-        Case {
-            hdr: true,
-            ..default()
-        },
-    ));
-    cases.push(named(
-        "viewport",
-        Case {
-            viewport: true,
-            ..default()
-        },
-    ));
+    cases.push(case("hdr", |c| c.hdr = true));
+    cases.push(case("viewport", |c| c.viewport = true));
     for lights in [1, 300] {
-        cases.push(named(
-            format!("{lights} extra point lights"),
-            Case {
-                extra_lights: lights,
-                ..default()
-            },
-        ));
+        let name = format!("{lights} extra point lights");
+        cases.push(case(name, |c| c.extra_lights = lights));
     }
-    cases.push(named(
-        "no light at all",
-        Case {
-            sun: false,
-            ..default()
-        },
-    ));
-    cases.push(named(
-        "degenerate and NaN triangles",
-        Case {
-            degenerate_mesh: true,
-            ..default()
-        },
-    ));
+    cases.push(case("no light at all", |c| c.sun = false));
+    cases.push(case("degenerate and NaN triangles", |c| {
+        c.degenerate_mesh = true
+    }));
     for mode in NprDebugView::ALL {
-        cases.push(named(
-            format!("debug view {mode:?}"),
-            Case {
-                debug_view: mode,
-                also_warns: if mode == NprDebugView::BevySsao {
-                    vec!["NprDebugView::BevySsao shows a buffer"]
-                } else {
-                    vec![]
-                },
-                ..default()
-            },
-        ));
+        cases.push(case(format!("debug view {mode:?}"), |c| {
+            c.debug_view = mode;
+            if mode == NprDebugView::BevySsao {
+                c.also_warns = vec!["NprDebugView::BevySsao shows a buffer"];
+            }
+        }));
     }
-    // The horizon method where the camera is extreme: its own depth reconstruction
-    // and screen-space radius, at the near planes, orthographic scales and targets
-    // above.
+    cases
+}
+
+/// The horizon method where the camera is extreme: its own depth reconstruction and
+/// screen-space radius, at the near planes, orthographic scales and targets of
+/// `camera`.
+fn horizon_camera_cases(camera: &[Case]) -> Vec<Case> {
     let horizon = Ssao {
         method: AoMethod::horizon(4, 8),
         ..Ssao::high()
     };
-    let camera_extremes: Vec<Case> = cases
+    camera
         .iter()
         .filter(|c| {
             ["near ", "far floor", "orthographic ", "target "]
@@ -491,16 +466,27 @@ fn cases() -> Vec<Case> {
             debug_view: NprDebugView::BlurredAo,
             ..c.clone()
         })
-        .collect();
-    cases.extend(camera_extremes);
-    cases.push(named(
-        "nothing of ours",
-        Case {
-            ssao: None,
-            outlines: None,
-            ..default()
-        },
-    ));
+        .collect()
+}
+
+fn cases() -> Vec<Case> {
+    let camera = camera_cases();
+    let horizon = horizon_camera_cases(&camera);
+    let mut cases: Vec<Case> = [
+        ssao_cases(),
+        temporal_cases(),
+        method_cases(),
+        blur_cases(),
+        outline_cases(),
+        toon_cases(),
+        light_cases(),
+        camera,
+        horizon,
+    ]
+    .concat();
+    cases.push(case("nothing of ours", |c| {
+        (c.ssao, c.outlines) = (None, None)
+    }));
     cases
 }
 
@@ -527,26 +513,12 @@ fn degenerate_mesh() -> Mesh {
     .with_inserted_indices(Indices::U32((0..9).collect()))
 }
 
-/// Our warnings for the fields of `settings` (named `name`) that are out of range.
-fn warnings_for<S: Sanitize>(name: &str, settings: Option<&S>) -> Vec<String> {
-    settings.map_or(Vec::new(), |s| {
-        s.sanitized()
-            .1
-            .iter()
-            .map(|f| format!("{name}::{f} is out of range"))
-            .collect()
-    })
-}
-
-/// The fields a case gets wrong, as our warnings name them.
+/// The warnings a case must give: one per field in [`Case::warns`], in the format of
+/// `warn_invalid` (and `warn_invalid_toon_materials`), and its `also_warns`.
 fn expected_warnings(case: &Case) -> Vec<String> {
-    let mut expected = warnings_for("Ssao", case.ssao.as_ref());
-    expected.extend(warnings_for("TemporalAo", case.temporal.as_ref()));
-    expected.extend(warnings_for("Outlines", case.outlines.as_ref()));
-    expected.extend(warnings_for("ToonShading", Some(&case.toon)));
-    expected.extend(warnings_for("ToonLight", Some(&case.light)));
-    expected.extend(case.also_warns.iter().map(|w| w.to_string()));
-    expected
+    let fields = case.warns.iter().map(|f| format!("{f} is out of range"));
+    let others = case.also_warns.iter().map(|w| w.to_string());
+    fields.chain(others).collect()
 }
 
 fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
