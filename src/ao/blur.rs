@@ -108,7 +108,7 @@ impl SpecializedRenderPipeline for BlurPipeline {
 
 /// The pipelines of one view's blur passes, in order (none without a blur).
 #[derive(Component)]
-struct BlurPipelineIds(Vec<CachedRenderPipelineId>);
+pub struct BlurPipelineIds(Vec<CachedRenderPipelineId>);
 
 fn prepare_blur_pipelines(
     mut commands: Commands,
@@ -116,11 +116,7 @@ fn prepare_blur_pipelines(
     mut pipelines: ResMut<SpecializedRenderPipelines<BlurPipeline>>,
     pipeline: Res<BlurPipeline>,
     views: Query<(Entity, &Ssao, Option<&Msaa>, Has<AoFloatPrecision>)>,
-    stale: Query<Entity, (With<BlurPipelineIds>, Without<Ssao>)>,
 ) {
-    for entity in &stale {
-        commands.entity(entity).remove::<BlurPipelineIds>();
-    }
     for (entity, ssao, msaa, float_precision) in &views {
         let (key, format) = (PrepassKey::of(msaa), ao_format(float_precision));
         let ids = BlurPass::of(ssao.blur)

@@ -148,7 +148,7 @@ impl SpecializedRenderPipeline for CompositePipeline {
 /// the plain multiply, drawn instead while the material AO pipeline is not ready (so
 /// that toon pixels are never left without AO while it compiles).
 #[derive(Component)]
-struct CompositePipelineId {
+pub struct CompositePipelineId {
     composite: CachedRenderPipelineId,
     until_material_ao: Option<CachedRenderPipelineId>,
 }
@@ -156,7 +156,7 @@ struct CompositePipelineId {
 /// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), on
 /// views whose `Ssao::apply` is not `Multiply`.
 #[derive(Component)]
-pub(super) struct MaterialAoPipelineId(pub CachedRenderPipelineId);
+pub struct MaterialAoPipelineId(pub CachedRenderPipelineId);
 
 fn prepare_composite_pipelines(
     mut commands: Commands,
@@ -164,13 +164,7 @@ fn prepare_composite_pipelines(
     mut pipelines: ResMut<SpecializedRenderPipelines<CompositePipeline>>,
     pipeline: Res<CompositePipeline>,
     views: Query<(Entity, &Ssao, &ViewTarget, Option<&Msaa>)>,
-    stale: Query<Entity, (With<CompositePipelineId>, Without<Ssao>)>,
 ) {
-    for entity in &stale {
-        commands
-            .entity(entity)
-            .remove::<(CompositePipelineId, MaterialAoPipelineId)>();
-    }
     for (entity, ssao, target, msaa) in &views {
         let key = |format, output| CompositeKey {
             format,

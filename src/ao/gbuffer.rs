@@ -71,7 +71,7 @@ impl SpecializedRenderPipeline for GBufferPipeline {
 }
 
 #[derive(Component)]
-struct GBufferPipelineId(CachedRenderPipelineId);
+pub struct GBufferPipelineId(CachedRenderPipelineId);
 
 fn prepare_gbuffer_pipelines(
     mut commands: Commands,
@@ -79,11 +79,7 @@ fn prepare_gbuffer_pipelines(
     mut pipelines: ResMut<SpecializedRenderPipelines<GBufferPipeline>>,
     pipeline: Res<GBufferPipeline>,
     views: Query<(Entity, Option<&Msaa>), With<Ssao>>,
-    stale: Query<Entity, (With<GBufferPipelineId>, Without<Ssao>)>,
 ) {
-    for entity in &stale {
-        commands.entity(entity).remove::<GBufferPipelineId>();
-    }
     for (entity, msaa) in &views {
         let id = pipelines.specialize(&pipeline_cache, &pipeline, PrepassKey::of(msaa));
         commands.entity(entity).insert(GBufferPipelineId(id));

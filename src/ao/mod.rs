@@ -21,7 +21,24 @@ mod temporal_settings;
 pub use settings::{AoApply, AoBlur, AoMethod, AoResolution, Ssao};
 pub use temporal_settings::TemporalAo;
 
-use bevy::prelude::*;
+use bevy::{prelude::*, render::sync_component::SyncComponent};
+
+/// The one way a view's AO state is cleaned up: everything every pass of the chain
+/// keeps on a view goes when `Ssao` does (`TemporalAo` has its own, `temporal.rs`).
+impl SyncComponent for Ssao {
+    type Target = (
+        Ssao,
+        resources::AoUniform,
+        resources::AoTextures,
+        resources::AoBindGroups,
+        resources::AoFloatPrecision,
+        gbuffer::GBufferPipelineId,
+        ssao::SsaoPipelineId,
+        blur::BlurPipelineIds,
+        composite::CompositePipelineId,
+        composite::MaterialAoPipelineId,
+    );
+}
 
 /// Every pass of the AO chain and the state they share.
 pub(crate) struct AoPlugin;

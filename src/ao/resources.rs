@@ -19,7 +19,6 @@ use bevy::{
             *,
         },
         renderer::{RenderDevice, RenderQueue},
-        sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
         view::{Msaa, ViewUniforms},
     },
@@ -96,11 +95,8 @@ impl Plugin for AoResourcesPlugin {
 }
 
 // The render-world components below are `pub` because `SyncComponent::Target` names
-// them, but this module is private to the crate: they are not part of the API.
-impl SyncComponent for Ssao {
-    /// Everything the AO chain keeps on a view goes when `Ssao` does.
-    type Target = (Ssao, AoUniform, AoTextures, AoBindGroups, AoFloatPrecision);
-}
+// them (`ao/mod.rs`), but this module is private to the crate: they are not part of
+// the API.
 
 impl ExtractComponent for Ssao {
     type QueryData = &'static Ssao;
@@ -290,7 +286,7 @@ impl AoSettingsUniform {
 }
 
 /// The AO uniform buffer of one view, rewritten each frame (4 KiB).
-type AoUniform = StageUniform<AoSettingsUniform>;
+pub(super) type AoUniform = StageUniform<AoSettingsUniform>;
 
 /// The AO textures of one view, allocated only for what its settings ask for.
 #[derive(Component)]

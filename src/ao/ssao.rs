@@ -111,7 +111,7 @@ impl SpecializedRenderPipeline for SsaoPipeline {
 
 /// Render-world id of the SSAO pipeline of one view.
 #[derive(Component)]
-struct SsaoPipelineId(CachedRenderPipelineId);
+pub struct SsaoPipelineId(CachedRenderPipelineId);
 
 fn prepare_ssao_pipelines(
     mut commands: Commands,
@@ -119,11 +119,7 @@ fn prepare_ssao_pipelines(
     mut pipelines: ResMut<SpecializedRenderPipelines<SsaoPipeline>>,
     pipeline: Res<SsaoPipeline>,
     views: Query<(Entity, &Ssao, Option<&Msaa>, Has<AoFloatPrecision>)>,
-    stale: Query<Entity, (With<SsaoPipelineId>, Without<Ssao>)>,
 ) {
-    for entity in &stale {
-        commands.entity(entity).remove::<SsaoPipelineId>();
-    }
     for (entity, ssao, msaa, float_precision) in &views {
         let key = SsaoKey {
             method: ssao.method,

@@ -110,8 +110,6 @@ struct HistoryTexture {
 pub struct AoHistory {
     textures: [HistoryTexture; 2],
     size: UVec2,
-    /// Frames since the history was (re)made: which texture is read, which written.
-    frame: u32,
     /// This frame's view matrix, last frame's next frame.
     view_from_world: Mat4,
     uniform: UniformBuffer<TemporalSettingsUniform>,
@@ -138,20 +136,21 @@ impl AoHistory {
         Self {
             textures: [texture("npr_ao_history_a"), texture("npr_ao_history_b")],
             size,
-            frame: 0,
             view_from_world,
             uniform,
         }
     }
 
-    /// Last frame's history, read this frame.
-    fn read(&self) -> &HistoryTexture {
-        &self.textures[(self.frame % 2) as usize]
+    /// Last frame's history, read this frame. The view's one frame counter
+    /// ([`AoPhase`], which also turns the kernel) picks it: a remade history is not read
+    /// on its first frame, whichever texture that is.
+    fn read(&self, phase: &AoPhase) -> &HistoryTexture {
+        &self.textures[(phase.frame % 2) as usize]
     }
 
     /// This frame's history, read next frame.
-    fn write(&self) -> &HistoryTexture {
-        &self.textures[(self.frame % 2 + 1) as usize % 2]
+    fn write(&self, phase: &AoPhase) -> &HistoryTexture {
+        &self.textures[(phase.frame % 2 + 1) as usize % 2]
     }
 }
 
@@ -187,7 +186,6 @@ fn prepare_history(
         };
         match history {
             Some(mut history) if history.size == size => {
-                history.frame = history.frame.wrapping_add(1);
                 let previous = history.view_from_world;
                 history.uniform.set(settings(previous, true));
                 history.uniform.write_buffer(&render_device, &render_queue);
@@ -295,11 +293,12 @@ fn prepare_temporal_bind_groups(
         Entity,
         &AoTextures,
         &AoHistory,
+        &AoPhase,
         &ViewPrepassTextures,
         Option<&Msaa>,
     )>,
 ) {
-    for (entity, textures, history, prepass, msaa) in &views {
+    for (entity, textures, history, phase, prepass, msaa) in &views {
         let (Some(motion), Some(settings)) =
             (prepass.motion_vectors_view(), history.uniform.binding())
         else {
@@ -313,7 +312,7 @@ fn prepare_temporal_bind_groups(
                 &layout,
                 &BindGroupEntries::sequential((
                     &textures.raw_ao.default_view,
-                    &history.read().view,
+                    &history.read(phase).view,
                     motion,
                     settings,
                 )),
@@ -327,13 +326,14 @@ fn temporal_node(
         &TemporalBindGroup,
         &AoTextures,
         &AoHistory,
+        &AoPhase,
         &AoBindGroups,
         &ViewUniformOffset,
     )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (pipeline_id, group, textures, history, ao_groups, view_offset) = view.into_inner();
+    let (pipeline_id, group, textures, history, phase, ao_groups, view_offset) = view.into_inner();
     let (Some(pipeline), Some(accumulated)) = (
         pipeline_cache.get_render_pipeline(pipeline_id.0),
         &textures.temporal_ao,
@@ -360,7 +360,7 @@ fn temporal_node(
             .begin_render_pass(&RenderPassDescriptor {
                 label: Some("npr_temporal"),
                 color_attachments: &[
-                    attachment(&history.write().view),
+                    attachment(&history.write(phase).view),
                     attachment(&accumulated.default_view),
                 ],
                 ..default()

@@ -129,7 +129,8 @@ type DebugViewSources = (
 );
 
 impl SyncComponent for NprDebugView {
-    type Target = NprDebugView;
+    /// The view's pipeline goes with it.
+    type Target = (NprDebugView, DebugViewPipelineId);
 }
 
 impl ExtractComponent for NprDebugView {
@@ -257,8 +258,16 @@ fn ask_for_float_ao(
     }
 }
 
-#[derive(Component)]
-struct DebugViewPipelineId(CachedRenderPipelineId);
+/// Render-world state of a view: `pub` because `SyncComponent::Target` names it, in a
+/// private module so that it is not part of the API.
+mod view_state {
+    use bevy::{prelude::*, render::render_resource::CachedRenderPipelineId};
+
+    /// The view's debug-view pipeline.
+    #[derive(Component)]
+    pub struct DebugViewPipelineId(pub(super) CachedRenderPipelineId);
+}
+use view_state::DebugViewPipelineId;
 
 /// What a view's debug-view pipeline is specialised on.
 type DebugViewPipelineItem = (
@@ -275,11 +284,7 @@ fn prepare_debug_view_pipelines(
     mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
     pipeline: Res<DebugViewPipeline>,
     views: Query<DebugViewPipelineItem>,
-    stale: Query<Entity, (With<DebugViewPipelineId>, Without<NprDebugView>)>,
 ) {
-    for entity in &stale {
-        commands.entity(entity).remove::<DebugViewPipelineId>();
-    }
     for (entity, mode, target, msaa, ssao) in &views {
         let Some(format) = target.out_texture_view_format() else {
             continue;

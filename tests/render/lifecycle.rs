@@ -7,7 +7,7 @@ use bevy::{
     camera::RenderTarget,
     core_pipeline::prepass::{DepthPrepass, NormalPrepass},
     prelude::*,
-    render::RenderApp,
+    render::{RenderApp, sync_world::RenderEntity},
 };
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 
@@ -32,6 +32,25 @@ fn our_render_components(renderer: &mut HeadlessRenderer) -> usize {
         .iter(render_world)
         .filter(|entity| ours.iter().any(|&id| entity.contains_id(id)))
         .count()
+}
+
+/// The names of our components on the render entity of the main-world `entity`.
+fn our_components_on(renderer: &mut HeadlessRenderer, entity: Entity) -> Vec<String> {
+    let app = renderer.app_mut();
+    let Some(render_entity) = app.world().get::<RenderEntity>(entity).map(|r| r.id()) else {
+        return Vec::new();
+    };
+    let render_world = app.sub_app_mut(RenderApp).world_mut();
+    let Ok(entity) = render_world.get_entity(render_entity) else {
+        return Vec::new();
+    };
+    render_world
+        .components()
+        .iter_registered()
+        .filter(|info| info.name().to_string().starts_with("bevy_npr_ssao::"))
+        .filter(|info| entity.contains_id(info.id()))
+        .map(|info| info.name().to_string())
+        .collect()
 }
 
 /// Pipelines the render world's cache holds.
@@ -122,6 +141,12 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
             .entity_mut(camera)
             .remove::<(Ssao, Outlines, NprDebugView)>();
         update(renderer);
+        // The camera lives on, but none of our state on its render entity does.
+        let left = our_components_on(renderer, camera);
+        assert!(
+            left.is_empty(),
+            "cycle {i}: with our components removed, the camera's render entity keeps {left:?}"
+        );
         renderer
             .app_mut()
             .world_mut()
