@@ -281,6 +281,16 @@ fn prepare_temporal_pipelines(
     }
 }
 
+/// What a view's temporal bind group is made of.
+type TemporalBindGroupItem = (
+    Entity,
+    &'static AoTextures,
+    &'static AoHistory,
+    &'static AoPhase,
+    &'static ViewPrepassTextures,
+    Option<&'static Msaa>,
+);
+
 /// Group 2 of one view's temporal pass this frame.
 #[derive(Component)]
 pub struct TemporalBindGroup(BindGroup);
@@ -289,14 +299,7 @@ fn prepare_temporal_bind_groups(
     mut commands: Commands,
     render_device: Res<RenderDevice>,
     pipeline_cache: Res<PipelineCache>,
-    views: Query<(
-        Entity,
-        &AoTextures,
-        &AoHistory,
-        &AoPhase,
-        &ViewPrepassTextures,
-        Option<&Msaa>,
-    )>,
+    views: Query<TemporalBindGroupItem>,
 ) {
     for (entity, textures, history, phase, prepass, msaa) in &views {
         let (Some(motion), Some(settings)) =
