@@ -146,6 +146,36 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Against independent code, `bevy_color`'s `Laba` (L*, a* and b* over 100, D65
+    /// white written out as (0.95047, 1, 1.08883) where ours is derived from the RGB to
+    /// XYZ matrix: the whites differ by 2e-4 relative at most, which moves L* by under
+    /// 0.01 and a*, b* by under 0.05 on the sRGB cube).
+    #[test]
+    fn lab_matches_bevy_color() {
+        use bevy::color::{Laba, LinearRgba};
+        let mut worst = Vec3::ZERO;
+        // The cube, and channels down in the linear segment below L* = 8.
+        let steps: Vec<f32> = (0..17)
+            .map(|i| i as f32 / 16.0)
+            .chain([0.0005, 0.002, 0.006])
+            .collect();
+        for &r in &steps {
+            for &g in &steps {
+                for &b in &steps {
+                    let linear = Vec3::new(r, g, b);
+                    let ours = linear_to_lab(linear);
+                    let theirs = Laba::from(LinearRgba::rgb(linear.x, linear.y, linear.z));
+                    let theirs = 100.0 * Vec3::new(theirs.lightness, theirs.a, theirs.b);
+                    worst = worst.max((ours - theirs).abs());
+                }
+            }
+        }
+        assert!(
+            worst.x < 0.01 && worst.y < 0.05 && worst.z < 0.05,
+            "{worst}"
+        );
+    }
+
     #[test]
     fn white_and_black_are_neutral() {
         let white = srgb_to_lab(Vec3::ONE);

@@ -1,6 +1,7 @@
 //! Stage 5: the toon material's bands, shadows and L* texture quantisation.
 
 use bevy::{
+    color::{Laba, LinearRgba, Srgba},
     core_pipeline::tonemapping::{DebandDither, Tonemapping},
     prelude::*,
     render::view::Msaa,
@@ -495,7 +496,15 @@ fn check_quantisation(levels: u32) {
             .to_array()
             .map(|c| (lab::linear_to_srgb_channel(c) * 255.0).round() as u8)
     };
+    // The same quantisation by independent code, `bevy_color`'s `Laba`.
+    let quantize_by_bevy = |linear: Vec3, lightness: f32| {
+        let lab = Laba::from(LinearRgba::rgb(linear.x, linear.y, linear.z));
+        let out = LinearRgba::from(Laba::new(lightness / 100.0, lab.a, lab.b, 1.0));
+        let srgb = Srgba::from(out);
+        [srgb.red, srgb.green, srgb.blue].map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+    };
     let mut worst = 0u8;
+    let mut worst_bevy = 0u8;
     let mut at_edges = 0;
     for y in 0..N {
         for x in 0..N {
@@ -519,6 +528,12 @@ fn check_quantisation(levels: u32) {
                 .map(|&l| difference(quantize_into(linear, l)))
                 .min()
                 .unwrap();
+            let best_bevy = candidates
+                .iter()
+                .map(|&l| difference(quantize_by_bevy(linear, l)))
+                .min()
+                .unwrap();
+            worst_bevy = worst_bevy.max(best_bevy);
             at_edges += (candidates.len() > 1
                 && difference(quantize_into(linear, candidates[0])) > 2)
                 as u32;
@@ -526,8 +541,17 @@ fn check_quantisation(levels: u32) {
         }
     }
     println!("{levels} levels: {at_edges} of 4096 texels took the other side of a band edge");
-    println!("{levels} levels: GPU vs CPU max difference {worst}/255");
+    println!(
+        "{levels} levels: GPU vs CPU max difference {worst}/255, vs bevy_color's Laba \
+         {worst_bevy}/255"
+    );
     assert!(worst <= 2, "GPU and CPU quantisation differ by {worst}/255");
+    // Bevy's white point differs from ours by 2e-4 (see `lab_matches_bevy_color`): at
+    // most a byte more.
+    assert!(
+        worst_bevy <= 3,
+        "GPU and bevy_color's quantisation differ by {worst_bevy}/255"
+    );
 }
 
 #[test]
