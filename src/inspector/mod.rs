@@ -55,8 +55,6 @@ impl Plugin for NprInspectorPlugin {
 pub struct NprInspector {
     /// The camera being edited; the first 3D camera when `None`.
     pub selected: Option<Entity>,
-    /// Frames in which the panel was drawn.
-    pub frames_drawn: u64,
     /// Ramps the panel turned off, by material, to turn back on.
     pub ramps: bevy::platform::collections::HashMap<AssetId<ToonMaterial>, Handle<Image>>,
 }
@@ -188,7 +186,6 @@ fn inspector_panel(
             Change::DebugView(e, view) => commands.entity(e).insert(view),
         };
     }
-    state.frames_drawn += 1;
     Ok(())
 }
 

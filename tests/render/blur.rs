@@ -42,7 +42,18 @@ fn blur_lowers_variance_on_the_floor() {
     // The floor in front of the box, inside the AO radius of it.
     let region = view.project(Vec3::new(0.7, 0.0, 0.0), SIZE);
     let raw_variance = noise_variance(&raw, region, 3);
-    assert!(raw_variance > 0.0, "raw AO shows the noise pattern");
+    let raw_mean = mean_variance(&window(&raw, region, 3)).0;
+    println!("raw: noise variance {raw_variance}, mean {raw_mean}");
+    // Eight samples leave a visible pattern: a standard deviation of over 0.03 from
+    // pixel to pixel (measured 0.1); and the floor there is occluded.
+    assert!(
+        raw_variance > 1e-3,
+        "raw AO shows the noise pattern: {raw_variance}"
+    );
+    assert!(
+        raw_mean < 0.9,
+        "the floor beside the box is occluded: {raw_mean}"
+    );
     for blur in [AoBlur::Box, AoBlur::bilateral()] {
         let blurred = render_ao(
             SIZE,
@@ -58,10 +69,17 @@ fn blur_lowers_variance_on_the_floor() {
             ))
             .unwrap();
         let variance = noise_variance(&blurred, region, 3);
-        println!("{blur:?}: noise variance {variance} vs raw {raw_variance}");
+        let mean = mean_variance(&window(&blurred, region, 3)).0;
+        println!("{blur:?}: noise variance {variance} vs raw {raw_variance}, mean {mean}");
         assert!(
             variance < 0.5 * raw_variance,
             "{blur:?}: variance {variance} vs raw {raw_variance}"
+        );
+        // The blur moves the noise, not the AO: the mean stays within 0.06 of the raw
+        // one (measured 0.04 for the box, whose 4x4 window reaches 2 px nearer the box).
+        assert!(
+            (mean - raw_mean).abs() < 0.06,
+            "{blur:?}: mean {mean} vs raw {raw_mean}"
         );
     }
 }

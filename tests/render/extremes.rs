@@ -129,21 +129,27 @@ fn radius_extremes() {
         open > 0.99 && corner > 0.99 && mean > 0.99,
         "tiny radius: open {open}, corner {corner}, mean {mean}"
     );
-    // A radius far beyond the scene: finite everywhere, and the crease is still no
-    // lighter than the open floor (every sample that lands on screen is occluded or
-    // out of range, none is counted twice).
-    // (A property of the hemisphere's counting; the horizon method's reads land off
-    // screen at this radius, and the sweep checks it stays finite and in range.)
+    // A radius far beyond the scene: every sample lands off screen, so the AO is 1
+    // everywhere (finite, in range) and one warning says why.
     let huge = Ssao {
         radius: 1e4,
         method: AoMethod::Hemisphere,
         ..Ssao::high()
     };
-    let (open, corner, _) = check("radius_huge", view(1.0), 1.0, huge, nothing);
+    let _ = take_warnings();
+    let (open, corner, mean) = check("radius_huge", view(1.0), 1.0, huge, nothing);
+    println!("huge radius: open {open}, corner {corner}, mean {mean}");
     assert!(
-        corner <= open + 1e-3,
-        "huge radius: open {open}, corner {corner}"
+        open == 1.0 && corner == 1.0 && mean == 1.0,
+        "huge radius: open {open}, corner {corner}, mean {mean}"
     );
+    let warnings = take_warnings();
+    let said = warnings
+        .iter()
+        .filter(|w| w.contains("times the distance to the farthest mesh"))
+        .count();
+    // Once per camera: the AO and the depth renders are two apps.
+    assert_eq!(said, 2, "huge radius warned {warnings:#?}");
 }
 
 #[test]
@@ -156,11 +162,13 @@ fn sample_count_extremes() {
             resolution: AoResolution::Full,
             ..Ssao::high()
         };
-        let (open, corner, _) = check(&format!("samples_{samples}"), view(1.0), 1.0, ssao, nothing);
+        let (open, corner, mean) =
+            check(&format!("samples_{samples}"), view(1.0), 1.0, ssao, nothing);
+        println!("{samples} samples: open {open}, corner {corner}, mean {mean}");
+        // One sample is noisy but the crease still reads occluded (measured: the
+        // darkest pixel by the box 0.44 with 1 sample, 0.48 with 256).
         assert!(open > 0.9, "{samples} samples: open floor {open}");
-        if samples == 256 {
-            assert!(corner < 0.7, "256 samples: corner {corner}");
-        }
+        assert!(corner < 0.7, "{samples} samples: corner {corner}");
     }
 }
 
