@@ -92,6 +92,17 @@ impl View {
     }
 }
 
+/// The AO a sensible estimator leaves at most on the floor where the unit box stands on
+/// it (3 cm from its face): along the corner line itself the ray-traced reference is
+/// 0.5 (the box takes half of the cosine-weighted hemisphere), a little more 3 cm out;
+/// the margin above that is the estimators' error there (under 0.15).
+pub const CREASE_AO: f32 = 0.7;
+
+/// The AO at least on floor more than three AO radii from anything: the reference is 1
+/// there (nothing within the radius); 0.05 less allows the estimators' noise and the
+/// blur's reach.
+pub const OPEN_AO: f32 = 0.95;
+
 /// A floor of `20 * scale` and, optionally, a unit box (times `scale`) standing on it.
 pub fn spawn_box_on_plane(world: &mut World, scale: f32, with_box: bool) {
     let floor = world

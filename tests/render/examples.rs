@@ -66,7 +66,11 @@ pub fn assert_not_blank(name: &str, frame: &Frame) {
 }
 
 /// Pixels of the `Edges` debug view that are edges, and pixels of the `BlurredAo`
-/// view darker than 0.7 (creases) and brighter than 0.95 (open ground).
+/// view darker than `CREASE_AO` (creases) and brighter than `OPEN_AO` (open ground).
+/// The counts are small parts of the 192 x 144 (27,648) pixels: every example shows
+/// several objects whose outlines run to hundreds of pixels (100 edge pixels), stands
+/// them on ground they crease (50 darkened pixels) and shows open ground or sky (1,000
+/// unoccluded pixels); an example without edges, AO or open space fails.
 pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
     let tag = env.first().map_or(String::new(), |(_, v)| format!("_{v}"));
     let edges = run_with(
@@ -87,9 +91,9 @@ pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
         &format!("example_{name}_ao{tag}"),
         env,
     );
-    let dark = ao.values().iter().filter(|&&v| v < 0.7).count();
+    let dark = ao.values().iter().filter(|&&v| v < CREASE_AO).count();
     assert!(dark > 50, "{name}: only {dark} AO-darkened pixels");
-    let open = ao.values().iter().filter(|&&v| v > 0.95).count();
+    let open = ao.values().iter().filter(|&&v| v > OPEN_AO).count();
     assert!(open > 1000, "{name}: only {open} unoccluded pixels");
 }
 

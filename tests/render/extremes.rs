@@ -89,7 +89,7 @@ fn check(
 /// What every sensible AO shows on this scene: the crease darker than the open floor.
 fn assert_sensible(name: &str, (open, corner, _): (f32, f32, f32)) {
     assert!(
-        open > 0.95 && corner < 0.7,
+        open > OPEN_AO && corner < CREASE_AO,
         "{name}: open floor {open}, corner {corner}"
     );
 }
@@ -168,7 +168,7 @@ fn sample_count_extremes() {
         // One sample is noisy but the crease still reads occluded (measured: the
         // darkest pixel by the box 0.44 with 1 sample, 0.48 with 256).
         assert!(open > 0.9, "{samples} samples: open floor {open}");
-        assert!(corner < 0.7, "{samples} samples: corner {corner}");
+        assert!(corner < CREASE_AO, "{samples} samples: corner {corner}");
     }
 }
 

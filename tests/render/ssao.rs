@@ -29,7 +29,10 @@ fn crease_is_dark_and_open_floor_is_not() {
     // The floor 3 cm in front of the box's +x face, half-way along it.
     let corner = view.project(Vec3::new(0.53, 0.0, 0.0), SIZE);
     let corner_ao = window(&frame, corner, 1).into_iter().fold(1.0, f32::min);
-    assert!(corner_ao < 0.7, "AO in the inner corner is {corner_ao}");
+    assert!(
+        corner_ao < CREASE_AO,
+        "AO in the inner corner is {corner_ao}"
+    );
 
     // The floor more than 3 radii from the box.
     for point in [
@@ -39,7 +42,10 @@ fn crease_is_dark_and_open_floor_is_not() {
     ] {
         let pixel = view.project(point, SIZE);
         let (mean, _) = mean_variance(&window(&frame, pixel, 2));
-        assert!(mean > 0.95, "open floor at {point} ({pixel}) has AO {mean}");
+        assert!(
+            mean > OPEN_AO,
+            "open floor at {point} ({pixel}) has AO {mean}"
+        );
     }
 }
 
@@ -63,8 +69,9 @@ fn flat_floor_at_grazing_angle_is_unoccluded() {
     );
     let worst = floor.iter().copied().fold(1.0, f32::min);
     let (mean, _) = mean_variance(&floor);
+    // A plane occludes nothing of itself: the reference is 1 on every floor pixel.
     assert!(
-        worst > 0.95,
+        worst > OPEN_AO,
         "darkest floor pixel {worst}: self-occlusion banding"
     );
     assert!(mean > 0.98, "mean floor AO {mean}");
@@ -84,7 +91,7 @@ fn half_resolution_still_finds_the_crease() {
     frame.save_png(out_path("ssao_half_resolution")).unwrap();
     let (corner_ao, open_ao) = corner_and_floor(&frame, view, Vec3::new(1.8, 0.0, 2.0));
     assert!(
-        corner_ao < 0.7 && open_ao > 0.95,
+        corner_ao < CREASE_AO && open_ao > OPEN_AO,
         "corner {corner_ao}, open {open_ao}"
     );
 }
@@ -143,7 +150,8 @@ fn tint_moves_occluded_hue_towards_the_tint() {
         blueness(plain_corner),
         blueness(tinted_corner)
     );
-    // The grey scene's crease is grey without a tint and blue with one.
+    // The grey scene's crease is grey without a tint (blueness 1/3, and 0.03 for the
+    // sRGB read-back's rounding) and blue with one.
     assert!(
         blueness(plain_corner) < 0.36,
         "untinted crease {plain_corner}"

@@ -230,6 +230,8 @@ fn lit_sphere_shows_one_level_per_band() {
         .filter(|p| !is_background(p))
         .map(|p| p[1])
         .collect();
+    // A smooth light across the sphere spans about 200 grey values; three bands, with
+    // their anti-aliased edges, a dozen.
     assert!(
         distinct.len() > 40,
         "a smooth light is not banded: {} grey values",
@@ -434,6 +436,8 @@ fn any_number_of_lights_renders_without_nan() {
             .chunks_exact(4)
             .filter(|p| !is_background(p))
             .collect();
+        // The sphere covers about 3,800 of the 160 x 160 pixels; a quarter of that
+        // proves it is drawn.
         assert!(sphere.len() > 1000, "{count} lights: the sphere is drawn");
         let black = sphere.iter().filter(|p| p[..3] == [0, 0, 0]).count();
         assert_eq!(black, 0, "{count} lights: {black} black (NaN) pixels");
