@@ -7,18 +7,24 @@
 //! SSAO slot in the view bind group is filled only by its own SSAO). Cameras render one
 //! after another, and each writes the texture just before its main pass (or clears it
 //! to "no occlusion"), so its toon meshes read what it wrote.
+//!
+//! One source of truth, in the render world: the [`MaterialAo`] resource always exists
+//! and is always bound, a white texel while no camera needs more, so a toon pipeline
+//! never depends on whether some camera (of this app or another in the process) uses
+//! it.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use bevy::{
     image::ToExtents,
     prelude::*,
     render::{
-        Extract, ExtractSchedule, RenderApp,
+        GpuResourceAppExt, RenderApp,
         render_resource::{
-            Texture, TextureDescriptor, TextureDimension, TextureFormat, TextureUsages, TextureView,
+            Extent3d, TexelCopyBufferLayout, Texture, TextureDescriptor, TextureDimension,
+            TextureFormat, TextureUsages, TextureView,
         },
-        renderer::RenderDevice,
+        renderer::{RenderDevice, RenderQueue},
     },
 };
 
@@ -26,19 +32,12 @@ use bevy::{
 /// is the AO that lowers bands (`AoApply::BandShift`); white is "no occlusion".
 pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 
-/// Main world: the size of the material AO texture, zero for none. The AO chain sets
-/// it (in [`MaterialAoSizing`]) to the largest target of an active camera whose
-/// `Ssao::apply` is not `Multiply`; it never shrinks, so that a resize does not
-/// reallocate it twice, and drops to zero when no camera needs it. When it changes,
-/// toon materials rebuild their bind groups.
-#[derive(Resource, Default, Clone, Copy, PartialEq, Eq, Debug)]
-pub(crate) struct MaterialAoSize(pub UVec2);
-
-/// Where [`MaterialAoSize`] is set (in `PostUpdate`, after the cameras' sizes).
-#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
-pub(crate) struct MaterialAoSizing;
-
-/// Render world: the material AO texture, while [`MaterialAoSize`] is not zero.
+/// Render world: the material AO texture every toon material binds. One white texel
+/// while no active camera has toon materials apply its AO; otherwise the largest such
+/// camera's target, never shrinking while one needs it (so a resize does not
+/// reallocate it twice). The AO chain resizes it in the extract schedule
+/// (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups are rebuilt
+/// in the render world (`toon/mod.rs`), with no asset event in the game's world.
 #[derive(Resource)]
 pub struct MaterialAo {
     pub(crate) view: TextureView,
@@ -48,61 +47,83 @@ pub struct MaterialAo {
     pub(crate) white: AtomicBool,
 }
 
-/// Whether the render world has a material AO texture, for toon materials'
-/// specialisation: a material binds the texture and reads it only while one exists
-/// (`ToonShading::bind_group_data` has no access to resources). Set every frame in the
-/// extract schedule, before materials prepare their bind groups. One flag for the
-/// process: two apps rendering at once, one with material AO and one without, could
-/// see each other's (the harness and the tests run one app at a time).
-static IN_USE: AtomicBool = AtomicBool::new(false);
-
-pub(crate) fn material_ao_in_use() -> bool {
-    IN_USE.load(Ordering::Relaxed)
+impl FromWorld for MaterialAo {
+    fn from_world(world: &mut World) -> Self {
+        Self::white_texel(world.resource(), world.resource())
+    }
 }
 
+impl MaterialAo {
+    /// One white texel: no occlusion, wherever a toon mesh reads it (the shader clamps
+    /// its coordinates to the texture).
+    fn white_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
+        let texture = new_texture(device, UVec2::ONE);
+        queue.write_texture(
+            texture.as_image_copy(),
+            &[u8::MAX; 4],
+            TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4),
+                rows_per_image: None,
+            },
+            Extent3d::default(),
+        );
+        Self {
+            view: texture.create_view(&default()),
+            size: UVec2::ONE,
+            white: AtomicBool::new(true),
+        }
+    }
+
+    /// The new size, if any, for cameras needing at most `needed` (none: no camera
+    /// needs the texture): the white texel for none, never smaller than today's
+    /// otherwise.
+    pub(crate) fn new_size(&self, needed: Option<UVec2>) -> Option<UVec2> {
+        let size = needed.map_or(UVec2::ONE, |needed| needed.max(self.size));
+        (size != self.size).then_some(size)
+    }
+
+    /// Reallocates the texture at `size`: one white texel, or a texture that reads as
+    /// zeros until a camera draws or clears it.
+    pub(crate) fn reallocate(&mut self, device: &RenderDevice, queue: &RenderQueue, size: UVec2) {
+        *self = if size == UVec2::ONE {
+            Self::white_texel(device, queue)
+        } else {
+            Self {
+                view: new_texture(device, size).create_view(&default()),
+                size,
+                white: AtomicBool::new(false),
+            }
+        };
+    }
+}
+
+/// Where the AO chain sizes [`MaterialAo`] (render world, `ExtractSchedule`).
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct MaterialAoSizing;
+
+/// Registers the always-present [`MaterialAo`] (again after a device loss).
 pub(crate) struct MaterialAoPlugin;
 
 impl Plugin for MaterialAoPlugin {
     fn build(&self, app: &mut App) {
-        app.init_resource::<MaterialAoSize>();
         if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
-            render_app.add_systems(ExtractSchedule, extract_material_ao);
+            render_app.init_gpu_resource::<MaterialAo>();
         }
     }
 }
 
-/// (Re)allocates the render world's texture when the size changed. In the extract
-/// schedule, so that toon materials preparing their bind groups this frame bind it.
-fn extract_material_ao(
-    mut commands: Commands,
-    size: Extract<Res<MaterialAoSize>>,
-    current: Option<Res<MaterialAo>>,
-    render_device: Res<RenderDevice>,
-) {
-    let size = size.0;
-    IN_USE.store(size != UVec2::ZERO, Ordering::Relaxed);
-    if size == UVec2::ZERO {
-        if current.is_some() {
-            commands.remove_resource::<MaterialAo>();
-        }
-        return;
-    }
-    if current.is_some_and(|current| current.size == size) {
-        return;
-    }
-    let texture: Texture = render_device.create_texture(&TextureDescriptor {
+fn new_texture(device: &RenderDevice, size: UVec2) -> Texture {
+    device.create_texture(&TextureDescriptor {
         label: Some("npr_material_ao"),
         size: size.to_extents(),
         mip_level_count: 1,
         sample_count: 1,
         dimension: TextureDimension::D2,
         format: MATERIAL_AO_FORMAT,
-        usage: TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING,
+        usage: TextureUsages::RENDER_ATTACHMENT
+            | TextureUsages::TEXTURE_BINDING
+            | TextureUsages::COPY_DST,
         view_formats: &[],
-    });
-    commands.insert_resource(MaterialAo {
-        view: texture.create_view(&default()),
-        size,
-        white: AtomicBool::new(false),
-    });
+    })
 }

@@ -8,15 +8,15 @@
 use std::sync::atomic::Ordering;
 
 use bevy::{
-    camera::{CameraUpdateSystems, Viewport},
+    camera::Viewport,
     core_pipeline::schedule::Core3d,
     prelude::*,
     render::{
-        RenderApp,
+        Extract, ExtractSchedule, RenderApp,
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         render_resource::*,
-        renderer::{RenderContext, ViewQuery},
+        renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
         view::ViewUniformOffset,
     },
 };
@@ -26,34 +26,38 @@ use super::resources::AoBindGroups;
 use super::settings::{AoApply, Ssao};
 use crate::NprSystems;
 use crate::fullscreen::draw_over_view;
-use crate::material_ao::{MaterialAo, MaterialAoSize, MaterialAoSizing};
+use crate::material_ao::{MaterialAo, MaterialAoSizing};
 
 pub(crate) struct MaterialAoPassPlugin;
 
 impl Plugin for MaterialAoPassPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
-            PostUpdate,
-            size_material_ao
-                .in_set(MaterialAoSizing)
-                .after(CameraUpdateSystems),
-        );
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
-        render_app.add_systems(Core3d, material_ao_node.in_set(NprSystems::MaterialAo));
+        render_app
+            .add_systems(ExtractSchedule, size_material_ao.in_set(MaterialAoSizing))
+            .add_systems(Core3d, material_ao_node.in_set(NprSystems::MaterialAo));
     }
 }
 
-/// Sizes [`MaterialAoSize`] from the cameras that need the texture.
-fn size_material_ao(cameras: Query<(&Camera, &Ssao)>, mut size: ResMut<MaterialAoSize>) {
+/// Sizes the [`MaterialAo`] texture for the cameras that need it, reallocating it (and
+/// so marking the resource changed) only when its size changes.
+fn size_material_ao(
+    cameras: Extract<Query<(&Camera, &Ssao)>>,
+    mut material_ao: ResMut<MaterialAo>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+) {
     let needed = cameras
         .iter()
         .filter(|(camera, ssao)| camera.is_active && ssao.apply != AoApply::Multiply)
         .filter_map(|(camera, _)| camera.physical_target_size())
         .reduce(UVec2::max);
-    let new = needed.map_or(UVec2::ZERO, |needed| needed.max(size.0));
-    size.set_if_neq(MaterialAoSize(new));
+    // Read through `Res`-like access first: only a reallocation marks it changed.
+    if let Some(size) = material_ao.new_size(needed) {
+        material_ao.reallocate(&device, &queue, size);
+    }
 }
 
 /// What a view that draws its AO for its toon materials has.
@@ -63,18 +67,15 @@ type MaterialAoInputs = (
     &'static ViewUniformOffset,
 );
 
-/// While the material AO texture exists: a 3D camera whose toon materials apply its AO
-/// draws it over its viewport (the rest cleared to white); any other clears it to
-/// white, unless it already is.
+/// A 3D camera whose toon materials apply its AO draws it into the material AO texture
+/// over its viewport (the rest cleared to white); any other clears it to white, unless
+/// it already is.
 fn material_ao_node(
     view: ViewQuery<(&ExtractedCamera, Option<MaterialAoInputs>)>,
-    material_ao: Option<Res<MaterialAo>>,
+    material_ao: Res<MaterialAo>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let Some(material_ao) = material_ao else {
-        return;
-    };
     let (camera, inputs) = view.into_inner();
     let attachment = RenderPassColorAttachment {
         view: &material_ao.view,

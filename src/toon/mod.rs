@@ -26,7 +26,7 @@ pub use settings::{
     ToonShadowFilter,
 };
 
-use crate::material_ao::{MaterialAo, MaterialAoSize, MaterialAoSizing, material_ao_in_use};
+use crate::material_ao::{MaterialAo, MaterialAoSizing};
 use crate::validation::Sanitize;
 
 use bevy::{
@@ -35,11 +35,13 @@ use bevy::{
     mesh::MeshVertexBufferLayoutRef,
     pbr::{
         ExtendedMaterial, MaterialExtension, MaterialExtensionKey, MaterialExtensionPipeline,
-        MaterialPlugin,
+        MaterialPlugin, MeshMaterial3d,
     },
     platform::collections::HashSet,
     prelude::*,
     render::{
+        Extract, ExtractSchedule, RenderApp,
+        erased_render_asset::{AssetExtractionSystems, ExtractedAssets},
         render_asset::RenderAssets,
         render_resource::{
             AsBindGroup, AsBindGroupError, BindGroupLayout, BindGroupLayoutEntry, BindingResources,
@@ -158,7 +160,7 @@ impl AsBindGroup for ToonShading {
         Option<SRes<light::ToonLightTable>>,
         SRes<RenderAssets<GpuImage>>,
         SRes<FallbackImage>,
-        Option<SRes<MaterialAo>>,
+        SRes<MaterialAo>,
     );
 
     fn label() -> &'static str {
@@ -169,7 +171,6 @@ impl AsBindGroup for ToonShading {
         ToonPipelineKey {
             hard_shadows: self.shadow_filter == ToonShadowFilter::Hard,
             ambient: self.ambient,
-            material_ao: material_ao_in_use(),
         }
     }
 
@@ -197,10 +198,7 @@ impl AsBindGroup for ToonShading {
             },
             None => fallback.d2.texture_view.clone(),
         };
-        let material_ao = material_ao.as_ref().map_or_else(
-            || fallback.d2.texture_view.clone(),
-            |material_ao| material_ao.view.clone(),
-        );
+        let material_ao = material_ao.view.clone();
         let mut shading = encase::UniformBuffer::new(Vec::new());
         shading
             .write(&uniform)
@@ -275,13 +273,14 @@ impl MaterialExtension for ToonShading {
             ));
             // Blended (transparent) meshes draw after the AO's composite and get none,
             // whatever `Ssao::apply` says: the AO texture holds what lies behind them.
-            // Without a material AO texture (no camera asks for it) nothing is read.
+            // Every other toon mesh reads the material AO texture, white where no
+            // camera asks for it.
             let blended = fragment
                 .targets
                 .first()
                 .and_then(|target| target.as_ref())
                 .is_some_and(|target| target.blend.is_some());
-            if blended || !key.bind_group_data.material_ao {
+            if blended {
                 fragment.shader_defs.push("TOON_WITHOUT_AO".into());
             }
             match key.bind_group_data.ambient {
@@ -321,27 +320,36 @@ impl Plugin for ToonPlugin {
             scene::ToonScenePlugin,
             forward::ToonForwardPlugin,
         ))
-        .add_systems(
-            PostUpdate,
-            (
-                warn_invalid_toon_materials,
-                // Before the asset events go out, so the materials rebind this frame.
+        .add_systems(PostUpdate, warn_invalid_toon_materials);
+        if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
+            render_app.add_systems(
+                ExtractSchedule,
                 rebind_material_ao
                     .after(MaterialAoSizing)
-                    .before(bevy::asset::AssetEventSystems),
-            ),
-        );
+                    .after(AssetExtractionSystems),
+            );
+        }
     }
 }
 
 /// Every toon material rebuilds its bind group when the material AO texture is
-/// (re)allocated or dropped, to bind the new one: when a camera first asks for it, or a
-/// target outgrows it. When the texture appears or goes, the toon pipelines are
-/// specialised anew as well, and toon meshes are missing while those compile (as with
-/// any change of a material's pipeline key in Bevy).
-fn rebind_material_ao(size: Res<MaterialAoSize>, mut materials: ResMut<Assets<ToonMaterial>>) {
-    if size.is_changed() && !size.is_added() {
-        // Iterating mutably marks every material modified.
-        for _ in materials.iter_mut() {}
+/// reallocated, to bind the new one: when a camera first asks for it, a target outgrows
+/// it, or no camera needs it any more. Done in the render world, by handing the
+/// materials to this frame's asset preparation as if they had changed, so the game's
+/// world sees no `AssetEvent::Modified` it did not cause. The pipelines stay: their key
+/// does not depend on the texture.
+fn rebind_material_ao(
+    material_ao: Res<MaterialAo>,
+    materials: Extract<Res<Assets<ToonMaterial>>>,
+    mut extracted: ResMut<ExtractedAssets<MeshMaterial3d<ToonMaterial>>>,
+) {
+    if !material_ao.is_changed() || material_ao.is_added() {
+        return;
+    }
+    for (id, material) in materials.iter() {
+        // Those the game changed this frame are extracted already.
+        if extracted.added.insert(id) {
+            extracted.extracted.push((id, material.clone()));
+        }
     }
 }

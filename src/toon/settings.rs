@@ -117,9 +117,6 @@ pub struct ToonPipelineKey {
     /// [`ToonShading::ambient`]: the scene's ambient light is only read, and compiled
     /// in, where a material asks for it.
     pub ambient: ToonAmbient,
-    /// A camera has toon materials apply its AO (`Ssao::apply`): the material AO
-    /// texture exists and is read. Without, nothing about it is compiled in.
-    pub material_ao: bool,
 }
 
 /// How the outline stage draws a [`ToonMaterial`](super::ToonMaterial)'s surfaces. The material's prepass

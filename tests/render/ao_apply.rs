@@ -1,10 +1,13 @@
 //! How the AO meets toon bands (`Ssao::apply`): multiplied in, darkening only light
 //! that is not direct (`AmbientOnly`), or lowering whole bands (`BandShift`); other
 //! materials multiplied whatever the mode; and a camera that does not ask for it
-//! after one that does.
+//! after one that does; switching modes, and two apps at once.
 
 use bevy::{prelude::*, render::view::Msaa};
-use bevy_npr_ssao::{headless::Frame, prelude::*};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
 
 use crate::common::*;
 use crate::toon::{black_floor, is_background, spawn_toon_box_on_floor, test_camera, toon};
@@ -435,4 +438,126 @@ fn blended_toon_meshes_take_no_material_ao() {
         (through_ambient - through_multiplied).abs().max_element() <= 2.0,
         "the blended quad took the AO: {through_multiplied} -> {through_ambient}"
     );
+}
+
+/// `AssetEvent::<ToonMaterial>::Modified` seen by the game's world.
+#[derive(Resource, Default)]
+struct ModifiedToonMaterials(usize);
+
+fn count_modified(
+    mut events: MessageReader<AssetEvent<ToonMaterial>>,
+    mut count: ResMut<ModifiedToonMaterials>,
+) {
+    count.0 += events
+        .read()
+        .filter(|event| matches!(event, AssetEvent::Modified { .. }))
+        .count();
+}
+
+/// The crease scene's renderer with `ssao` on its camera, not yet run.
+fn crease_renderer(ssao: Ssao) -> HeadlessRenderer {
+    let mut renderer = renderer(SIZE);
+    spawn_view(
+        &mut renderer,
+        true,
+        crease_view(),
+        |world| {
+            spawn_toon_box_on_floor(world, ToonShading::default());
+            sun(world);
+        },
+        |camera| {
+            test_camera(camera);
+            camera.insert(ssao);
+        },
+    );
+    renderer
+}
+
+fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
+    renderer
+        .render()
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"))
+}
+
+/// A camera switching its `AoApply` reallocates the material AO texture (a white texel
+/// under `Multiply`, the target's size otherwise), and the toon materials bind the new
+/// one in the render world: each frame is the one a fresh app with that mode draws,
+/// and the game's world sees no `AssetEvent::Modified` for materials it never changed.
+#[test]
+fn switching_apply_rebinds_toon_materials_without_asset_events() {
+    let multiplied = toon_creases(Some(Ssao::default()), Msaa::Off);
+    let ambient = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
+    // The two modes draw the shadowed crease differently, so a frame that kept the old
+    // texture (or none) is told apart below.
+    assert!(max_difference(&multiplied, &ambient) > 8);
+
+    let _gpu = gpu_lock();
+    let mut renderer = crease_renderer(Ssao::default());
+    renderer
+        .app_mut()
+        .init_resource::<ModifiedToonMaterials>()
+        .add_systems(Last, count_modified);
+    let mut frames = vec![render_or_panic(&mut renderer)];
+    for apply in [
+        AoApply::AmbientOnly,
+        AoApply::Multiply,
+        AoApply::AmbientOnly,
+    ] {
+        let world = renderer.app_mut().world_mut();
+        let mut cameras = world.query::<&mut Ssao>();
+        for mut ssao in cameras.iter_mut(world) {
+            ssao.apply = apply;
+            ssao.tint = Color::BLACK;
+        }
+        frames.push(render_or_panic(&mut renderer));
+    }
+    frames[3]
+        .save_png(out_path("ao_apply_switched_to_ambient_only"))
+        .unwrap();
+    let modified = renderer
+        .app_mut()
+        .world()
+        .resource::<ModifiedToonMaterials>()
+        .0;
+    assert_eq!(
+        modified, 0,
+        "AssetEvent::<ToonMaterial>::Modified sent {modified} times"
+    );
+    for (step, (frame, expected)) in frames
+        .iter()
+        .zip([&multiplied, &ambient, &multiplied, &ambient])
+        .enumerate()
+    {
+        let difference = max_difference(frame, expected);
+        assert!(
+            difference <= 1,
+            "after switch {step}: {difference}/255 from a fresh app with that mode"
+        );
+    }
+}
+
+/// Two apps rendering at once in one process, one with ambient-only AO and one with the
+/// multiply (whose toon materials read a white texel), each draw what they draw alone:
+/// no state of one reaches the other's materials.
+#[test]
+fn two_apps_at_once_render_as_each_alone() {
+    let alone_ambient = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
+    let alone_multiplied = toon_creases(Some(Ssao::default()), Msaa::Off);
+    let _gpu = gpu_lock();
+    let (ambient, multiplied) = std::thread::scope(|scope| {
+        let ambient =
+            scope.spawn(|| render_or_panic(&mut crease_renderer(ambient_only(Color::BLACK))));
+        let multiplied = scope.spawn(|| render_or_panic(&mut crease_renderer(Ssao::default())));
+        (ambient.join().unwrap(), multiplied.join().unwrap())
+    });
+    for (name, frame, alone) in [
+        ("ambient-only", &ambient, &alone_ambient),
+        ("multiply", &multiplied, &alone_multiplied),
+    ] {
+        let difference = max_difference(frame, alone);
+        assert!(
+            difference <= 1,
+            "{name}: {difference}/255 from the same app rendering alone"
+        );
+    }
 }

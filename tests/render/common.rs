@@ -185,7 +185,7 @@ pub fn render_scene_after(
 }
 
 /// The plugin (when `npr`), the scene and a camera on the renderer's target.
-fn spawn_view(
+pub fn spawn_view(
     renderer: &mut HeadlessRenderer,
     npr: bool,
     view: View,
