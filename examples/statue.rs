@@ -179,10 +179,7 @@ fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
                 ..Ssao::high()
             },
             Outlines {
-                suggestive: SuggestiveStyle {
-                    enabled: args.suggestive,
-                    ..default()
-                },
+                suggestive: args.suggestive.then(SuggestiveStyle::default),
                 ..default()
             },
         ));

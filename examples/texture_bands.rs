@@ -69,7 +69,7 @@ fn build_scene(world: &mut World, target: CameraTarget) {
                 ..default()
             },
             extension: ToonShading {
-                texture_levels: LEVELS,
+                texture_levels: Some(LEVELS),
                 shadow_color: Color::WHITE,
                 ..default()
             },

@@ -61,6 +61,28 @@ impl FullscreenPass {
     }
 }
 
+/// Declares a stage's pipeline resource made of one [`FullscreenPass`]: the newtype
+/// and its `FromWorld`, which loads the embedded shader `$shader` (a path beside the
+/// file that invokes this). Register it with `init_gpu_resource::<$name>()` on the
+/// render app (made at render startup, again after a device loss).
+macro_rules! fullscreen_pipeline {
+    ($(#[$meta:meta])* $vis:vis $name:ident, $shader:literal) => {
+        $(#[$meta])*
+        #[derive(bevy::prelude::Resource)]
+        $vis struct $name($crate::fullscreen::FullscreenPass);
+
+        impl bevy::prelude::FromWorld for $name {
+            fn from_world(world: &mut bevy::prelude::World) -> Self {
+                let server = world.resource::<bevy::prelude::AssetServer>();
+                let shader = bevy::asset::load_embedded_asset!(server, $shader);
+                let fullscreen = world.resource::<bevy::core_pipeline::FullscreenShader>();
+                Self($crate::fullscreen::FullscreenPass::new(shader, fullscreen))
+            }
+        }
+    };
+}
+pub(crate) use fullscreen_pipeline;
+
 /// The layout of a group holding one unfilterable texture: the output of an earlier
 /// pass read by a later one with `textureLoad`.
 pub(crate) fn texture_layout() -> BindGroupLayoutDescriptor {
@@ -140,6 +162,20 @@ pub(crate) fn draw_over_view(
     pass.draw(0..3, 0..1);
 }
 
+/// An attachment of `view` cleared to white ("no occlusion" for every AO texture)
+/// and stored.
+pub(crate) fn cleared_to_white(view: &TextureView) -> RenderPassColorAttachment<'_> {
+    RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: Operations {
+            load: LoadOp::Clear(LinearRgba::WHITE.into()),
+            store: StoreOp::Store,
+        },
+    }
+}
+
 /// Draws one fullscreen triangle into a texture of our own (cleared first; every
 /// pixel is written).
 pub(crate) fn draw_fullscreen(
@@ -151,15 +187,7 @@ pub(crate) fn draw_fullscreen(
 ) {
     let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
         label: Some(label),
-        color_attachments: &[Some(RenderPassColorAttachment {
-            view: target,
-            depth_slice: None,
-            resolve_target: None,
-            ops: Operations {
-                load: LoadOp::Clear(LinearRgba::WHITE.into()),
-                store: StoreOp::Store,
-            },
-        })],
+        color_attachments: &[Some(cleared_to_white(target))],
         ..default()
     });
     pass.set_pipeline(pipeline);

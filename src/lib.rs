@@ -43,18 +43,13 @@ pub mod inspector;
 mod material_ao;
 pub mod outline;
 pub mod prepass;
+mod schedule;
 pub mod toon;
 pub mod validation;
 
-use bevy::{
-    core_pipeline::{
-        core_3d::{main_opaque_pass_3d, main_transparent_pass_3d},
-        schedule::{Core3d, Core3dSystems},
-        upscaling::upscaling,
-    },
-    prelude::*,
-    render::RenderApp,
-};
+use bevy::{prelude::*, render::RenderApp};
+
+pub use schedule::NprSystems;
 
 /// Everything a user of the crate needs: the plugin and the components.
 pub mod prelude {
@@ -68,49 +63,6 @@ pub mod prelude {
         MaterialOutline, ToonAmbient, ToonBanding, ToonChoice, ToonLight, ToonMaterial,
         ToonMaterialExt, ToonScene, ToonShading, ToonShadowFilter,
     };
-    pub use crate::validation::Sanitize;
-}
-
-/// The NPR passes of a camera, in the order they run in Bevy's `Core3d` schedule.
-/// Order your own render systems against them, e.g.
-/// `my_pass.after(NprSystems::Composite).before(NprSystems::Outline)`.
-///
-/// # Against Bevy's post-processing
-/// The AO chain runs between Bevy's prepass and main pass, `Composite` inside the main
-/// pass (after the opaque phase, before the transparent one). The lines
-/// (`EntityMask`, `Outline`, `EntityLines`) run after `Core3dSystems::MainPass` and
-/// before `Core3dSystems::EarlyPostProcess`: they are part of the scene's colour, so
-/// every effect of Bevy's that reads the colour sees them, as it sees the geometry:
-/// TAA (`EarlyPostProcess`) resolves their jitter with the edges they follow; motion
-/// blur, bloom and depth of field (`PostProcess`, before tonemapping) blur, bloom and
-/// defocus them with the surfaces they belong to; tonemapping maps their colour;
-/// FXAA, SMAA and CAS (`PostProcess`, after tonemapping) smooth them. `DebugView`
-/// draws after upscaling, over everything.
-#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum NprSystems {
-    /// Prepass depth and normals gathered into the AO G-buffer (after Bevy's prepass).
-    GBuffer,
-    /// Raw AO from the G-buffer.
-    Ssao,
-    /// The raw AO blended with last frame's (cameras with `TemporalAo`).
-    Temporal,
-    /// The raw AO smoothed.
-    Blur,
-    /// The AO drawn for toon materials that apply it themselves (`Ssao::apply` not
-    /// `Multiply`), before Bevy's main pass.
-    MaterialAo,
-    /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
-    /// its transparent pass).
-    Composite,
-    /// The meshes with an [`EntityOutline`](outline::EntityOutline) drawn into their
-    /// mask (every 3D camera that sees one).
-    EntityMask,
-    /// Lines over the colour (cameras with `Outlines`).
-    Outline,
-    /// The lines of entities with an `EntityOutline`, over the camera's lines.
-    EntityLines,
-    /// A buffer drawn instead of the scene, into the output after upscaling.
-    DebugView,
 }
 
 /// Adds every NPR stage: the AO chain (G-buffer, SSAO, blur, composite), outlines,
@@ -120,7 +72,7 @@ pub struct NprPlugin;
 
 impl Plugin for NprPlugin {
     fn build(&self, app: &mut App) {
-        if !validation::first_npr_plugin(app) {
+        if !first_npr_plugin(app) {
             return;
         }
         app.add_plugins((
@@ -134,30 +86,34 @@ impl Plugin for NprPlugin {
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
-        use NprSystems::*;
-        render_app.configure_sets(
-            Core3d,
-            (
-                (GBuffer, Ssao, Temporal, Blur, MaterialAo)
-                    .chain()
-                    .after(Core3dSystems::Prepass)
-                    .before(Core3dSystems::MainPass),
-                Composite
-                    .after(main_opaque_pass_3d)
-                    .before(main_transparent_pass_3d),
-                (EntityMask, Outline, EntityLines)
-                    .chain()
-                    .after(Core3dSystems::MainPass)
-                    .before(Core3dSystems::EarlyPostProcess),
-                DebugView.after(upscaling),
-            ),
-        );
+        schedule::configure(render_app);
     }
 
     /// Added twice, the second copy warns and does nothing (instead of Bevy's panic).
     fn is_unique(&self) -> bool {
         false
     }
+}
+
+/// Checks the app `NprPlugin` is being added to; `false` when this copy must do
+/// nothing. Panics, naming the fix, where nothing sane can be done.
+fn first_npr_plugin(app: &App) -> bool {
+    if app.is_plugin_added::<NprPlugin>() {
+        warn!("NprPlugin was added twice; the second one is ignored");
+        return false;
+    }
+    assert!(
+        app.is_plugin_added::<bevy::asset::AssetPlugin>(),
+        "NprPlugin needs Bevy's AssetPlugin and RenderPlugin: add NprPlugin after \
+         DefaultPlugins, e.g. `app.add_plugins((DefaultPlugins, NprPlugin))`"
+    );
+    if app.get_sub_app(RenderApp).is_none() {
+        warn!(
+            "NprPlugin was added to an app without Bevy's RenderPlugin: nothing will be \
+             rendered (add NprPlugin after DefaultPlugins)"
+        );
+    }
+    true
 }
 
 /// The README's code, compiled as a doctest so it stays true.

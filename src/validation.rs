@@ -3,32 +3,16 @@
 //! any stage: a stage's component implements [`Sanitize`] and registers
 //! `warn_invalid` for itself (through `validate`).
 
-use std::collections::HashMap;
+use std::marker::PhantomData;
 
-use bevy::{ecs::entity::EntityHashSet, prelude::*, render::view::Msaa};
+use bevy::{
+    ecs::entity::EntityHashSet, platform::collections::HashSet, prelude::*, render::view::Msaa,
+};
 
-/// Checks the app `NprPlugin` is being added to; `false` when this copy must do
-/// nothing. Panics, naming the fix, where nothing sane can be done.
-pub(crate) fn first_npr_plugin(app: &App) -> bool {
-    if app.is_plugin_added::<crate::NprPlugin>() {
-        warn!("NprPlugin was added twice; the second one is ignored");
-        return false;
-    }
-    assert!(
-        app.is_plugin_added::<bevy::asset::AssetPlugin>(),
-        "NprPlugin needs Bevy's AssetPlugin and RenderPlugin: add NprPlugin after \
-         DefaultPlugins, e.g. `app.add_plugins((DefaultPlugins, NprPlugin))`"
-    );
-    if app.get_sub_app(bevy::render::RenderApp).is_none() {
-        warn!(
-            "NprPlugin was added to an app without Bevy's RenderPlugin: nothing will be \
-             rendered (add NprPlugin after DefaultPlugins)"
-        );
-    }
-    true
-}
-
-/// Settings whose fields can be brought into their valid ranges. The rule for every
+/// Settings whose fields can be brought into their valid ranges. Public (not in the
+/// prelude) so a game or an editor can show what a setting will be clamped to before
+/// the plugin warns about it; the plugin applies it to every component itself. The
+/// rule for every
 /// float: a non-finite value (NaN, infinity) falls back to the field's default, a
 /// finite one out of range clamps to the nearest bound; a colour with a non-finite
 /// component falls back to its default, its channels are clamped to at least 0 (and at
@@ -95,14 +79,55 @@ impl Fixes {
     }
 }
 
+/// Entities already warned about (per subject: a field's name, or any tag), forgotten
+/// when they lose the component the warning is about (or are despawned): the set does
+/// not grow with every camera a game ever spawned, and a component removed and
+/// inserted again is checked as new.
+pub(crate) struct WarnedOnce<C: Component> {
+    warned: HashSet<(Entity, &'static str)>,
+    component: PhantomData<fn() -> C>,
+}
+
+impl<C: Component> Default for WarnedOnce<C> {
+    fn default() -> Self {
+        Self {
+            warned: default(),
+            component: PhantomData,
+        }
+    }
+}
+
+impl<C: Component> WarnedOnce<C> {
+    /// Whether `entity` has not been warned about `subject` yet; it is from now on.
+    pub(crate) fn first(&mut self, entity: Entity, subject: &'static str) -> bool {
+        self.warned.insert((entity, subject))
+    }
+
+    /// Forgets the entities that lost `C` since the last call.
+    pub(crate) fn forget(&mut self, removed: &mut RemovedComponents<C>) {
+        let gone: EntityHashSet = removed.read().collect();
+        if !gone.is_empty() {
+            self.warned.retain(|(entity, _)| !gone.contains(entity));
+        }
+    }
+
+    /// How many warnings are remembered.
+    #[cfg(test)]
+    fn len(&self) -> usize {
+        self.warned.len()
+    }
+}
+
 /// One warning per entity and field when `C` is added or changed out of range.
 fn warn_invalid<C: Sanitize + Component>(
     components: Query<(Entity, &C), Changed<C>>,
-    mut warned: Local<HashMap<&'static str, EntityHashSet>>,
+    mut removed: RemovedComponents<C>,
+    mut warned: Local<WarnedOnce<C>>,
 ) {
+    warned.forget(&mut removed);
     for (entity, component) in &components {
         for field in component.sanitized().1 {
-            if warned.entry(field).or_default().insert(entity) {
+            if warned.first(entity, field) {
                 warn!(
                     "entity {entity}: {}::{field} is out of range or not a number; clamped \
                      (see its documentation for the range)",
@@ -118,9 +143,10 @@ pub(crate) fn warn_when_invalid<C: Sanitize + Component>(app: &mut App) {
     app.add_systems(PostUpdate, warn_invalid::<C>);
 }
 
-/// Cameras already warned about their projection, by any stage: one warning each.
+/// Cameras already warned about their projection, by any stage: one warning each
+/// while they are cameras.
 #[derive(Resource, Default)]
-struct WarnedProjections(EntityHashSet);
+struct WarnedProjections(WarnedOnce<Camera>);
 
 /// A perspective near plane at or below zero: Bevy's reversed-Z depth is then 0
 /// everywhere, which every stage reads as sky, so they silently do nothing.
@@ -134,7 +160,8 @@ fn warn_degenerate_projection<C: Component>(
         let Projection::Perspective(perspective) = projection else {
             continue;
         };
-        if (perspective.near.is_nan() || perspective.near <= 0.0) && warned.0.insert(entity) {
+        let degenerate = perspective.near.is_nan() || perspective.near <= 0.0;
+        if degenerate && warned.0.first(entity, "projection") {
             warn!(
                 "camera {entity}: its perspective near plane is {}; with near <= 0 the \
                  depth buffer holds no distance and {} does nothing (use near > 0, e.g. \
@@ -150,9 +177,16 @@ fn warn_degenerate_projection<C: Component>(
 /// settings warned about once, the camera's projection, and, where multisampled
 /// textures cannot be read, MSAA.
 pub(crate) fn validate<C: Sanitize + Component>(app: &mut App) {
-    app.init_resource::<WarnedProjections>().add_systems(
+    if !app.world().contains_resource::<WarnedProjections>() {
+        app.init_resource::<WarnedProjections>()
+            .add_systems(PostUpdate, forget_cameras);
+    }
+    app.add_systems(
         PostUpdate,
-        (warn_invalid::<C>, warn_degenerate_projection::<C>),
+        (
+            warn_invalid::<C>,
+            warn_degenerate_projection::<C>.after(forget_cameras),
+        ),
     );
     // WebGL2 (GLSL ES 3.0) cannot read multisampled textures, which the stages read
     // Bevy's prepass from when MSAA is on. A wasm build may also run on WebGPU, which
@@ -160,6 +194,11 @@ pub(crate) fn validate<C: Sanitize + Component>(app: &mut App) {
     if cfg!(target_arch = "wasm32") {
         app.add_systems(PostUpdate, disable_msaa::<C>);
     }
+}
+
+/// Forgets the projection warnings of entities that are no longer cameras.
+fn forget_cameras(mut removed: RemovedComponents<Camera>, mut warned: ResMut<WarnedProjections>) {
+    warned.0.forget(&mut removed);
 }
 
 /// Where the prepass cannot be read multisampled, MSAA is switched off on cameras
@@ -187,7 +226,45 @@ pub(crate) fn short_type_name<T>() -> &'static str {
 
 #[cfg(test)]
 mod tests {
+    use bevy::ecs::system::SystemState;
+
     use super::*;
+
+    #[derive(Component)]
+    struct Watched;
+
+    /// An entity that loses the component, or is despawned, is forgotten: it is warned
+    /// about again when it gets the component back, and nothing is kept of it.
+    #[test]
+    fn warned_once_forgets_entities_that_lose_the_component() {
+        let mut world = World::new();
+        let (kept, removed, despawned) = (
+            world.spawn(Watched).id(),
+            world.spawn(Watched).id(),
+            world.spawn(Watched).id(),
+        );
+        let mut warned = WarnedOnce::<Watched>::default();
+        for entity in [kept, removed, despawned] {
+            assert!(warned.first(entity, "field"));
+            assert!(!warned.first(entity, "field"));
+        }
+        assert!(warned.first(kept, "another field"));
+        world.entity_mut(removed).remove::<Watched>();
+        world.despawn(despawned);
+        let mut state = SystemState::<RemovedComponents<Watched>>::new(&mut world);
+        warned.forget(&mut state.get_mut(&mut world).unwrap());
+        assert_eq!(
+            warned.len(),
+            2,
+            "only the kept entity's two warnings remain"
+        );
+        assert!(!warned.first(kept, "field"));
+        world.entity_mut(removed).insert(Watched);
+        assert!(
+            warned.first(removed, "field"),
+            "inserted again: warned again"
+        );
+    }
 
     #[test]
     fn short_names() {

@@ -25,9 +25,9 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                 .into_drawing_area();
         root.fill(&WHITE).unwrap();
         let panels = root.split_evenly((rows, columns));
-        // Only the variant of an estimator names a family; the horizon's counts here
-        // are placeholders.
-        let estimators = [AoMethod::Hemisphere, AoMethod::horizon(1, 1)];
+        // Only the variant of an estimator names a family; the counts here are
+        // placeholders.
+        let estimators = [AoMethod::hemisphere(1), AoMethod::horizon(1, 1)];
         // Hemisphere families first, then the horizon's in the same resolution/blur
         // order, so that `colours.cycle()` pairs each horizon curve with its
         // hemisphere twin's colour.
@@ -46,7 +46,7 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
                     .into_iter()
                     .flat_map(move |r| {
                         [AoBlur::None, AoBlur::Box, AoBlur::bilateral()]
-                            .map(|b| (family_name(m, r, b), m != AoMethod::Hemisphere))
+                            .map(|b| (family_name(m, r, b), is_horizon(m)))
                     })
             })
             .zip(colours.iter().cycle())
@@ -60,7 +60,7 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
             ] {
                 families.push((
                     format!("{}, temporal", family_name(m, r, AoBlur::Box)),
-                    m != AoMethod::Hemisphere,
+                    is_horizon(m),
                     colour,
                 ));
             }
@@ -217,4 +217,8 @@ pub fn write_plot(points: &[Point], scenes: &[&str], path: &Path) {
         &mut pixmap.as_mut(),
     );
     pixmap.save_png(path).expect("write the plot");
+}
+
+fn is_horizon(method: AoMethod) -> bool {
+    matches!(method, AoMethod::Horizon { .. })
 }

@@ -51,7 +51,9 @@ pub fn write_csv(points: &[Point], path: &Path) {
         };
         let (samples, directions, steps) = match &p.method {
             Method::Ours { ssao, .. } => match ssao.method {
-                AoMethod::Hemisphere => (ssao.samples.to_string(), String::new(), String::new()),
+                AoMethod::Hemisphere { samples } => {
+                    (samples.to_string(), String::new(), String::new())
+                }
                 AoMethod::Horizon { directions, steps } => {
                     (String::new(), directions.to_string(), steps.to_string())
                 }
@@ -108,21 +110,15 @@ pub fn read_csv(path: &Path) -> Vec<Point> {
                     .unwrap_or_else(|| panic!("no Bevy SSAO quality {name:?}"));
                 Method::Bevy(name, quality)
             } else {
-                // A horizon point's `samples` is unused and not written: the sweep's
-                // base (`Ssao::high()`'s) stands in.
-                let (estimator, samples) = match field("estimator") {
-                    "hemisphere" => (AoMethod::Hemisphere, parse("samples", field("samples"))),
-                    "horizon" => (
-                        AoMethod::horizon(
-                            parse("directions", field("directions")),
-                            parse("steps", field("steps")),
-                        ),
-                        Ssao::high().samples,
+                let estimator = match field("estimator") {
+                    "hemisphere" => AoMethod::hemisphere(parse("samples", field("samples"))),
+                    "horizon" => AoMethod::horizon(
+                        parse("directions", field("directions")),
+                        parse("steps", field("steps")),
                     ),
                     other => panic!("no estimator {other:?}"),
                 };
                 let ssao = Ssao {
-                    samples,
                     method: estimator,
                     resolution: match field("resolution") {
                         "Full" => AoResolution::Full,

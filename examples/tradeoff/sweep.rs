@@ -90,7 +90,7 @@ impl Method {
             } => {
                 let label = preset.map_or_else(
                     || match ssao.method {
-                        AoMethod::Hemisphere => format!("ours {}", cost_name(ssao)),
+                        AoMethod::Hemisphere { .. } => format!("ours {}", cost_name(ssao)),
                         AoMethod::Horizon { .. } => cost_name(ssao),
                     },
                     |p| format!("Ssao::{p}()"),
@@ -111,7 +111,7 @@ impl Method {
 /// matters, not its counts: a curve runs along the counts.
 pub fn family_name(method: AoMethod, resolution: AoResolution, blur: AoBlur) -> String {
     let estimator = match method {
-        AoMethod::Hemisphere => "",
+        AoMethod::Hemisphere { .. } => "",
         AoMethod::Horizon { .. } => "Horizon ",
     };
     format!("{estimator}{resolution:?}, {}", blur_name(blur))
@@ -120,7 +120,7 @@ pub fn family_name(method: AoMethod, resolution: AoResolution, blur: AoBlur) -> 
 /// The estimator's name in the CSV's `estimator` column.
 pub fn estimator_name(method: AoMethod) -> &'static str {
     match method {
-        AoMethod::Hemisphere => "hemisphere",
+        AoMethod::Hemisphere { .. } => "hemisphere",
         AoMethod::Horizon { .. } => "horizon",
     }
 }
@@ -129,7 +129,7 @@ pub fn estimator_name(method: AoMethod) -> &'static str {
 /// hemisphere, "horizon 4x8" (directions x steps) for the horizon.
 pub fn cost_name(ssao: &Ssao) -> String {
     match ssao.method {
-        AoMethod::Hemisphere => format!("{} spp", ssao.samples),
+        AoMethod::Hemisphere { samples } => format!("{samples} spp"),
         AoMethod::Horizon { directions, steps } => format!("horizon {directions}x{steps}"),
     }
 }
@@ -237,12 +237,15 @@ pub fn sweep(quick: bool) -> Vec<Method> {
     let base = Ssao {
         radius: BEVY_RADIUS,
         intensity: 1.0,
-        method: AoMethod::Hemisphere,
+        method: AoMethod::hemisphere(32),
         ..Ssao::high()
     };
     // Each estimator's grid over resolutions and blurs: the hemisphere's first, then
     // the horizon's.
-    let hemisphere = samples.iter().map(|&samples| Ssao { samples, ..base });
+    let hemisphere = samples.iter().map(|&samples| Ssao {
+        method: AoMethod::hemisphere(samples),
+        ..base
+    });
     let horizon = horizon_counts.iter().map(|&(directions, steps)| Ssao {
         method: AoMethod::horizon(directions, steps),
         ..base
@@ -270,23 +273,22 @@ pub fn sweep(quick: bool) -> Vec<Method> {
     methods.extend(our_presets());
     // Temporal accumulation: few samples a frame, turned and averaged over 8 frames,
     // on the box blur (the presets' blur).
-    let temporal_counts: &[(AoMethod, u32)] = if quick {
-        &[(AoMethod::Hemisphere, 8), (AoMethod::horizon(2, 4), 0)]
+    let temporal_counts: &[AoMethod] = if quick {
+        &[AoMethod::hemisphere(8), AoMethod::horizon(2, 4)]
     } else {
         &[
-            (AoMethod::Hemisphere, 4),
-            (AoMethod::Hemisphere, 8),
-            (AoMethod::Hemisphere, 16),
-            (AoMethod::horizon(1, 4), 0),
-            (AoMethod::horizon(2, 4), 0),
-            (AoMethod::horizon(4, 8), 0),
+            AoMethod::hemisphere(4),
+            AoMethod::hemisphere(8),
+            AoMethod::hemisphere(16),
+            AoMethod::horizon(1, 4),
+            AoMethod::horizon(2, 4),
+            AoMethod::horizon(4, 8),
         ]
     };
     for resolution in [AoResolution::Full, AoResolution::Half] {
-        for &(method, samples) in temporal_counts {
+        for &method in temporal_counts {
             let ssao = Ssao {
                 method,
-                samples: if samples > 0 { samples } else { base.samples },
                 resolution,
                 blur: AoBlur::Box,
                 ..base

@@ -24,9 +24,9 @@ use bevy::{
 use super::composite::MaterialAoPipelineId;
 use super::resources::AoBindGroups;
 use super::settings::{AoApply, Ssao};
-use crate::NprSystems;
-use crate::fullscreen::draw_over_view;
+use crate::fullscreen::{cleared_to_white, draw_over_view};
 use crate::material_ao::{MaterialAo, MaterialAoSizing};
+use crate::schedule::NprSystems;
 
 pub(crate) struct MaterialAoPassPlugin;
 
@@ -77,15 +77,7 @@ fn material_ao_node(
     mut ctx: RenderContext,
 ) {
     let (camera, inputs) = view.into_inner();
-    let attachment = RenderPassColorAttachment {
-        view: &material_ao.view,
-        depth_slice: None,
-        resolve_target: None,
-        ops: Operations {
-            load: LoadOp::Clear(LinearRgba::WHITE.into()),
-            store: StoreOp::Store,
-        },
-    };
+    let attachment = cleared_to_white(&material_ao.view);
     let drawn = inputs.and_then(|(id, bind_groups, view_offset)| {
         Some((
             pipeline_cache.get_render_pipeline(id.0)?,

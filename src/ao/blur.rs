@@ -2,11 +2,11 @@
 //! `Ssao`): the 4x4 box, or a separable bilateral Gaussian in two passes.
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::schedule::Core3d,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
@@ -20,9 +20,10 @@ use super::resources::{
     gbuffer_layout,
 };
 use super::settings::{AoBlur, Ssao};
-use crate::NprSystems;
-use crate::fullscreen::{FullscreenPass, draw_fullscreen, texture_layout};
+use crate::fullscreen::fullscreen_pipeline;
+use crate::fullscreen::{draw_fullscreen, texture_layout};
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 
 pub(crate) struct BlurPlugin;
 
@@ -34,7 +35,7 @@ impl Plugin for BlurPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<BlurPipeline>>()
-            .add_systems(RenderStartup, init_blur_pipeline)
+            .init_gpu_resource::<BlurPipeline>()
             .add_systems(
                 Render,
                 prepare_blur_pipelines.in_set(RenderSystems::Prepare),
@@ -67,19 +68,7 @@ impl BlurPass {
     }
 }
 
-#[derive(Resource)]
-struct BlurPipeline(FullscreenPass);
-
-fn init_blur_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(BlurPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "blur.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(BlurPipeline, "blur.wgsl");
 
 impl SpecializedRenderPipeline for BlurPipeline {
     /// The pass, how the prepass is bound, and the AO textures' format.

@@ -7,11 +7,11 @@
 //! (`apply.rs`); a camera that has them do so skips their pixels here.
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::schedule::Core3d,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         render_resource::*,
@@ -22,10 +22,11 @@ use bevy::{
 
 use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
 use super::settings::{AoApply, AoResolution, Ssao};
-use crate::NprSystems;
-use crate::fullscreen::{FullscreenPass, draw_over_view, texture_layout};
+use crate::fullscreen::fullscreen_pipeline;
+use crate::fullscreen::{draw_over_view, texture_layout};
 use crate::material_ao::MATERIAL_AO_FORMAT;
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 
 pub(crate) struct CompositePlugin;
 
@@ -37,7 +38,7 @@ impl Plugin for CompositePlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<CompositePipeline>>()
-            .add_systems(RenderStartup, init_composite_pipeline)
+            .init_gpu_resource::<CompositePipeline>()
             .add_systems(
                 Render,
                 prepare_composite_pipelines.in_set(RenderSystems::Prepare),
@@ -46,19 +47,7 @@ impl Plugin for CompositePlugin {
     }
 }
 
-#[derive(Resource)]
-struct CompositePipeline(FullscreenPass);
-
-fn init_composite_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(CompositePipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "composite.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(CompositePipeline, "composite.wgsl");
 
 /// `colour = destination * source` on RGB; alpha kept.
 const MULTIPLY: BlendState = BlendState {

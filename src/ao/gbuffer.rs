@@ -4,11 +4,11 @@
 //! numbers, see `GBUFFER_FORMAT`) that the later passes read with one fetch per tap.
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::schedule::Core3d,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, ViewQuery},
@@ -18,9 +18,10 @@ use bevy::{
 
 use super::resources::{AoBindGroups, AoTextures, GBUFFER_FORMAT, ao_shader_defs, ao_view_layout};
 use super::settings::Ssao;
-use crate::NprSystems;
-use crate::fullscreen::{FullscreenPass, draw_fullscreen};
+use crate::fullscreen::draw_fullscreen;
+use crate::fullscreen::fullscreen_pipeline;
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 
 pub(crate) struct GBufferPlugin;
 
@@ -32,7 +33,7 @@ impl Plugin for GBufferPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<GBufferPipeline>>()
-            .add_systems(RenderStartup, init_gbuffer_pipeline)
+            .init_gpu_resource::<GBufferPipeline>()
             .add_systems(
                 Render,
                 prepare_gbuffer_pipelines.in_set(RenderSystems::Prepare),
@@ -41,19 +42,7 @@ impl Plugin for GBufferPlugin {
     }
 }
 
-#[derive(Resource)]
-struct GBufferPipeline(FullscreenPass);
-
-fn init_gbuffer_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(GBufferPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "gbuffer.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(GBufferPipeline, "gbuffer.wgsl");
 
 impl SpecializedRenderPipeline for GBufferPipeline {
     type Key = PrepassKey;

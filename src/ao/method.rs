@@ -19,10 +19,14 @@ use crate::validation::Fixes;
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoMethod {
-    /// The paper's (Crytek-style) estimator: [`Ssao::samples`](super::settings::Ssao::samples) points in the half
-    /// ball of radius [`Ssao::radius`](super::settings::Ssao::radius) around the normal, each compared with the depth
-    /// buffer. Fastest per sample; the paper's look.
-    Hemisphere,
+    /// The paper's (Crytek-style) estimator: `samples` points in the half ball of
+    /// radius [`Ssao::radius`](super::settings::Ssao::radius) around the normal, each
+    /// compared with the depth buffer. Fastest per sample; the paper's look.
+    Hemisphere {
+        /// Points per pixel, `1..=256` ([`AoMethod::MAX_SAMPLES`]). Cost grows
+        /// linearly.
+        samples: u32,
+    },
     /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
     /// slices through the pixel, `steps` depth reads on each side find the highest
     /// occluder within the radius; the cosine-weighted visibility above those two
@@ -46,10 +50,26 @@ impl Default for AoMethod {
 }
 
 impl AoMethod {
+    /// Largest supported hemisphere sample count: the length of the kernel array in
+    /// the AO uniform, which reaches WGSL as the shader def `MAX_SAMPLES`.
+    pub const MAX_SAMPLES: u32 = 256;
     /// Most horizon slices.
     pub const MAX_DIRECTIONS: u32 = 16;
     /// Most horizon steps per side of a slice.
     pub const MAX_STEPS: u32 = 32;
+
+    /// The hemisphere method with `samples` points a pixel.
+    pub const fn hemisphere(samples: u32) -> Self {
+        AoMethod::Hemisphere { samples }
+    }
+
+    /// Depth reads per AO pixel: the cost of the SSAO pass.
+    pub const fn reads_per_pixel(self) -> u32 {
+        match self {
+            AoMethod::Hemisphere { samples } => samples,
+            AoMethod::Horizon { directions, steps } => 2 * directions * steps,
+        }
+    }
 
     /// The horizon method with `directions` slices of `steps` reads a side.
     pub const fn horizon(directions: u32, steps: u32) -> Self {
@@ -57,9 +77,14 @@ impl AoMethod {
     }
 
     pub(super) fn sanitize_into(&mut self, fixes: &mut Fixes) {
-        if let AoMethod::Horizon { directions, steps } = self {
-            fixes.count("method.directions", directions, 1, Self::MAX_DIRECTIONS);
-            fixes.count("method.steps", steps, 1, Self::MAX_STEPS);
+        match self {
+            AoMethod::Hemisphere { samples } => {
+                fixes.count("method.samples", samples, 1, Self::MAX_SAMPLES);
+            }
+            AoMethod::Horizon { directions, steps } => {
+                fixes.count("method.directions", directions, 1, Self::MAX_DIRECTIONS);
+                fixes.count("method.steps", steps, 1, Self::MAX_STEPS);
+            }
         }
     }
 }

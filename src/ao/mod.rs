@@ -4,13 +4,15 @@
 //! frames (`temporal.rs`), smoothed (`blur.rs`) and
 //! multiplied into the lit colour (`composite.rs`), or drawn for toon materials to
 //! apply themselves (`apply.rs`). `resources.rs` holds what the passes share per view,
-//! `settings.rs` and `temporal_settings.rs` the public settings.
+//! `settings.rs` and `temporal_settings.rs` the public settings, `debug.rs` what the
+//! debug view shows of the chain.
 
 mod apply;
 mod blur;
 mod composite;
+mod debug;
 mod gbuffer;
-pub mod kernel;
+mod kernel;
 mod method;
 pub(crate) mod resources;
 mod settings;
@@ -53,6 +55,7 @@ impl Plugin for AoPlugin {
             blur::BlurPlugin,
             composite::CompositePlugin,
             apply::MaterialAoPassPlugin,
+            debug::AoDebugPlugin,
         ));
     }
 }

@@ -26,10 +26,15 @@ use bevy::{
     transform::TransformSystems,
 };
 
-use super::{kernel, settings::AoBlur, settings::Ssao, temporal_settings::TemporalAo};
+use super::{
+    kernel,
+    method::AoMethod,
+    settings::{AoBlur, Ssao},
+    temporal_settings::TemporalAo,
+};
 use crate::fullscreen::{render_target_texture, texture_bind_group};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
-use crate::validation::{Sanitize, validate};
+use crate::validation::{Sanitize, WarnedOnce, validate};
 
 /// The G-buffer at AO resolution: linear view depth (distance in front of the camera,
 /// world units) as the bits of a 32-bit float in `x`, the world-space unit normal
@@ -88,7 +93,9 @@ impl Plugin for AoResourcesPlugin {
             Render,
             (
                 prepare_ao_resources.in_set(RenderSystems::PrepareResources),
-                prepare_ao_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                prepare_ao_bind_groups
+                    .in_set(RenderSystems::PrepareBindGroups)
+                    .in_set(AoBindGroupsPrepared),
             ),
         );
     }
@@ -141,8 +148,10 @@ fn radius_in_pixels(r: f32, depth: f32, projection: &Projection, height: f32) ->
 /// sample then lands in the shaded pixel itself and the AO is 1 everywhere.
 fn warn_radius_below_a_pixel(
     cameras: Query<(Entity, &Ssao, &Projection, &Camera)>,
-    mut warned: Local<EntityHashSet>,
+    mut removed: RemovedComponents<Ssao>,
+    mut warned: Local<WarnedOnce<Ssao>>,
 ) {
+    warned.forget(&mut removed);
     for (entity, ssao, projection, camera) in &cameras {
         let Some(size) = camera.physical_viewport_size() else {
             continue;
@@ -154,7 +163,7 @@ fn warn_radius_below_a_pixel(
         };
         let radius = ssao.sanitized().0.radius;
         let pixels = radius_in_pixels(radius, near, projection, size.y as f32);
-        if pixels < 0.5 && warned.insert(entity) {
+        if pixels < 0.5 && warned.first(entity, "radius") {
             warn!(
                 "camera {entity}: Ssao::radius {radius} spans {pixels:.2e} pixels even at \
                  the near plane, so the AO is 1 everywhere; the radius is in world units \
@@ -175,8 +184,10 @@ fn warn_radius_beyond_the_scene(
     cameras: Query<(Entity, Ref<Ssao>, &GlobalTransform)>,
     meshes: Query<(&GlobalTransform, &bevy::camera::primitives::Aabb), With<Mesh3d>>,
     mut pending: Local<EntityHashSet>,
-    mut warned: Local<EntityHashSet>,
+    mut removed: RemovedComponents<Ssao>,
+    mut warned: Local<WarnedOnce<Ssao>>,
 ) {
+    warned.forget(&mut removed);
     pending.extend(cameras.iter().filter(|c| c.1.is_changed()).map(|c| c.0));
     if pending.is_empty() || meshes.is_empty() {
         return;
@@ -195,7 +206,7 @@ fn warn_radius_beyond_the_scene(
             })
             .fold(0.0, f32::max);
         let radius = ssao.sanitized().0.radius;
-        if radius > RADIUS_BEYOND_SCENE * farthest && warned.insert(entity) {
+        if radius > RADIUS_BEYOND_SCENE * farthest && warned.first(entity, "radius") {
             warn!(
                 "camera {entity}: Ssao::radius {radius} is over {RADIUS_BEYOND_SCENE} times \
                  the distance to the farthest mesh in the scene ({farthest:.3}), so the AO \
@@ -209,7 +220,7 @@ fn warn_radius_beyond_the_scene(
 /// Shader defs of every pass that imports `resources.wgsl`: the sizes of its arrays.
 pub(crate) fn ao_shader_defs() -> Vec<ShaderDefVal> {
     vec![
-        ShaderDefVal::UInt("MAX_SAMPLES".into(), Ssao::MAX_SAMPLES),
+        ShaderDefVal::UInt("MAX_SAMPLES".into(), AoMethod::MAX_SAMPLES),
         ShaderDefVal::UInt("NOISE_TILE".into(), kernel::NOISE_TILE as u32),
         ShaderDefVal::UInt("NOISE_TEXELS".into(), kernel::NOISE_TEXELS as u32),
     ]
@@ -231,7 +242,7 @@ pub struct AoSettingsUniform {
     /// [`Ssao::tint`], linear RGB (alpha unused).
     tint: Vec4,
     noise: [Vec4; kernel::NOISE_TEXELS],
-    kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
+    kernel: [Vec4; AoMethod::MAX_SAMPLES as usize],
 }
 
 /// Frames a view with [`TemporalAo`] has rendered: which phase of the kernel and noise
@@ -256,7 +267,7 @@ impl AoSettingsUniform {
     fn new(
         ssao: &Ssao,
         ao_size: UVec2,
-        kernel: [Vec4; Ssao::MAX_SAMPLES as usize],
+        kernel: [Vec4; AoMethod::MAX_SAMPLES as usize],
         noise: [Vec4; kernel::NOISE_TEXELS],
     ) -> Self {
         let (blur_radius, depth_sigma, normal_sigma) = match ssao.blur {
@@ -316,26 +327,35 @@ impl AoTextures {
 
 /// The kernel padded to the uniform's array, generated once per sample count and
 /// phase (two cameras with different counts do not regenerate it every frame).
-type KernelCache = HashMap<(u32, Option<u32>), [Vec4; Ssao::MAX_SAMPLES as usize]>;
+type KernelCache = HashMap<(u32, Option<u32>), [Vec4; AoMethod::MAX_SAMPLES as usize]>;
 
-/// The kernel of `samples` points; with a temporal `phase`, that phase's of
-/// [`TemporalAo::KERNEL_PHASES`].
+/// The kernel of `samples` points (none for the horizon method, which reads no
+/// kernel); with a temporal `phase`, that phase's of [`TemporalAo::KERNEL_PHASES`].
 fn padded_kernel(
     cache: &mut KernelCache,
     samples: u32,
     phase: Option<u32>,
-) -> [Vec4; Ssao::MAX_SAMPLES as usize] {
+) -> [Vec4; AoMethod::MAX_SAMPLES as usize] {
     *cache.entry((samples, phase)).or_insert_with(|| {
         let points = match phase {
+            _ if samples == 0 => Vec::new(),
             Some(phase) => kernel::phase_kernel(samples, phase, TemporalAo::KERNEL_PHASES),
             None => kernel::hemisphere_kernel(samples),
         };
-        let mut padded = [Vec4::ZERO; Ssao::MAX_SAMPLES as usize];
+        let mut padded = [Vec4::ZERO; AoMethod::MAX_SAMPLES as usize];
         for (slot, point) in padded.iter_mut().zip(points) {
             *slot = point.extend(0.0);
         }
         padded
     })
+}
+
+/// The hemisphere method's sample count; 0 for the horizon method.
+fn hemisphere_samples(method: AoMethod) -> u32 {
+    match method {
+        AoMethod::Hemisphere { samples } => samples,
+        AoMethod::Horizon { .. } => 0,
+    }
 }
 
 /// What `prepare_ao_resources` reads and writes of a view.
@@ -399,7 +419,7 @@ fn prepare_ao_resources(
         let value = AoSettingsUniform::new(
             ssao,
             ao_size,
-            padded_kernel(&mut kernels, ssao.samples, phase),
+            padded_kernel(&mut kernels, hemisphere_samples(ssao.method), phase),
             noise,
         );
         entity.insert(textures);
@@ -434,6 +454,10 @@ pub(crate) fn ao_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
         key,
     )
 }
+
+/// Where the AO bind groups of the views are made (for what reads them the same frame).
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct AoBindGroupsPrepared;
 
 /// The bind groups of one view's AO passes: group 0, and each AO texture as the
 /// input of a later pass.

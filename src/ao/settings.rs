@@ -41,19 +41,16 @@ pub struct Ssao {
     /// Radius of the sampled hemisphere, in world units. Occluders farther than this
     /// from the shaded point fade out (the paper's range check, made smooth).
     pub radius: f32,
-    /// Exponent applied to the visibility: 0 disables AO, 1 is the raw estimate,
-    /// larger values darken creases more.
+    /// Exponent applied to the visibility, at least [`Ssao::MIN_INTENSITY`]: 1 is the
+    /// raw estimate, larger values darken creases more, smaller lighten them. To turn
+    /// the AO off, remove the component (which costs nothing), not the intensity.
     pub intensity: f32,
     /// Depth tolerance as a fraction of `radius`: a sample is occluded only when the
     /// depth buffer is in front of it by more than `bias * radius`. Hides self-occlusion
     /// on flat and finely tessellated surfaces; being relative, it means the same at any
     /// scene scale.
     pub bias: f32,
-    /// Number of hemisphere samples per pixel, `1..=256`, for
-    /// [`AoMethod::Hemisphere`] (the horizon method has its own counts). Cost grows
-    /// linearly. (Kept at 32 by the horizon presets, for a switch to the hemisphere.)
-    pub samples: u32,
-    /// Which estimator computes the AO.
+    /// Which estimator computes the AO, with its sample counts.
     pub method: AoMethod,
     /// Resolution at which AO is computed.
     pub resolution: AoResolution,
@@ -80,15 +77,16 @@ pub struct Ssao {
 /// other modes: Bevy's prepass writes 1.
 ///
 /// # Cost
-/// [`Multiply`](Self::Multiply) costs nothing more: while no camera uses the other two,
-/// toon materials are compiled without reading any AO. The other two draw the AO once
-/// more, into an `Rgba8Unorm` texture the size of the largest such camera's target
-/// that toon materials read in the main pass (one read per pixel), and the composite
-/// tests each pixel's mark. While the texture exists, a 3D camera without them clears
-/// it (once, until a camera draws into it again), so that its toon meshes read "no
-/// occlusion". Switching the first camera to them (or the last away) compiles new toon
-/// pipelines, during which toon meshes are not drawn; growing such a camera's target
-/// rebuilds every toon material's bind group once.
+/// Opaque toon materials always read one texel of the material AO texture per pixel
+/// (one white texel while no camera uses the two other modes; measured in the forest,
+/// the main pass within noise of not reading it), so [`Multiply`](Self::Multiply)
+/// costs nothing more. The other two draw the AO once more, into an `Rgba8Unorm`
+/// texture the size of the largest such camera's target, and the composite tests each
+/// pixel's mark. While that texture is larger than a texel, a 3D camera without them
+/// clears it (once, until a camera draws into it again), so that its toon meshes read
+/// "no occlusion". Switching the first camera to them (or the last away), or growing
+/// such a camera's target, rebuilds every toon material's bind group once, in the
+/// render world (no asset event, no new pipelines).
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoApply {
@@ -111,14 +109,17 @@ pub enum AoApply {
     BandShift,
 }
 
-/// Resolution at which AO is computed, relative to the camera's viewport.
+/// Resolution at which AO is computed, relative to the camera's viewport. The default
+/// is `Half`, as in [`Ssao::default`] and every preset but `ultra()`: on the measured
+/// trade of time against error (`docs/tradeoff.md`) half-resolution points make the
+/// front everywhere but at its most accurate end.
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoResolution {
     /// One AO sample per pixel.
-    #[default]
     Full,
     /// One AO sample per 2x2 pixels (a quarter of the cost), upsampled depth-aware.
+    #[default]
     Half,
 }
 
@@ -236,9 +237,9 @@ impl Ssao {
     /// metre-scale scene).
     pub const MIN_RADIUS: f32 = 1e-6;
 
-    /// Largest supported sample count: the length of the kernel array in the AO
-    /// uniform, which reaches WGSL as the shader def `MAX_SAMPLES`.
-    pub const MAX_SAMPLES: u32 = 256;
+    /// Smallest intensity: a finite intensity below it clamps to it (a crease of AO
+    /// 0.5 then reads 0.993).
+    pub const MIN_INTENSITY: f32 = 0.01;
 
     /// The presets by name, cheapest first: what the inspector's buttons and the
     /// tradeoff sweep offer.
@@ -266,8 +267,7 @@ impl Ssao {
     /// paper's 4x4 box blur.
     pub const fn low() -> Self {
         Self {
-            samples: 16,
-            method: AoMethod::Hemisphere,
+            method: AoMethod::hemisphere(16),
             ..Self::high()
         }
     }
@@ -288,7 +288,6 @@ impl Ssao {
             radius: 0.5,
             intensity: 1.5,
             bias: 0.05,
-            samples: 32,
             method: AoMethod::horizon(4, 4),
             resolution: AoResolution::Half,
             blur: AoBlur::Box,
@@ -312,17 +311,14 @@ impl Ssao {
 
     /// Depth reads per AO pixel the estimator makes: the cost of the SSAO pass.
     pub const fn reads_per_pixel(&self) -> u32 {
-        match self.method {
-            AoMethod::Hemisphere => self.samples,
-            AoMethod::Horizon { directions, steps } => 2 * directions * steps,
-        }
+        self.method.reads_per_pixel()
     }
 }
 
 /// A radius, intensity or bias that is not a number falls back to [`Ssao::high`]'s;
 /// out of range, it clamps: the radius to at least [`Ssao::MIN_RADIUS`], the
-/// intensity to at least 0, the bias to `0..=1`; the sample count to `1..=256`, the
-/// horizon method's directions to `1..=16` and steps to `1..=32`; a tint with a
+/// intensity to at least [`Ssao::MIN_INTENSITY`], the bias to `0..=1`; the hemisphere's sample count to
+/// `1..=256`, the horizon method's directions to `1..=16` and steps to `1..=32`; a tint with a
 /// channel that is not a number falls back to black, and its channels clamp to `0..=1`
 /// (above 1 it would brighten creases).
 impl Sanitize for Ssao {
@@ -340,12 +336,11 @@ impl Sanitize for Ssao {
         fixes.float(
             "intensity",
             &mut out.intensity,
-            0.0,
+            Self::MIN_INTENSITY,
             max,
             defaults.intensity,
         );
         fixes.float("bias", &mut out.bias, 0.0, 1.0, defaults.bias);
-        fixes.count("samples", &mut out.samples, 1, Self::MAX_SAMPLES);
         out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
         // Occlusion darkens: a tint channel above 1 would brighten creases.
@@ -370,6 +365,7 @@ mod tests {
         assert_eq!(Ssao::default(), Ssao::high());
         assert_eq!(Ssao::default().blur, AoBlur::default());
         assert_eq!(Ssao::default().method, AoMethod::default());
+        assert_eq!(Ssao::default().resolution, AoResolution::default());
     }
 
     #[test]
@@ -378,7 +374,6 @@ mod tests {
             radius: f32::NAN,
             intensity: -1.0,
             bias: f32::INFINITY,
-            samples: 0,
             method: AoMethod::horizon(0, 99),
             resolution: AoResolution::Half,
             blur: AoBlur::Bilateral {
@@ -396,7 +391,6 @@ mod tests {
                 "radius",
                 "intensity",
                 "bias",
-                "samples",
                 "method.directions",
                 "method.steps",
                 "blur.radius",
@@ -421,8 +415,7 @@ mod tests {
         assert_eq!(fixed.radius, 0.5);
         assert_eq!(fixed.bias, 0.05);
         // Finite and out of range: the nearest bound.
-        assert_eq!(fixed.intensity, 0.0);
-        assert_eq!(fixed.samples, 1);
+        assert_eq!(fixed.intensity, Ssao::MIN_INTENSITY);
         assert_eq!(fixed.resolution, AoResolution::Half);
         assert_eq!(fixed.method, AoMethod::horizon(1, AoMethod::MAX_STEPS));
         assert_eq!(
@@ -440,16 +433,24 @@ mod tests {
         };
         let (fixed, _) = negative.sanitized();
         assert_eq!((fixed.radius, fixed.bias), (Ssao::MIN_RADIUS, 1.0));
-        let many = Ssao {
-            samples: 10_000,
+        let hemisphere = |samples| Ssao {
+            method: AoMethod::hemisphere(samples),
             ..default()
         };
-        assert_eq!(many.sanitized().0.samples, Ssao::MAX_SAMPLES);
+        let (none, fields) = hemisphere(0).sanitized();
+        assert_eq!(
+            (none.method, fields),
+            (AoMethod::hemisphere(1), vec!["method.samples"])
+        );
+        assert_eq!(
+            hemisphere(10_000).sanitized().0.method,
+            AoMethod::hemisphere(AoMethod::MAX_SAMPLES)
+        );
         // Valid extremes are kept as they are.
         let edge = Ssao {
-            intensity: 0.0,
+            intensity: Ssao::MIN_INTENSITY,
             bias: 0.0,
-            samples: Ssao::MAX_SAMPLES,
+            method: AoMethod::hemisphere(AoMethod::MAX_SAMPLES),
             ..default()
         };
         assert_eq!(edge.sanitized(), (edge, vec![]));

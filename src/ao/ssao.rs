@@ -21,9 +21,9 @@ use super::resources::{
     gbuffer_layout,
 };
 use super::settings::{AoMethod, Ssao};
-use crate::NprSystems;
 use crate::fullscreen::{FullscreenPass, draw_fullscreen};
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 
 pub(crate) struct SsaoPlugin;
 
@@ -58,9 +58,6 @@ struct SsaoPipeline {
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 struct SsaoKey {
     method: AoMethod,
-    /// Only the hemisphere method's; 0 for the horizon method, so its pipelines do not
-    /// differ by a count they ignore.
-    samples: u32,
     prepass: PrepassKey,
     format: TextureFormat,
 }
@@ -88,8 +85,8 @@ impl SpecializedRenderPipeline for SsaoPipeline {
     fn specialize(&self, key: SsaoKey) -> RenderPipelineDescriptor {
         let mut defs = ao_shader_defs();
         let pass = match key.method {
-            AoMethod::Hemisphere => {
-                defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), key.samples));
+            AoMethod::Hemisphere { samples } => {
+                defs.push(ShaderDefVal::UInt("SAMPLE_COUNT".into(), samples));
                 &self.hemisphere
             }
             AoMethod::Horizon { directions, steps } => {
@@ -123,10 +120,6 @@ fn prepare_ssao_pipelines(
     for (entity, ssao, msaa, float_precision) in &views {
         let key = SsaoKey {
             method: ssao.method,
-            samples: match ssao.method {
-                AoMethod::Hemisphere => ssao.samples,
-                AoMethod::Horizon { .. } => 0,
-            },
             prepass: PrepassKey::of(msaa),
             format: ao_format(float_precision),
         };

@@ -4,13 +4,13 @@
 //! that swap every frame.
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::{prepass::ViewPrepassTextures, schedule::Core3d},
     ecs::query::QueryItem,
     image::ToExtents,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
@@ -30,9 +30,10 @@ use super::resources::{
 };
 use super::settings::Ssao;
 use super::temporal_settings::TemporalAo;
-use crate::NprSystems;
-use crate::fullscreen::FullscreenPass;
+use crate::fullscreen::cleared_to_white;
+use crate::fullscreen::fullscreen_pipeline;
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
 
 /// The history: AO, linear depth and a packed normal (as bits), and the frames
@@ -54,7 +55,7 @@ impl Plugin for TemporalPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<TemporalPipeline>>()
-            .add_systems(RenderStartup, init_temporal_pipeline)
+            .init_gpu_resource::<TemporalPipeline>()
             .add_systems(
                 Render,
                 (
@@ -201,21 +202,12 @@ fn prepare_history(
     }
 }
 
-/// The temporal pass's pipeline: specialised on how the prepass (and so the motion
-/// vectors) is bound and on the AO format.
-#[derive(Resource)]
-struct TemporalPipeline(FullscreenPass);
-
-fn init_temporal_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(TemporalPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "temporal.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(
+    /// The temporal pass's pipeline: specialised on how the prepass (and so the motion
+    /// vectors) is bound and on the AO format.
+    TemporalPipeline,
+    "temporal.wgsl"
+);
 
 /// Group 2 of the temporal pass: raw AO, last frame's history, motion vectors, the
 /// pass's settings.
@@ -346,25 +338,14 @@ fn temporal_node(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/temporal");
-    fn attachment(view: &TextureView) -> Option<RenderPassColorAttachment<'_>> {
-        Some(RenderPassColorAttachment {
-            view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: Operations {
-                load: LoadOp::Clear(LinearRgba::WHITE.into()),
-                store: StoreOp::Store,
-            },
-        })
-    }
     {
         let mut pass = ctx
             .command_encoder()
             .begin_render_pass(&RenderPassDescriptor {
                 label: Some("npr_temporal"),
                 color_attachments: &[
-                    attachment(&history.write(phase).view),
-                    attachment(&accumulated.default_view),
+                    Some(cleared_to_white(&history.write(phase).view)),
+                    Some(cleared_to_white(&accumulated.default_view)),
                 ],
                 ..default()
             });

@@ -1,9 +1,17 @@
 //! Per-camera debug view: draw one of the NPR buffers instead of the scene.
+//!
+//! The debug view knows no stage. A stage that has buffers to show says so twice: in
+//! the main world, which views its component serves ([`serve_debug_views`], for the
+//! warning when a camera asks for a buffer it does not have), and in the render world,
+//! by inserting a [`DebugSource`] on each view whose [`NprDebugView`] it serves, in
+//! [`DebugSources`]: its fragment shader, shader defs, layouts and bind groups. This
+//! module specialises a pipeline from that and draws it over the camera's output.
+//! Adding a stage's view touches that stage only (and the enum's variant).
 
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
     core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures, schedule::Core3d},
-    ecs::query::QueryItem,
+    ecs::{component::ComponentId, query::QueryItem},
     pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionResources},
     prelude::*,
     render::{
@@ -15,21 +23,18 @@ use bevy::{
         sync_component::SyncComponent,
         view::{Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
     },
+    shader::ShaderDefVal,
 };
 
-use crate::NprSystems;
-use crate::ao::{
-    AoResolution, Ssao,
-    resources::{AoBindGroups, AoFloatPrecision, ao_shader_defs, ao_view_layout, gbuffer_layout},
-};
 use crate::fullscreen::{FullscreenPass, draw_over_view, texture_bind_group, texture_layout};
-use crate::outline::{Outlines, lines::OutlineBindGroups};
 use crate::prepass::{PrepassKey, view_bind_group, view_layout};
+use crate::schedule::NprSystems;
 
 /// Draws one of the camera's NPR buffers to its target instead of the scene (after
 /// tonemapping and upscaling, straight into the camera's output, so the values are
 /// shown as they are). `Depth`, `Normals`, `RawAo` and `BlurredAo` need
-/// [`Ssao`] on the same camera, `Edges` needs [`Outlines`], `BevySsao` Bevy's
+/// [`Ssao`](crate::ao::Ssao) on the same camera, `Edges` needs
+/// [`Outlines`](crate::outline::Outlines), `BevySsao` Bevy's
 /// [`ScreenSpaceAmbientOcclusion`]; without it the scene is drawn, with one warning.
 /// `Off` (the default) costs nothing.
 ///
@@ -56,8 +61,8 @@ pub enum NprDebugView {
     /// Detected edges: silhouettes red, ridges green, valleys blue, before widening.
     Edges,
     /// Bevy's own SSAO result (white = unoccluded), on a camera with Bevy's
-    /// [`ScreenSpaceAmbientOcclusion`] instead of [`Ssao`]: to compare the two on the
-    /// same scene.
+    /// [`ScreenSpaceAmbientOcclusion`] instead of [`Ssao`](crate::ao::Ssao): to compare
+    /// the two on the same scene.
     BevySsao,
 }
 
@@ -72,37 +77,74 @@ impl NprDebugView {
         NprDebugView::Edges,
         NprDebugView::BevySsao,
     ];
+}
 
-    /// The AO chain's views: drawn from the AO textures.
-    fn reads_ao(self) -> bool {
-        matches!(
-            self,
-            NprDebugView::Depth
-                | NprDebugView::Normals
-                | NprDebugView::RawAo
-                | NprDebugView::BlurredAo
-        )
-    }
+/// Main world: which component serves which views (registered by the stages).
+#[derive(Resource, Default)]
+struct DebugViewServers(Vec<(NprDebugView, ComponentId, &'static str)>);
 
-    /// Whether a camera with these components has the buffer this view shows.
-    fn has_source(self, ssao: bool, outlines: bool, bevy_ssao: bool) -> bool {
-        match self {
-            NprDebugView::Off => false,
-            NprDebugView::Edges => outlines,
-            NprDebugView::BevySsao => bevy_ssao,
-            _ => ssao,
-        }
-    }
+/// Registers that a camera with `C` can show `views` (`C` inserts their
+/// [`DebugSource`]s in the render world): a camera asking for one of them without `C`
+/// is warned about.
+pub(crate) fn serve_debug_views<C: Component>(app: &mut App, views: &[NprDebugView]) {
+    let id = app.world_mut().register_component::<C>();
+    let name = crate::validation::short_type_name::<C>();
+    app.init_resource::<DebugViewServers>()
+        .world_mut()
+        .resource_mut::<DebugViewServers>()
+        .0
+        .extend(views.iter().map(|&view| (view, id, name)));
+}
+
+/// Where stages insert their [`DebugSource`]s (in `RenderSystems::PrepareBindGroups`).
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct DebugSources;
+
+/// Whether the output takes raw floats: the debug view writes the buffers' values
+/// there as they are.
+pub(crate) fn is_float_target(format: TextureFormat) -> bool {
+    matches!(
+        format,
+        TextureFormat::Rgba32Float | TextureFormat::Rgba16Float
+    )
+}
+
+/// Group 0 of a debug view that needs only the view and its prepass: its layout.
+pub(crate) fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
+    view_layout("npr_debug_view_layout", None, key)
+}
+
+/// Group 0 of [`plain_view_layout`] for a view.
+pub(crate) fn plain_view_bind_group(
+    render_device: &RenderDevice,
+    pipeline_cache: &PipelineCache,
+    view_uniforms: &ViewUniforms,
+    prepass: &ViewPrepassTextures,
+    msaa: Option<&Msaa>,
+) -> Option<BindGroup> {
+    view_bind_group(
+        "npr_debug_view_bind_group",
+        render_device,
+        pipeline_cache,
+        &plain_view_layout(PrepassKey::of(msaa)),
+        view_uniforms,
+        prepass,
+        None,
+    )
 }
 
 pub(crate) struct DebugViewPlugin;
 
 impl Plugin for DebugViewPlugin {
     fn build(&self, app: &mut App) {
-        embedded_asset!(app, "debug_view.wgsl");
+        bevy::shader::load_shader_library!(app, "output.wgsl");
+        embedded_asset!(app, "bevy_ssao.wgsl");
         app.register_type::<NprDebugView>()
+            .init_resource::<DebugViewServers>()
             .add_plugins(ExtractComponentPlugin::<NprDebugView>::default())
             .add_systems(PostUpdate, warn_debug_view_without_source);
+        // Bevy's SSAO is no stage of ours: its view is served here.
+        serve_debug_views::<ScreenSpaceAmbientOcclusion>(app, &[NprDebugView::BevySsao]);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -112,185 +154,205 @@ impl Plugin for DebugViewPlugin {
             .add_systems(
                 Render,
                 (
-                    ask_for_float_ao.in_set(RenderSystems::Queue),
-                    prepare_debug_view_pipelines.in_set(RenderSystems::Prepare),
+                    forget_debug_sources.in_set(RenderSystems::PrepareResources),
+                    bevy_ssao_debug_source
+                        .in_set(DebugSources)
+                        .in_set(RenderSystems::PrepareBindGroups),
+                    prepare_debug_view_pipelines
+                        .after(DebugSources)
+                        .in_set(RenderSystems::PrepareBindGroups),
                 ),
             )
             .add_systems(Core3d, debug_view_node.in_set(NprSystems::DebugView));
     }
 }
 
-/// What the debug view needs to know of the camera's other components.
-type DebugViewSources = (
-    &'static NprDebugView,
-    Has<Ssao>,
-    Has<Outlines>,
-    Has<ScreenSpaceAmbientOcclusion>,
-);
-
 impl SyncComponent for NprDebugView {
-    /// The view's pipeline goes with it.
-    type Target = (NprDebugView, DebugViewPipelineId);
+    /// The view's pipeline and source go with it.
+    type Target = (NprDebugView, DebugViewPipelineId, DebugSource);
 }
 
 impl ExtractComponent for NprDebugView {
-    type QueryData = DebugViewSources;
+    type QueryData = &'static NprDebugView;
     type QueryFilter = With<Camera>;
     type Out = NprDebugView;
 
-    /// `Off`, and views of buffers the camera does not have, extract as nothing.
-    fn extract_component(
-        (view, ssao, outlines, bevy_ssao): QueryItem<'_, '_, Self::QueryData>,
-    ) -> Option<NprDebugView> {
-        view.has_source(ssao, outlines, bevy_ssao).then_some(*view)
+    /// `Off` extracts as nothing; a view no stage of the camera serves draws nothing
+    /// (no stage inserts its source).
+    fn extract_component(view: QueryItem<'_, '_, Self::QueryData>) -> Option<NprDebugView> {
+        (*view != NprDebugView::Off).then_some(*view)
     }
 }
 
 fn warn_debug_view_without_source(
-    cameras: Query<(Entity, DebugViewSources), Changed<NprDebugView>>,
+    cameras: Query<(Entity, Ref<NprDebugView>, EntityRef)>,
+    servers: Res<DebugViewServers>,
 ) {
-    for (entity, (view, ssao, outlines, bevy_ssao)) in &cameras {
-        if *view != NprDebugView::Off && !view.has_source(ssao, outlines, bevy_ssao) {
+    for (entity, view, components) in &cameras {
+        if !view.is_changed() || *view == NprDebugView::Off {
+            continue;
+        }
+        let servers: Vec<_> = servers.0.iter().filter(|(v, ..)| *v == *view).collect();
+        if !servers.iter().any(|(_, id, _)| components.contains_id(*id)) {
+            let needed: Vec<&str> = servers.iter().map(|(.., name)| *name).collect();
             warn!(
-                "camera {entity}: NprDebugView::{view:?} shows a buffer of a stage this \
-                 camera does not run (Ssao for AO, depth and normals; Outlines for edges; \
-                 Bevy's ScreenSpaceAmbientOcclusion for BevySsao); the scene is drawn \
-                 instead"
+                "camera {entity}: NprDebugView::{:?} shows a buffer of a stage this camera \
+                 does not run (it needs {}); the scene is drawn instead",
+                *view,
+                needed.join(" or ")
             );
         }
     }
 }
 
 #[derive(Resource)]
-struct DebugViewPipeline(FullscreenPass);
+struct DebugViewPipeline(FullscreenShader);
 
-fn init_debug_view_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(DebugViewPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "debug_view.wgsl"),
-        &fullscreen,
-    )));
+fn init_debug_view_pipeline(mut commands: Commands, fullscreen: Res<FullscreenShader>) {
+    commands.insert_resource(DebugViewPipeline(fullscreen.clone()));
 }
 
-fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
-    view_layout("npr_debug_view_layout", None, key)
+/// What a view's debug pipeline is specialised on: its source's shader, defs and
+/// layouts, the format of the camera's output texture, how the prepass is bound.
+#[derive(Clone, PartialEq, Eq, Hash)]
+struct DebugViewKey {
+    shader: Handle<Shader>,
+    defs: Vec<ShaderDefVal>,
+    layouts: Vec<BindGroupLayoutDescriptor>,
+    format: TextureFormat,
+    prepass: PrepassKey,
 }
 
 impl SpecializedRenderPipeline for DebugViewPipeline {
-    /// The view, the format of the camera's output texture, how the prepass is bound,
-    /// and whether the AO is at half resolution (upsampled as the composite does).
-    type Key = (NprDebugView, TextureFormat, PrepassKey, bool);
+    type Key = DebugViewKey;
 
-    fn specialize(&self, (mode, format, key, half): Self::Key) -> RenderPipelineDescriptor {
-        let mut defs = match mode {
-            NprDebugView::Depth => vec!["DEPTH".into()],
-            NprDebugView::Normals => vec!["NORMALS".into()],
-            NprDebugView::Edges => vec!["EDGES".into()],
-            NprDebugView::BevySsao => vec!["BEVY_SSAO".into()],
-            NprDebugView::BlurredAo => vec!["APPLIED_AO".into()],
-            NprDebugView::Off | NprDebugView::RawAo => vec![],
-        };
-        if half {
-            defs.push("HALF_RESOLUTION".into());
-        }
-        if format.is_srgb() {
+    fn specialize(&self, key: DebugViewKey) -> RenderPipelineDescriptor {
+        let mut defs = key.defs;
+        if key.format.is_srgb() {
             defs.push("SRGB_TARGET".into());
         }
-        if is_float_target(format) {
+        if is_float_target(key.format) {
             defs.push("RAW_VALUES".into());
         }
-        let layout = if mode.reads_ao() {
-            defs.extend(ao_shader_defs());
-            // (AO view, G-buffer, AO)
-            vec![ao_view_layout(key), gbuffer_layout(), texture_layout()]
-        } else {
-            // (view, edges or Bevy's AO)
-            vec![plain_view_layout(key), texture_layout()]
-        };
-        self.0.descriptor(
+        FullscreenPass::new(key.shader, &self.0).descriptor(
             "npr_debug_view_pipeline",
             None,
-            layout,
-            key,
+            key.layouts,
+            key.prepass,
             defs,
-            ColorTargetState::from(format),
+            ColorTargetState::from(key.format),
         )
     }
 }
 
-/// Whether the output takes raw floats: the debug view writes the buffers' values
-/// there as they are.
-fn is_float_target(format: TextureFormat) -> bool {
-    matches!(
-        format,
-        TextureFormat::Rgba32Float | TextureFormat::Rgba16Float
-    )
+/// Sources are handed over anew every frame: one a stage no longer inserts (its
+/// component removed, the view switched) is gone.
+fn forget_debug_sources(mut commands: Commands, views: Query<Entity, With<DebugSource>>) {
+    for entity in &views {
+        commands.entity(entity).remove::<DebugSource>();
+    }
 }
 
-/// An AO view on a float target asks the AO chain for float AO textures, so that the
-/// values read back are the passes' own, NaN included.
-fn ask_for_float_ao(
+/// Bevy's SSAO texture on a view with `BevySsao`.
+fn bevy_ssao_debug_source(
     mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    view_uniforms: Res<ViewUniforms>,
     views: Query<(
         Entity,
-        Option<&NprDebugView>,
-        &ViewTarget,
-        Has<AoFloatPrecision>,
+        &NprDebugView,
+        &ScreenSpaceAmbientOcclusionResources,
+        &ViewPrepassTextures,
+        Option<&Msaa>,
     )>,
+    asset_server: Res<AssetServer>,
 ) {
-    for (entity, mode, target, asked) in &views {
-        let wants = mode.is_some_and(|m| m.reads_ao())
-            && target
-                .out_texture_view_format()
-                .is_some_and(is_float_target);
-        match (wants, asked) {
-            (true, false) => {
-                commands.entity(entity).insert(AoFloatPrecision);
-            }
-            (false, true) => {
-                commands.entity(entity).remove::<AoFloatPrecision>();
-            }
-            _ => {}
+    for (entity, view, bevy_ssao, prepass, msaa) in &views {
+        if *view != NprDebugView::BevySsao {
+            continue;
         }
+        let Some(view_group) = plain_view_bind_group(
+            &render_device,
+            &pipeline_cache,
+            &view_uniforms,
+            prepass,
+            msaa,
+        ) else {
+            continue;
+        };
+        let texture = texture_bind_group(
+            &render_device,
+            &pipeline_cache,
+            "npr_bevy_ssao_bind_group",
+            &bevy_ssao
+                .screen_space_ambient_occlusion_texture
+                .default_view,
+        );
+        commands.entity(entity).insert(DebugSource {
+            view: NprDebugView::BevySsao,
+            shader: load_embedded_asset!(asset_server.as_ref(), "bevy_ssao.wgsl"),
+            defs: vec![],
+            layouts: vec![plain_view_layout(PrepassKey::of(msaa)), texture_layout()],
+            groups: vec![view_group, texture],
+        });
     }
 }
 
 /// Render-world state of a view: `pub` because `SyncComponent::Target` names it, in a
 /// private module so that it is not part of the API.
 mod view_state {
-    use bevy::{prelude::*, render::render_resource::CachedRenderPipelineId};
+    use bevy::{
+        prelude::*,
+        render::render_resource::{BindGroup, BindGroupLayoutDescriptor, CachedRenderPipelineId},
+        shader::ShaderDefVal,
+    };
+
+    use super::NprDebugView;
 
     /// The view's debug-view pipeline.
     #[derive(Component)]
     pub struct DebugViewPipelineId(pub(super) CachedRenderPipelineId);
-}
-use view_state::DebugViewPipelineId;
 
-/// What a view's debug-view pipeline is specialised on.
-type DebugViewPipelineItem = (
-    Entity,
-    &'static NprDebugView,
-    &'static ViewTarget,
-    Option<&'static Msaa>,
-    Option<&'static Ssao>,
-);
+    /// What a stage hands the debug view for one view, inserted (every frame, in
+    /// [`DebugSources`](super::DebugSources)) on views whose [`NprDebugView`] it
+    /// serves. Group 0 is the view's (bound with its view-uniform offset).
+    #[derive(Component)]
+    pub struct DebugSource {
+        /// The view this draws; a source left for another view is not drawn.
+        pub view: NprDebugView,
+        /// The fragment shader (`fragment`), which imports `bevy_npr_ssao::debug_view`
+        /// for `output`; `SRGB_TARGET` and `RAW_VALUES` are defined as the output needs.
+        pub shader: Handle<Shader>,
+        /// The stage's own shader defs.
+        pub defs: Vec<ShaderDefVal>,
+        /// The layouts of the groups, group 0 the view's.
+        pub layouts: Vec<BindGroupLayoutDescriptor>,
+        /// The groups, in the order of `layouts`.
+        pub groups: Vec<BindGroup>,
+    }
+}
+pub(crate) use view_state::DebugSource;
+use view_state::DebugViewPipelineId;
 
 fn prepare_debug_view_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<DebugViewPipeline>>,
     pipeline: Res<DebugViewPipeline>,
-    views: Query<DebugViewPipelineItem>,
+    views: Query<(Entity, &DebugSource, &ViewTarget, Option<&Msaa>)>,
 ) {
-    for (entity, mode, target, msaa, ssao) in &views {
+    for (entity, source, target, msaa) in &views {
         let Some(format) = target.out_texture_view_format() else {
             continue;
         };
-        let half = ssao.is_some_and(|s| s.resolution == AoResolution::Half);
-        let key = (*mode, format, PrepassKey::of(msaa), half);
+        let key = DebugViewKey {
+            shader: source.shader.clone(),
+            defs: source.defs.clone(),
+            layouts: source.layouts.clone(),
+            format,
+            prepass: PrepassKey::of(msaa),
+        };
         let id = pipelines.specialize(&pipeline_cache, &pipeline, key);
         commands.entity(entity).insert(DebugViewPipelineId(id));
     }
@@ -305,76 +367,33 @@ type DebugViewQuery<'w, 's> = ViewQuery<
         &'static NprDebugView,
         &'static ViewTarget,
         &'static DebugViewPipelineId,
-        &'static ViewPrepassTextures,
-        Option<&'static AoBindGroups>,
-        Option<&'static OutlineBindGroups>,
-        Option<&'static ScreenSpaceAmbientOcclusionResources>,
+        &'static DebugSource,
         &'static ViewUniformOffset,
-        Option<&'static Msaa>,
     ),
 >;
 
 fn debug_view_node(
     view: DebugViewQuery,
     pipeline_cache: Res<PipelineCache>,
-    render_device: Res<RenderDevice>,
-    view_uniforms: Res<ViewUniforms>,
     mut ctx: RenderContext,
 ) {
-    let (camera, mode, target, pipeline_id, prepass, ao, outlines, bevy_ssao, view_offset, msaa) =
-        view.into_inner();
+    let (camera, mode, target, pipeline_id, source, view_offset) = view.into_inner();
     let (Some(pipeline), Some(attachment)) = (
         pipeline_cache.get_render_pipeline(pipeline_id.0),
         target.out_texture_color_attachment(None),
     ) else {
         return;
     };
+    if source.view != *mode {
+        return;
+    }
     let offset = [view_offset.offset];
-    // Edges and Bevy's AO need only the view; a debug view can afford new bind groups
-    // per frame (Bevy's AO texture is re-created with the view anyway).
-    let plain_view = || {
-        view_bind_group(
-            "npr_debug_view_bind_group",
-            &render_device,
-            &pipeline_cache,
-            &plain_view_layout(PrepassKey::of(msaa)),
-            &view_uniforms,
-            prepass,
-            None,
-        )
-    };
-    let (view_group, input_group);
-    let groups: Vec<(&BindGroup, &[u32])> = match (mode, ao, outlines, bevy_ssao) {
-        (NprDebugView::RawAo, Some(ao), ..) => {
-            vec![(&ao.view, &offset), (&ao.gbuffer, &[]), (&ao.raw_ao, &[])]
-        }
-        (mode, Some(ao), ..) if mode.reads_ao() => {
-            vec![(&ao.view, &offset), (&ao.gbuffer, &[]), (&ao.final_ao, &[])]
-        }
-        (NprDebugView::Edges, _, Some(outlines), _) => {
-            let Some(group) = plain_view() else {
-                return;
-            };
-            view_group = group;
-            vec![(&view_group, &offset), (&outlines.edges, &[])]
-        }
-        (NprDebugView::BevySsao, .., Some(bevy_ssao)) => {
-            let Some(group) = plain_view() else {
-                return;
-            };
-            view_group = group;
-            input_group = texture_bind_group(
-                &render_device,
-                &pipeline_cache,
-                "npr_bevy_ssao_bind_group",
-                &bevy_ssao
-                    .screen_space_ambient_occlusion_texture
-                    .default_view,
-            );
-            vec![(&view_group, &offset), (&input_group, &[])]
-        }
-        _ => return,
-    };
+    let groups: Vec<(&BindGroup, &[u32])> = source
+        .groups
+        .iter()
+        .enumerate()
+        .map(|(index, group)| (group, if index == 0 { &offset[..] } else { &[] }))
+        .collect();
     draw_over_view(
         &mut ctx,
         "npr_debug_view",

@@ -42,7 +42,8 @@ use bevy::{
     window::ExitCondition,
 };
 
-use crate::prelude::{Sanitize, TemporalAo};
+use crate::prelude::TemporalAo;
+use crate::validation::Sanitize;
 
 mod frame;
 

@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 use bevy_egui::egui;
 
-use super::color_button;
+use super::{color_button, optional};
 use crate::prelude::*;
 
 /// Every `ToonMaterial`'s shading; an asset is written only when the panel changed it
@@ -35,12 +35,16 @@ pub(super) fn toon_materials(
                     )
                     .text("band smoothness"),
                 );
-                ui.add(
-                    egui::Slider::new(
-                        &mut toon.texture_levels,
-                        0..=ToonShading::MAX_TEXTURE_LEVELS,
-                    )
-                    .text("texture L* levels"),
+                optional(
+                    ui,
+                    "texture L* levels",
+                    &mut toon.texture_levels,
+                    |ui, levels| {
+                        ui.add(egui::Slider::new(
+                            levels,
+                            1..=ToonShading::MAX_TEXTURE_LEVELS,
+                        ));
+                    },
                 );
                 ui.horizontal(|ui| {
                     ui.label("banding");

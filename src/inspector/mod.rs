@@ -226,98 +226,7 @@ fn camera_settings(
         changes.push(Change::Ssao(entity, ssao_on.then(Ssao::default)));
     }
     if let Some(mut ssao) = ssao {
-        ui.horizontal(|ui| {
-            for (name, preset) in Ssao::PRESETS {
-                if ui.button(name).clicked() {
-                    // A preset sets the quality; the tint and the apply mode are a
-                    // look, kept.
-                    *ssao = Ssao {
-                        tint: ssao.tint,
-                        apply: ssao.apply,
-                        ..preset
-                    };
-                }
-            }
-        });
-        ui.add(
-            egui::Slider::new(&mut ssao.radius, 0.01..=10.0)
-                .logarithmic(true)
-                .text("radius"),
-        );
-        ui.add(egui::Slider::new(&mut ssao.intensity, 0.0..=4.0).text("intensity"));
-        ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
-        ui.horizontal(|ui| {
-            color_button(ui, &mut ssao.tint);
-            ui.label("tint");
-        });
-        ui.label("on toon materials:");
-        ui.horizontal(|ui| {
-            ui.radio_value(&mut ssao.apply, AoApply::Multiply, "multiply");
-            ui.radio_value(&mut ssao.apply, AoApply::AmbientOnly, "ambient only");
-            ui.radio_value(&mut ssao.apply, AoApply::BandShift, "band shift");
-        });
-        let mut horizon = matches!(ssao.method, AoMethod::Horizon { .. });
-        ui.horizontal(|ui| {
-            ui.radio_value(&mut horizon, false, "hemisphere");
-            ui.radio_value(&mut horizon, true, "horizon");
-        });
-        ssao.method = match (horizon, ssao.method) {
-            (false, _) => AoMethod::Hemisphere,
-            (true, current @ AoMethod::Horizon { .. }) => current,
-            (true, AoMethod::Hemisphere) => AoMethod::default(),
-        };
-        match &mut ssao.method {
-            AoMethod::Hemisphere => {
-                ui.add(
-                    egui::Slider::new(&mut ssao.samples, 1..=Ssao::MAX_SAMPLES)
-                        .logarithmic(true)
-                        .text("samples"),
-                );
-            }
-            AoMethod::Horizon { directions, steps } => {
-                ui.add(
-                    egui::Slider::new(directions, 1..=AoMethod::MAX_DIRECTIONS).text("directions"),
-                );
-                ui.add(egui::Slider::new(steps, 1..=AoMethod::MAX_STEPS).text("steps"));
-            }
-        }
-        let mut half = ssao.resolution == AoResolution::Half;
-        ui.checkbox(&mut half, "half resolution");
-        ssao.resolution = if half {
-            AoResolution::Half
-        } else {
-            AoResolution::Full
-        };
-        let mut blur = match ssao.blur {
-            AoBlur::None => 0,
-            AoBlur::Box => 1,
-            AoBlur::Bilateral { .. } => 2,
-        };
-        ui.horizontal(|ui| {
-            ui.radio_value(&mut blur, 0, "no blur");
-            ui.radio_value(&mut blur, 1, "box");
-            ui.radio_value(&mut blur, 2, "bilateral");
-        });
-        ssao.blur = match (blur, ssao.blur) {
-            (0, _) => AoBlur::None,
-            (1, _) => AoBlur::Box,
-            (_, current @ AoBlur::Bilateral { .. }) => current,
-            _ => AoBlur::bilateral(),
-        };
-        if let AoBlur::Bilateral {
-            radius,
-            depth_sigma,
-            normal_sigma,
-        } = &mut ssao.blur
-        {
-            ui.add(egui::Slider::new(radius, 1..=AoBlur::MAX_RADIUS).text("blur radius"));
-            ui.add(
-                egui::Slider::new(depth_sigma, 0.001..=1.0)
-                    .logarithmic(true)
-                    .text("depth sigma"),
-            );
-            ui.add(egui::Slider::new(normal_sigma, 0.01..=2.0).text("normal sigma"));
-        }
+        ssao_settings(ui, &mut ssao);
         let mut temporal_on = temporal.is_some();
         if ui
             .checkbox(&mut temporal_on, "temporal accumulation")
@@ -343,54 +252,7 @@ fn camera_settings(
         ));
     }
     if let Some(mut outlines) = outlines {
-        let o = &mut *outlines;
-        ui.label("silhouette");
-        line_style(
-            ui,
-            &mut o.silhouette.enabled,
-            &mut o.silhouette.color,
-            &mut o.silhouette.width,
-        );
-        ui.add(
-            egui::Slider::new(
-                &mut o.silhouette.depth_threshold,
-                0.0..=Outlines::MAX_DEPTH_THRESHOLD,
-            )
-            .logarithmic(true)
-            .text("depth jump"),
-        );
-        for (name, crease) in [("ridge", &mut o.ridge), ("valley", &mut o.valley)] {
-            ui.label(name);
-            line_style(
-                ui,
-                &mut crease.enabled,
-                &mut crease.color,
-                &mut crease.width,
-            );
-            ui.add(egui::Slider::new(&mut crease.angle_degrees, 0.0..=180.0).text("angle"));
-        }
-        ui.label("suggestive contours");
-        let g = &mut o.suggestive;
-        line_style(ui, &mut g.enabled, &mut g.color, &mut g.width);
-        ui.add(egui::Slider::new(&mut g.min_dip, 0.0..=1.0).text("least dip of n.v"));
-        ui.add(egui::Slider::new(&mut g.reach, 1..=SuggestiveStyle::MAX_REACH).text("reach (px)"));
-        ui.horizontal(|ui| {
-            ui.label("accent materials' lines");
-            color_button(ui, &mut o.accent_color);
-        });
-        let mut falloff = o.width_falloff.is_some();
-        ui.checkbox(&mut falloff, "thinner with distance");
-        if falloff {
-            let f = o.width_falloff.get_or_insert_with(WidthFalloff::default);
-            ui.add(
-                egui::Slider::new(&mut f.full_width_distance, 0.1..=500.0)
-                    .logarithmic(true)
-                    .text("full width to (m)"),
-            );
-            ui.add(egui::Slider::new(&mut f.min_width, 0.0..=8.0).text("least width"));
-        } else {
-            o.width_falloff = None;
-        }
+        outline_settings(ui, &mut outlines);
     }
     let mut view = debug_view;
     egui::ComboBox::from_label("debug view")
@@ -405,6 +267,151 @@ fn camera_settings(
     }
 }
 
+/// A camera's `Ssao`: presets, the scalars, the look, the method and the blur.
+fn ssao_settings(ui: &mut egui::Ui, ssao: &mut Ssao) {
+    ui.horizontal(|ui| {
+        for (name, preset) in Ssao::PRESETS {
+            if ui.button(name).clicked() {
+                // A preset sets the quality; the tint and the apply mode are a look,
+                // kept.
+                *ssao = Ssao {
+                    tint: ssao.tint,
+                    apply: ssao.apply,
+                    ..preset
+                };
+            }
+        }
+    });
+    ui.add(
+        egui::Slider::new(&mut ssao.radius, 0.01..=10.0)
+            .logarithmic(true)
+            .text("radius"),
+    );
+    ui.add(egui::Slider::new(&mut ssao.intensity, Ssao::MIN_INTENSITY..=4.0).text("intensity"));
+    ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
+    ui.horizontal(|ui| {
+        color_button(ui, &mut ssao.tint);
+        ui.label("tint");
+    });
+    ui.label("on toon materials:");
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut ssao.apply, AoApply::Multiply, "multiply");
+        ui.radio_value(&mut ssao.apply, AoApply::AmbientOnly, "ambient only");
+        ui.radio_value(&mut ssao.apply, AoApply::BandShift, "band shift");
+    });
+    ao_method(ui, &mut ssao.method);
+    let mut half = ssao.resolution == AoResolution::Half;
+    ui.checkbox(&mut half, "half resolution");
+    ssao.resolution = if half {
+        AoResolution::Half
+    } else {
+        AoResolution::Full
+    };
+    ao_blur(ui, &mut ssao.blur);
+}
+
+/// The estimator and its counts.
+fn ao_method(ui: &mut egui::Ui, method: &mut AoMethod) {
+    let mut horizon = matches!(method, AoMethod::Horizon { .. });
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut horizon, false, "hemisphere");
+        ui.radio_value(&mut horizon, true, "horizon");
+    });
+    *method = match (horizon, *method) {
+        (false, current @ AoMethod::Hemisphere { .. }) => current,
+        (false, AoMethod::Horizon { .. }) => Ssao::low().method,
+        (true, current @ AoMethod::Horizon { .. }) => current,
+        (true, AoMethod::Hemisphere { .. }) => AoMethod::default(),
+    };
+    match method {
+        AoMethod::Hemisphere { samples } => {
+            ui.add(
+                egui::Slider::new(samples, 1..=AoMethod::MAX_SAMPLES)
+                    .logarithmic(true)
+                    .text("samples"),
+            );
+        }
+        AoMethod::Horizon { directions, steps } => {
+            ui.add(egui::Slider::new(directions, 1..=AoMethod::MAX_DIRECTIONS).text("directions"));
+            ui.add(egui::Slider::new(steps, 1..=AoMethod::MAX_STEPS).text("steps"));
+        }
+    }
+}
+
+/// The blur and the bilateral blur's settings.
+fn ao_blur(ui: &mut egui::Ui, blur: &mut AoBlur) {
+    let mut kind = match blur {
+        AoBlur::None => 0,
+        AoBlur::Box => 1,
+        AoBlur::Bilateral { .. } => 2,
+    };
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut kind, 0, "no blur");
+        ui.radio_value(&mut kind, 1, "box");
+        ui.radio_value(&mut kind, 2, "bilateral");
+    });
+    *blur = match (kind, *blur) {
+        (0, _) => AoBlur::None,
+        (1, _) => AoBlur::Box,
+        (_, current @ AoBlur::Bilateral { .. }) => current,
+        _ => AoBlur::bilateral(),
+    };
+    if let AoBlur::Bilateral {
+        radius,
+        depth_sigma,
+        normal_sigma,
+    } = blur
+    {
+        ui.add(egui::Slider::new(radius, 1..=AoBlur::MAX_RADIUS).text("blur radius"));
+        ui.add(
+            egui::Slider::new(depth_sigma, 0.001..=1.0)
+                .logarithmic(true)
+                .text("depth sigma"),
+        );
+        ui.add(egui::Slider::new(normal_sigma, 0.01..=2.0).text("normal sigma"));
+    }
+}
+
+/// A camera's `Outlines`: each class (or none), the accent colour, the falloff.
+fn outline_settings(ui: &mut egui::Ui, o: &mut Outlines) {
+    optional(ui, "silhouette", &mut o.silhouette, |ui, s| {
+        line_style(ui, &mut s.color, &mut s.width, Outlines::MAX_WIDTH);
+        ui.add(
+            egui::Slider::new(&mut s.depth_threshold, 0.0..=Outlines::MAX_DEPTH_THRESHOLD)
+                .logarithmic(true)
+                .text("depth jump"),
+        );
+    });
+    for (name, crease) in [("ridge", &mut o.ridge), ("valley", &mut o.valley)] {
+        optional(ui, name, crease, |ui, c| {
+            line_style(ui, &mut c.color, &mut c.width, Outlines::MAX_WIDTH);
+            ui.add(egui::Slider::new(&mut c.angle_degrees, 0.0..=180.0).text("angle"));
+        });
+    }
+    optional(ui, "suggestive contours", &mut o.suggestive, |ui, g| {
+        line_style(ui, &mut g.color, &mut g.width, SuggestiveStyle::MAX_WIDTH);
+        ui.add(egui::Slider::new(&mut g.min_dip, 0.0..=1.0).text("least dip of n.v"));
+        ui.add(egui::Slider::new(&mut g.reach, 1..=SuggestiveStyle::MAX_REACH).text("reach (px)"));
+    });
+    ui.horizontal(|ui| {
+        ui.label("accent materials' lines");
+        color_button(ui, &mut o.accent_color);
+    });
+    optional(
+        ui,
+        "thinner with distance",
+        &mut o.width_falloff,
+        |ui, f| {
+            ui.add(
+                egui::Slider::new(&mut f.full_width_distance, 0.1..=500.0)
+                    .logarithmic(true)
+                    .text("full width to (m)"),
+            );
+            ui.add(egui::Slider::new(&mut f.min_width, 0.0..=8.0).text("least width"));
+        },
+    );
+}
+
 /// A colour button editing `color` (sRGB with alpha).
 pub(super) fn color_button(ui: &mut egui::Ui, color: &mut Color) {
     let mut rgba = color.to_srgba().to_f32_array();
@@ -413,10 +420,26 @@ pub(super) fn color_button(ui: &mut egui::Ui, color: &mut Color) {
     }
 }
 
-fn line_style(ui: &mut egui::Ui, enabled: &mut bool, color: &mut Color, width: &mut f32) {
+/// A checkbox turning an optional setting on (at its default) or off, and `edit`
+/// for it while it is on.
+pub(super) fn optional<T: Default>(
+    ui: &mut egui::Ui,
+    label: &str,
+    setting: &mut Option<T>,
+    edit: impl FnOnce(&mut egui::Ui, &mut T),
+) {
+    let mut on = setting.is_some();
+    ui.checkbox(&mut on, label);
+    match (on, setting.as_mut()) {
+        (true, Some(value)) => edit(ui, value),
+        (true, None) => *setting = Some(T::default()),
+        (false, _) => *setting = None,
+    }
+}
+
+fn line_style(ui: &mut egui::Ui, color: &mut Color, width: &mut f32, widest: f32) {
     ui.horizontal(|ui| {
-        ui.checkbox(enabled, "on");
         color_button(ui, color);
-        ui.add(egui::Slider::new(width, 0.0..=Outlines::MAX_WIDTH).text("width"));
+        ui.add(egui::Slider::new(width, Outlines::MIN_WIDTH..=widest).text("width"));
     });
 }

@@ -8,7 +8,7 @@ use bevy::{
     ecs::query::QueryItem,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
@@ -23,14 +23,14 @@ use bevy::{
 use super::entity::EntityMaskViews;
 use super::pipeline::{
     DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
-    draws_directly, facing_layout, init_outline_pipeline, outline_view_layout,
+    draws_directly, facing_layout, outline_view_layout,
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
-use crate::NprSystems;
 use crate::fullscreen::{
     draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group, texture_layout,
 };
 use crate::prepass::{PrepassKey, StageUniform};
+use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
 
 pub(crate) struct OutlineLinesPlugin;
@@ -45,7 +45,7 @@ impl Plugin for OutlineLinesPlugin {
         };
         render_app
             .init_resource::<SpecializedRenderPipelines<OutlinePipeline>>()
-            .add_systems(RenderStartup, init_outline_pipeline)
+            .init_gpu_resource::<OutlinePipeline>()
             .add_systems(
                 Render,
                 (
@@ -53,7 +53,9 @@ impl Plugin for OutlineLinesPlugin {
                         .in_set(RenderSystems::Prepare)
                         .after(RenderSystems::PrepareResources),
                     prepare_outline_resources.in_set(RenderSystems::PrepareResources),
-                    prepare_outline_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+                    prepare_outline_bind_groups
+                        .in_set(RenderSystems::PrepareBindGroups)
+                        .in_set(OutlineBindGroupsPrepared),
                 ),
             )
             .add_systems(Core3d, outline_node.in_set(NprSystems::Outline));
@@ -207,6 +209,11 @@ fn prepare_outline_resources(
     }
 }
 
+/// Where the outline bind groups of the views are made (for what reads them the same
+/// frame).
+#[derive(SystemSet, Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct OutlineBindGroupsPrepared;
+
 /// Group 0 of the outline passes, and the edge flags and horizontal distances as
 /// pass inputs.
 #[derive(Component)]
@@ -299,6 +306,87 @@ fn prepare_outline_bind_groups(
     }
 }
 
+/// A pass's pipeline, its output texture and that output as the next pass's input.
+type PassDraw<'a> = (&'a RenderPipeline, &'a CachedTexture, &'a BindGroup);
+
+/// The suggestive contours' facing, flag and line pipelines, the facing and flag
+/// textures, and those as inputs.
+type SuggestiveDraw<'a> = (
+    [&'a RenderPipeline; 3],
+    &'a [CachedTexture; 2],
+    &'a [BindGroup; 2],
+);
+
+/// The horizontal-distance pass, if the lines take it (`Ok(None)`: they do not;
+/// `Err`: it is not ready, so no line is drawn this frame).
+fn distance_pass<'a>(
+    ids: &OutlinePipelineIds,
+    textures: &'a OutlineTextures,
+    bind_groups: &'a OutlineBindGroups,
+    pipeline: impl Fn(CachedRenderPipelineId) -> Option<&'a RenderPipeline>,
+) -> Result<Option<PassDraw<'a>>, ()> {
+    let Some(id) = ids.distance else {
+        return Ok(None);
+    };
+    match (
+        pipeline(id),
+        textures.distance.as_ref(),
+        bind_groups.distance.as_ref(),
+    ) {
+        (Some(pipeline), Some(texture), Some(group)) => Ok(Some((pipeline, texture, group))),
+        _ => Err(()),
+    }
+}
+
+/// The suggestive contours' passes, once they are ready (still compiling just after
+/// they are switched on: the other lines are drawn meanwhile).
+fn suggestive_passes<'a>(
+    ids: &OutlinePipelineIds,
+    textures: &'a OutlineTextures,
+    bind_groups: &'a OutlineBindGroups,
+    pipeline: impl Fn(CachedRenderPipelineId) -> Option<&'a RenderPipeline>,
+) -> Option<SuggestiveDraw<'a>> {
+    let [facing, flags, lines] = ids.suggestive?;
+    Some((
+        [pipeline(facing)?, pipeline(flags)?, pipeline(lines)?],
+        textures.suggestive.as_ref()?,
+        bind_groups.suggestive.as_ref()?,
+    ))
+}
+
+/// The suggestive contours: every pixel's facing ratio, the flags, and their lines over
+/// the view.
+fn draw_suggestive(
+    ctx: &mut RenderContext,
+    ([facing, flags, lines], [facing_texture, flags_texture], [facing_group, flags_group]): SuggestiveDraw,
+    view_group: (&BindGroup, &[u32]),
+    target: &ViewTarget,
+    camera: &ExtractedCamera,
+) {
+    draw_fullscreen(
+        ctx.command_encoder(),
+        "npr_outline_facing",
+        &facing_texture.default_view,
+        facing,
+        &[view_group],
+    );
+    draw_fullscreen(
+        ctx.command_encoder(),
+        "npr_outline_suggestive",
+        &flags_texture.default_view,
+        flags,
+        &[view_group, (facing_group, &[])],
+    );
+    draw_over_view(
+        ctx,
+        "npr_outline_suggestive_lines",
+        target.get_unsampled_color_attachment(),
+        camera.viewport.as_ref(),
+        lines,
+        &[view_group, (flags_group, &[])],
+    );
+}
+
 fn outline_node(
     view: ViewQuery<(
         &ExtractedCamera,
@@ -316,34 +404,10 @@ fn outline_node(
     let (Some(edges), Some(lines)) = (pipeline(ids.edges), pipeline(ids.lines)) else {
         return;
     };
-    // The horizontal-distance pass, its output and that as the lines' input.
-    let distance = match ids.distance {
-        Some(id) => match (
-            pipeline(id),
-            textures.distance.as_ref(),
-            bind_groups.distance.as_ref(),
-        ) {
-            (Some(pipeline), Some(texture), Some(group)) => Some((pipeline, texture, group)),
-            _ => return,
-        },
-        None => None,
+    let Ok(distance) = distance_pass(ids, textures, bind_groups, pipeline) else {
+        return;
     };
-    let suggestive = match ids.suggestive {
-        Some([facing, flags, lines]) => match (
-            pipeline(facing),
-            pipeline(flags),
-            pipeline(lines),
-            textures.suggestive.as_ref(),
-            bind_groups.suggestive.as_ref(),
-        ) {
-            (Some(facing), Some(flags), Some(lines), Some(textures), Some(groups)) => {
-                Some(([facing, flags, lines], textures, groups))
-            }
-            // Still compiling (just switched on): the other lines meanwhile.
-            _ => None,
-        },
-        None => None,
-    };
+    let suggestive = suggestive_passes(ids, textures, bind_groups, pipeline);
     let view_group = (&bind_groups.view, &[view_offset.offset][..]);
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
@@ -376,34 +440,8 @@ fn outline_node(
     };
     // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
     // anti-aliased by their coverage ramp. Suggestive contours first, under the others.
-    if let Some((
-        [facing, flags, lines],
-        [facing_texture, flags_texture],
-        [facing_group, flags_group],
-    )) = suggestive
-    {
-        draw_fullscreen(
-            ctx.command_encoder(),
-            "npr_outline_facing",
-            &facing_texture.default_view,
-            facing,
-            &[view_group],
-        );
-        draw_fullscreen(
-            ctx.command_encoder(),
-            "npr_outline_suggestive",
-            &flags_texture.default_view,
-            flags,
-            &[view_group, (facing_group, &[])],
-        );
-        draw_over_view(
-            &mut ctx,
-            "npr_outline_suggestive_lines",
-            target.get_unsampled_color_attachment(),
-            camera.viewport.as_ref(),
-            lines,
-            &[view_group, (flags_group, &[])],
-        );
+    if let Some(suggestive) = suggestive {
+        draw_suggestive(&mut ctx, suggestive, view_group, target, camera);
     }
     draw_over_view(
         &mut ctx,

@@ -39,6 +39,7 @@
 //! integer texels cost lavapipe as much to fetch as depth ones, and the copy added
 //! 10 ms.
 
+mod debug;
 mod entity;
 pub(crate) mod lines;
 mod pipeline;
@@ -55,7 +56,10 @@ pub(crate) struct OutlinePlugin;
 
 impl Plugin for OutlinePlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<Outlines>()
-            .add_plugins((lines::OutlineLinesPlugin, entity::EntityOutlinePlugin));
+        app.register_type::<Outlines>().add_plugins((
+            lines::OutlineLinesPlugin,
+            entity::EntityOutlinePlugin,
+            debug::OutlineDebugPlugin,
+        ));
     }
 }

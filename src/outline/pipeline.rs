@@ -3,8 +3,6 @@
 //! specialised. `lines.rs` prepares and runs them per view.
 
 use bevy::{
-    asset::load_embedded_asset,
-    core_pipeline::FullscreenShader,
     prelude::*,
     render::render_resource::{
         binding_types::{texture_2d, uniform_buffer},
@@ -14,7 +12,8 @@ use bevy::{
 };
 
 use super::settings::{OutlineSettingsUniform, Outlines};
-use crate::fullscreen::{FullscreenPass, texture_layout};
+use crate::fullscreen::fullscreen_pipeline;
+use crate::fullscreen::texture_layout;
 use crate::prepass::{PrepassKey, view_layout};
 
 /// Edge flags (silhouette, ridge, valley: 0, or the pixel's width scale in (0, 1]) and,
@@ -77,19 +76,10 @@ pub(super) fn outline_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor 
     )
 }
 
-#[derive(Resource)]
-pub(super) struct OutlinePipeline(FullscreenPass);
-
-pub(super) fn init_outline_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(OutlinePipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "outline.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(
+    pub(super) OutlinePipeline,
+    "outline.wgsl"
+);
 
 /// One of the outline passes. The distance passes are specialised on their
 /// search radius (half the widest line, 0..=32), so their loops have a constant trip

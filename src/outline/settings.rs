@@ -11,7 +11,9 @@ pub use super::suggestive::SuggestiveStyle;
 use crate::validation::{Fixes, Sanitize};
 
 /// Outlines on silhouettes, ridges (convex creases) and valleys (concave creases),
-/// each styled on its own. A camera component; `Default` draws black lines.
+/// each styled on its own, or left out (`None`: the class is neither found nor drawn).
+/// A camera component; `Default` draws black lines of the three classes. Without the
+/// component, a camera draws no lines and pays nothing.
 ///
 /// Requires [`DepthPrepass`] and [`NormalPrepass`] (added automatically). With MSAA,
 /// edges are found from sample 0 of the prepass and the lines drawn on the resolved
@@ -27,18 +29,19 @@ use crate::validation::{Fixes, Sanitize};
 /// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
 /// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines.
 /// [`SuggestiveStyle`] adds three passes, an `Rg32Uint` and an `Rg8Unorm` texture when
-/// enabled.
+/// set.
 /// Cameras without this component pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(DepthPrepass, NormalPrepass)]
 pub struct Outlines {
-    /// Lines where a surface ends in front of something farther (or the sky).
-    pub silhouette: SilhouetteStyle,
-    /// Lines on convex creases: the surface bends away from the viewer.
-    pub ridge: CreaseStyle,
-    /// Lines on concave creases: the surface bends toward the viewer.
-    pub valley: CreaseStyle,
+    /// Lines where a surface ends in front of something farther (or the sky); `None`:
+    /// none.
+    pub silhouette: Option<SilhouetteStyle>,
+    /// Lines on convex creases: the surface bends away from the viewer; `None`: none.
+    pub ridge: Option<CreaseStyle>,
+    /// Lines on concave creases: the surface bends toward the viewer; `None`: none.
+    pub valley: Option<CreaseStyle>,
     /// The colour of every class's lines on surfaces whose material is marked
     /// [`MaterialOutline::Accent`](crate::prelude::MaterialOutline::Accent); its alpha is
     /// the lines' opacity. Default: a dark warm brown.
@@ -46,9 +49,9 @@ pub struct Outlines {
     /// Lines thinning with distance, so far objects do not turn into clumps of
     /// lines; `None` (the default): every line has its set width.
     pub width_falloff: Option<WidthFalloff>,
-    /// Suggestive contours: lines where a smooth surface almost turns away (off by
-    /// default).
-    pub suggestive: SuggestiveStyle,
+    /// Suggestive contours: lines where a smooth surface almost turns away; `None`
+    /// (the default): none, at no cost.
+    pub suggestive: Option<SuggestiveStyle>,
 }
 
 /// How [`Outlines`]' widths fall off with distance: a line on a surface `d` metres in
@@ -82,12 +85,12 @@ impl Default for WidthFalloff {
 impl Default for Outlines {
     fn default() -> Self {
         Self {
-            silhouette: SilhouetteStyle::default(),
-            ridge: CreaseStyle::default(),
-            valley: CreaseStyle::default(),
+            silhouette: Some(SilhouetteStyle::default()),
+            ridge: Some(CreaseStyle::default()),
+            valley: Some(CreaseStyle::default()),
             accent_color: Self::DEFAULT_ACCENT,
             width_falloff: None,
-            suggestive: SuggestiveStyle::default(),
+            suggestive: None,
         }
     }
 }
@@ -96,11 +99,10 @@ impl Default for Outlines {
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, Clone, PartialEq)]
 pub struct SilhouetteStyle {
-    /// Draw these lines at all.
-    pub enabled: bool,
     /// Line colour; its alpha is the line's opacity.
     pub color: Color,
-    /// Line width in logical pixels (multiplied by the target's scale factor), `0..=64`.
+    /// Line width in logical pixels (multiplied by the target's scale factor),
+    /// [`Outlines::MIN_WIDTH`]`..=64`.
     pub width: f32,
     /// Smallest depth jump that makes a silhouette, relative to the pixel's depth
     /// (0.05 = 5 %), `0..=10`. Relative, so it means the same near and far and at any
@@ -111,7 +113,6 @@ pub struct SilhouetteStyle {
 impl Default for SilhouetteStyle {
     fn default() -> Self {
         Self {
-            enabled: true,
             color: Color::BLACK,
             width: 2.0,
             depth_threshold: 0.05,
@@ -123,11 +124,10 @@ impl Default for SilhouetteStyle {
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, Clone, PartialEq)]
 pub struct CreaseStyle {
-    /// Draw these lines at all.
-    pub enabled: bool,
     /// Line colour; its alpha is the line's opacity.
     pub color: Color,
-    /// Line width in logical pixels (multiplied by the target's scale factor), `0..=64`.
+    /// Line width in logical pixels (multiplied by the target's scale factor),
+    /// [`Outlines::MIN_WIDTH`]`..=64`.
     pub width: f32,
     /// Smallest angle between the normals on the two sides of a crease, in degrees,
     /// `0..=180`.
@@ -137,7 +137,6 @@ pub struct CreaseStyle {
 impl Default for CreaseStyle {
     fn default() -> Self {
         Self {
-            enabled: true,
             color: Color::BLACK,
             width: 1.5,
             angle_degrees: 35.0,
@@ -148,13 +147,17 @@ impl Default for CreaseStyle {
 impl Outlines {
     /// Widest supported line, in physical pixels.
     pub const MAX_WIDTH: f32 = 64.0;
+    /// Thinnest line a class's style may set, in logical pixels: a class without lines
+    /// is `None`, not a width of 0.
+    pub const MIN_WIDTH: f32 = 0.1;
     /// Largest supported silhouette depth threshold (a 1000 % jump).
     pub const MAX_DEPTH_THRESHOLD: f32 = 10.0;
     /// [`Outlines::accent_color`]'s default.
     pub const DEFAULT_ACCENT: Color = Color::srgb(0.32, 0.16, 0.08);
 }
 
-/// Widths (and the falloff's least width) clamp to `0..=64` pixels, the depth threshold
+/// The classes' widths clamp to [`Outlines::MIN_WIDTH`]`..=64` pixels (the suggestive
+/// contours' to `..=8`), the falloff's least width to `0..=64`, the depth threshold
 /// to `0..=10`, angles to `0..=180`, the falloff's distance to `1e-3..=1e9` m; any of
 /// them that is not a number, and a colour (the classes' and `accent_color`) with a
 /// channel that is not, falls back to its default.
@@ -162,32 +165,27 @@ impl Sanitize for Outlines {
     fn sanitized(&self) -> (Self, Vec<&'static str>) {
         let (mut out, mut fixes) = (*self, Fixes::default());
         let (silhouette, crease) = (SilhouetteStyle::default(), CreaseStyle::default());
-        let s = &mut out.silhouette;
-        fixes.color("silhouette.color", &mut s.color, silhouette.color);
+        let (min, max) = (Self::MIN_WIDTH, Self::MAX_WIDTH);
+        if let Some(s) = &mut out.silhouette {
+            fixes.color("silhouette.color", &mut s.color, silhouette.color);
+        }
         fixes.color("accent_color", &mut out.accent_color, Self::DEFAULT_ACCENT);
-        let suggestive = SuggestiveStyle::default();
-        let g = &mut out.suggestive;
-        fixes.color("suggestive.color", &mut g.color, suggestive.color);
-        fixes.float(
-            "suggestive.width",
-            &mut g.width,
-            0.0,
-            SuggestiveStyle::MAX_WIDTH,
-            suggestive.width,
-        );
-        fixes.float(
-            "suggestive.min_dip",
-            &mut g.min_dip,
-            0.0,
-            1.0,
-            suggestive.min_dip,
-        );
-        fixes.count(
-            "suggestive.reach",
-            &mut g.reach,
-            1,
-            SuggestiveStyle::MAX_REACH,
-        );
+        if let Some(g) = &mut out.suggestive {
+            let suggestive = SuggestiveStyle::default();
+            fixes.color("suggestive.color", &mut g.color, suggestive.color);
+            let widest = SuggestiveStyle::MAX_WIDTH;
+            fixes.float(
+                "suggestive.width",
+                &mut g.width,
+                min,
+                widest,
+                suggestive.width,
+            );
+            let dip = suggestive.min_dip;
+            fixes.float("suggestive.min_dip", &mut g.min_dip, 0.0, 1.0, dip);
+            let farthest = SuggestiveStyle::MAX_REACH;
+            fixes.count("suggestive.reach", &mut g.reach, 1, farthest);
+        }
         if let Some(falloff) = &mut out.width_falloff {
             let defaults = WidthFalloff::default();
             fixes.float(
@@ -201,31 +199,30 @@ impl Sanitize for Outlines {
                 "width_falloff.min_width",
                 &mut falloff.min_width,
                 0.0,
-                Self::MAX_WIDTH,
+                max,
                 defaults.min_width,
             );
         }
-        fixes.float(
-            "silhouette.width",
-            &mut s.width,
-            0.0,
-            Self::MAX_WIDTH,
-            silhouette.width,
-        );
-        fixes.float(
-            "silhouette.depth_threshold",
-            &mut s.depth_threshold,
-            0.0,
-            Self::MAX_DEPTH_THRESHOLD,
-            silhouette.depth_threshold,
-        );
+        if let Some(s) = &mut out.silhouette {
+            fixes.float("silhouette.width", &mut s.width, min, max, silhouette.width);
+            fixes.float(
+                "silhouette.depth_threshold",
+                &mut s.depth_threshold,
+                0.0,
+                Self::MAX_DEPTH_THRESHOLD,
+                silhouette.depth_threshold,
+            );
+        }
         for (class, style) in [("ridge", &mut out.ridge), ("valley", &mut out.valley)] {
+            let Some(style) = style else {
+                continue;
+            };
             let [color, width, angle] = match class {
                 "ridge" => ["ridge.color", "ridge.width", "ridge.angle_degrees"],
                 _ => ["valley.color", "valley.width", "valley.angle_degrees"],
             };
             fixes.color(color, &mut style.color, crease.color);
-            fixes.float(width, &mut style.width, 0.0, Self::MAX_WIDTH, crease.width);
+            fixes.float(width, &mut style.width, min, max, crease.width);
             fixes.float(
                 angle,
                 &mut style.angle_degrees,
@@ -287,43 +284,41 @@ impl OutlineSettingsUniform {
         } else {
             1.0
         };
-        let width = |enabled: bool, width: f32| {
-            if enabled {
-                (width * scale).min(Outlines::MAX_WIDTH)
-            } else {
-                0.0
-            }
-        };
+        // A class left out has no width (no lines; the shader tests width > 0) and
+        // its defaults' other settings.
+        let width =
+            |width: Option<f32>| width.map_or(0.0, |w| (w * scale).min(Outlines::MAX_WIDTH));
         let widths = Vec3::new(
-            width(o.silhouette.enabled, o.silhouette.width),
-            width(o.ridge.enabled, o.ridge.width),
-            width(o.valley.enabled, o.valley.width),
+            width(o.silhouette.map(|s| s.width)),
+            width(o.ridge.map(|r| r.width)),
+            width(o.valley.map(|v| v.width)),
         );
+        let silhouette = o.silhouette.unwrap_or_default();
+        let (ridge, valley) = (o.ridge.unwrap_or_default(), o.valley.unwrap_or_default());
         let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
         Self {
-            silhouette_color: linear(o.silhouette.color),
-            ridge_color: linear(o.ridge.color),
-            valley_color: linear(o.valley.color),
+            silhouette_color: linear(silhouette.color),
+            ridge_color: linear(ridge.color),
+            valley_color: linear(valley.color),
             accent_color: linear(o.accent_color),
             line_widths: widths.extend((widths.max_element() * 0.5).ceil()),
             edge_thresholds: Vec4::new(
-                o.silhouette.depth_threshold,
-                o.ridge.angle_degrees.to_radians().cos(),
-                o.valley.angle_degrees.to_radians().cos(),
+                silhouette.depth_threshold,
+                ridge.angle_degrees.to_radians().cos(),
+                valley.angle_degrees.to_radians().cos(),
                 0.0,
             ),
             falloff: o.width_falloff.map_or(Vec4::ZERO, |f| {
                 Vec4::new(f.full_width_distance, f.min_width * scale, 0.0, 0.0)
             }),
-            suggestive_color: linear(o.suggestive.color),
-            suggestive: {
-                let g = &o.suggestive;
-                let width = width(g.enabled, g.width).min(SuggestiveStyle::MAX_WIDTH * scale);
+            suggestive_color: o.suggestive.map_or(Vec4::ZERO, |g| linear(g.color)),
+            suggestive: o.suggestive.map_or(Vec4::ZERO, |g| {
+                let width = width(Some(g.width)).min(SuggestiveStyle::MAX_WIDTH * scale);
                 let reach = (g.reach as f32 * scale)
                     .round()
                     .clamp(1.0, SuggestiveStyle::MAX_REACH as f32 * 4.0);
                 Vec4::new(width, g.min_dip, reach, (width * 0.5).ceil())
-            },
+            }),
         }
     }
 }
@@ -335,24 +330,24 @@ mod tests {
     #[test]
     fn sanitize_clamps_every_field() {
         let wild = Outlines {
-            silhouette: SilhouetteStyle {
+            silhouette: Some(SilhouetteStyle {
                 width: f32::NAN,
                 depth_threshold: -1.0,
                 ..default()
-            },
-            ridge: CreaseStyle {
+            }),
+            ridge: Some(CreaseStyle {
                 width: 1000.0,
                 angle_degrees: 400.0,
                 ..default()
-            },
-            valley: CreaseStyle {
+            }),
+            valley: Some(CreaseStyle {
                 width: -3.0,
                 angle_degrees: f32::INFINITY,
                 ..default()
-            },
+            }),
             accent_color: Color::linear_rgb(f32::NAN, 0.0, 0.0),
             width_falloff: None,
-            suggestive: SuggestiveStyle::default(),
+            suggestive: None,
         };
         let (fixed, fields) = wild.sanitized();
         assert_eq!(fields.len(), 7, "{fields:?}");
@@ -360,30 +355,31 @@ mod tests {
             fixed.accent_color.to_linear(),
             Outlines::DEFAULT_ACCENT.to_linear()
         );
+        let [silhouette, ridge, valley] = [
+            fixed.silhouette.map(|s| (s.width, s.depth_threshold)),
+            fixed.ridge.map(|r| (r.width, r.angle_degrees)),
+            fixed.valley.map(|v| (v.width, v.angle_degrees)),
+        ]
+        .map(Option::unwrap);
         // Not a number: the default, never the extreme.
-        assert_eq!(fixed.silhouette.width, SilhouetteStyle::default().width);
-        assert_eq!(
-            fixed.valley.angle_degrees,
-            CreaseStyle::default().angle_degrees
-        );
-        // Finite and out of range: the nearest bound.
-        assert_eq!(fixed.silhouette.depth_threshold, 0.0);
-        assert_eq!(fixed.ridge.width, Outlines::MAX_WIDTH);
-        assert_eq!(fixed.ridge.angle_degrees, 180.0);
-        assert_eq!(fixed.valley.width, 0.0);
+        assert_eq!(silhouette.0, SilhouetteStyle::default().width);
+        assert_eq!(valley.1, CreaseStyle::default().angle_degrees);
+        // Finite and out of range: the nearest bound (a width never 0: that is `None`).
+        assert_eq!(silhouette.1, 0.0);
+        assert_eq!(ridge, (Outlines::MAX_WIDTH, 180.0));
+        assert_eq!(valley.0, Outlines::MIN_WIDTH);
         assert_eq!(Outlines::default().sanitized().1, Vec::<&str>::new());
     }
 
     #[test]
     fn sanitize_clamps_the_suggestive_contours() {
         let wild = Outlines {
-            suggestive: SuggestiveStyle {
-                enabled: true,
+            suggestive: Some(SuggestiveStyle {
                 color: Color::linear_rgb(0.0, f32::NAN, 0.0),
                 width: 100.0,
                 min_dip: f32::NAN,
                 reach: 0,
-            },
+            }),
             ..default()
         };
         let (fixed, fields) = wild.sanitized();
@@ -396,11 +392,11 @@ mod tests {
                 "suggestive.reach"
             ]
         );
-        let g = fixed.suggestive;
+        let g = fixed.suggestive.unwrap();
         assert_eq!(g.width, SuggestiveStyle::MAX_WIDTH);
         assert_eq!(g.min_dip, SuggestiveStyle::default().min_dip);
         assert_eq!(g.reach, 1);
-        // Off: no width, so no pass; on, the search radius covers half the width.
+        // None: no width, so no pass; set, the search radius covers half the width.
         let off = OutlineSettingsUniform::new(&Outlines::default(), 1.0);
         assert_eq!(off.suggestive_radius(), None);
         let on = OutlineSettingsUniform::new(&fixed, 2.0);
@@ -437,19 +433,29 @@ mod tests {
 
     #[test]
     fn sanitize_replaces_bad_colours_and_keeps_good_ones() {
-        let mut outlines = Outlines::default();
-        outlines.silhouette.color = Color::linear_rgba(f32::NAN, 0.0, 0.0, 1.0);
-        outlines.ridge.color = Color::linear_rgba(2.0, -1.0, 0.5, 3.0);
-        outlines.valley.color = Color::srgb(0.2, 0.4, 0.9);
+        let colored = |color| Some(CreaseStyle { color, ..default() });
+        let outlines = Outlines {
+            silhouette: Some(SilhouetteStyle {
+                color: Color::linear_rgba(f32::NAN, 0.0, 0.0, 1.0),
+                ..default()
+            }),
+            ridge: colored(Color::linear_rgba(2.0, -1.0, 0.5, 3.0)),
+            valley: colored(Color::srgb(0.2, 0.4, 0.9)),
+            ..default()
+        };
         let (fixed, fields) = outlines.sanitized();
         assert_eq!(fields, ["silhouette.color", "ridge.color"]);
-        assert_eq!(fixed.silhouette.color, SilhouetteStyle::default().color);
+        let color = |style: Option<CreaseStyle>| style.unwrap().color;
+        assert_eq!(
+            fixed.silhouette.unwrap().color,
+            SilhouetteStyle::default().color
+        );
         // HDR channels are kept, negative ones and alpha clamped.
         assert_eq!(
-            fixed.ridge.color.to_linear(),
+            color(fixed.ridge).to_linear(),
             LinearRgba::new(2.0, 0.0, 0.5, 1.0)
         );
-        assert_eq!(fixed.valley.color, outlines.valley.color);
+        assert_eq!(color(fixed.valley), color(outlines.valley));
         let uniform = OutlineSettingsUniform::new(&fixed, 1.0);
         assert!(uniform.silhouette_color.is_finite());
     }
@@ -457,16 +463,13 @@ mod tests {
     #[test]
     fn uniform_scales_widths_and_turns_angles_into_cosines() {
         let outlines = Outlines {
-            valley: CreaseStyle {
-                enabled: false,
-                ..default()
-            },
+            valley: None,
             ..default()
         };
         let u = OutlineSettingsUniform::new(&outlines, 2.0);
         assert_eq!(u.line_widths.x, 4.0);
         assert_eq!(u.line_widths.y, 3.0);
-        assert_eq!(u.line_widths.z, 0.0, "disabled valleys have no width");
+        assert_eq!(u.line_widths.z, 0.0, "valleys left out have no width");
         assert_eq!(u.line_widths.w, 2.0, "search radius = ceil(widest / 2)");
         assert!((u.edge_thresholds.y - 35f32.to_radians().cos()).abs() < 1e-6);
         let bad_scale = OutlineSettingsUniform::new(&outlines, f32::NAN);

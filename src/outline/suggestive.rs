@@ -14,7 +14,8 @@ use bevy::prelude::*;
 /// materials).
 ///
 /// # Cost
-/// Nothing while `enabled` is false. On: three fullscreen passes. Every pixel's `n . v`
+/// Nothing while [`Outlines::suggestive`](super::Outlines::suggestive) is `None`. Set:
+/// three fullscreen passes. Every pixel's `n . v`
 /// and depth (one depth and one normal read) into an `Rg32Uint` texture, the flags (17
 /// reads of it) into an `Rg8Unorm` one, and the lines (`(2 * ceil(width / 2) + 1)^2`
 /// reads). On the statue at 1024x1024 on llvmpipe: 12, 24 and 15 ms, about what the
@@ -22,11 +23,9 @@ use bevy::prelude::*;
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, Clone, PartialEq)]
 pub struct SuggestiveStyle {
-    /// Whether suggestive contours are drawn. Default false (today's look).
-    pub enabled: bool,
     /// Line colour; alpha is opacity.
     pub color: Color,
-    /// Line width in logical pixels, `0..=8`.
+    /// Line width in logical pixels, [`Outlines::MIN_WIDTH`](super::Outlines::MIN_WIDTH)`..=8`.
     pub width: f32,
     /// How far below the facing ratio `reach` pixels away on both sides a pixel's must
     /// be, `0..=1`: larger finds only pronounced folds.
@@ -39,7 +38,6 @@ pub struct SuggestiveStyle {
 impl Default for SuggestiveStyle {
     fn default() -> Self {
         Self {
-            enabled: false,
             color: Color::BLACK,
             width: 1.5,
             min_dip: 0.05,

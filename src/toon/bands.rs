@@ -3,6 +3,10 @@
 //! (`AoApply::BandShift`). CPU twins of the WGSL functions of the same names,
 //! property-tested here and compared with the GPU by rendering in the tests
 //! (`tests/render/toon.rs`).
+//!
+//! Public for those tests (an integration test sees only public items) and for a game
+//! that wants to know on the CPU which band a surface falls in (an AI reading a
+//! stealth game's light levels, a UI swatch); not needed to use the material.
 
 /// `floor(x)`, stepping up to the next whole number over the last `width` (in
 /// `(0, 1]`) before it: the anti-aliased step of bands, ramp texels and lowered bands.

@@ -2,6 +2,10 @@
 //! keeps a* and b* (hue and chroma). CPU twin of `lab.wgsl`; the two are compared by
 //! rendering in the tests.
 //!
+//! Public for those tests (an integration test sees only public items) and for a game
+//! that quantises a colour on the CPU the way `ToonShading::texture_levels` does (a
+//! palette, a UI swatch matching the material); not needed to use the material.
+//!
 //! Exact CIE constants: epsilon = 216/24389, kappa = 24389/27. The white point is the
 //! image of RGB white under the same RGB->XYZ matrix, so white maps to a* = b* = 0.
 //! Inputs are clamped to [0, 1] (HDR values above 1 count as 1) and NaN counts as 0;

@@ -10,7 +10,7 @@
 
 pub mod bands;
 pub mod lab;
-pub mod light;
+mod light;
 
 mod forward;
 mod scene;
@@ -22,9 +22,10 @@ pub use scene::{
     ToonSource,
 };
 pub use settings::{
-    MaterialOutline, ToonAmbient, ToonBanding, ToonPipelineKey, ToonShading, ToonShadingUniform,
-    ToonShadowFilter,
+    MaterialOutline, ToonAmbient, ToonBanding, ToonPipelineKey, ToonShading, ToonShadowFilter,
 };
+
+use settings::ToonShadingUniform;
 
 use crate::material_ao::{MaterialAo, MaterialAoSizing};
 use crate::validation::Sanitize;
@@ -91,22 +92,49 @@ fn unusable_ramp(descriptor: &TextureDescriptor<'static>) -> Option<&'static str
     }
 }
 
+/// A toon material as its user knows it: its asset path (with its label), the path of
+/// the `StandardMaterial` a [`ToonScene`] converted it from, or `ToonMaterial` and its
+/// index.
+fn material_name(
+    id: AssetId<ToonMaterial>,
+    server: &AssetServer,
+    scenes: Option<&ToonSceneCache>,
+) -> String {
+    if let Some(path) = server.get_path(id) {
+        return format!("ToonMaterial \"{path}\"");
+    }
+    let source = scenes.and_then(|cache| cache.source_of(id));
+    if let Some(path) = source.and_then(|source| server.get_path(source)) {
+        return format!("ToonMaterial converted from \"{path}\"");
+    }
+    // `AssetId<...full generic type...>{ index: 3, generation: 0}`: the part after the type.
+    let id = id.to_string();
+    let tail = id.rfind('>').map_or(id.as_str(), |end| &id[end + 1..]);
+    format!("ToonMaterial {tail}")
+}
+
 /// One warning per material and field, when a `ToonMaterial` is added or changed out
-/// of range, or its ramp (when it loads) cannot be bound.
+/// of range, or its ramp (when it loads) cannot be bound; forgotten when the material
+/// is removed.
 fn warn_invalid_toon_materials(
     mut events: MessageReader<AssetEvent<ToonMaterial>>,
     mut image_events: MessageReader<AssetEvent<Image>>,
     materials: Res<Assets<ToonMaterial>>,
     images: Res<Assets<Image>>,
+    server: Res<AssetServer>,
+    scenes: Option<Res<ToonSceneCache>>,
     mut warned: Local<HashSet<(AssetId<ToonMaterial>, &'static str)>>,
 ) {
-    let mut changed: HashSet<AssetId<ToonMaterial>> = events
-        .read()
-        .filter_map(|event| match *event {
-            AssetEvent::Added { id } | AssetEvent::Modified { id } => Some(id),
-            _ => None,
-        })
-        .collect();
+    let mut changed = HashSet::new();
+    for event in events.read() {
+        match *event {
+            AssetEvent::Added { id } | AssetEvent::Modified { id } => {
+                changed.insert(id);
+            }
+            AssetEvent::Removed { id } => warned.retain(|(warned, _)| *warned != id),
+            _ => {}
+        }
+    }
     // A ramp that loads after its material is checked when it does.
     for event in image_events.read() {
         let (AssetEvent::Added { id } | AssetEvent::Modified { id }) = *event else {
@@ -119,6 +147,7 @@ fn warn_invalid_toon_materials(
                 .map(|(material, _)| material),
         );
     }
+    let name = |id| material_name(id, &server, scenes.as_deref());
     for id in changed {
         let Some(material) = materials.get(id) else {
             continue;
@@ -126,7 +155,8 @@ fn warn_invalid_toon_materials(
         for field in material.extension.sanitized().1 {
             if warned.insert((id, field)) {
                 warn!(
-                    "ToonMaterial {id}: ToonShading::{field} is out of range or not a number; clamped"
+                    "{}: ToonShading::{field} is out of range or not a number; clamped",
+                    name(id)
                 );
             }
         }
@@ -135,8 +165,9 @@ fn warn_invalid_toon_materials(
             && warned.insert((id, "ramp"))
         {
             warn!(
-                "ToonMaterial {id}: ToonShading::ramp is ignored ({reason}); it needs a 2D \
-                 image with a colour format, e.g. a PNG; uniform bands are drawn instead"
+                "{}: ToonShading::ramp is ignored ({reason}); it needs a 2D image with a \
+                 colour format, e.g. a PNG; uniform bands are drawn instead",
+                name(id)
             );
         }
     }

@@ -210,6 +210,16 @@ impl ToonSceneCache {
         self.conversions
     }
 
+    /// The `StandardMaterial` a toon material was converted from, if this cache made it.
+    pub fn source_of(&self, converted: AssetId<ToonMaterial>) -> Option<AssetId<StandardMaterial>> {
+        self.copies.iter().find_map(|(source, copies)| {
+            copies
+                .iter()
+                .any(|(_, copy)| *copy == converted)
+                .then_some(*source)
+        })
+    }
+
     /// The toon copy of `source` lit by `shading`, made if there is none alive.
     fn copy(
         &mut self,

@@ -9,7 +9,7 @@ use crate::validation::{Fixes, Sanitize};
 ///
 /// # Cost
 /// One loop over the lights like `StandardMaterial`'s, with cheaper shading per light;
-/// `texture_levels > 0` adds an sRGB -> L*a*b* -> sRGB round trip per pixel.
+/// `texture_levels` adds an sRGB -> L*a*b* -> sRGB round trip per pixel.
 ///
 /// Bound as two uniform buffers (the material's settings and the plugin's table of
 /// [`ToonLight`](super::ToonLight) settings) and the ramp texture (a 1x1 fallback without one), no
@@ -25,8 +25,9 @@ pub struct ToonShading {
     /// (aliased) step, `0..=8` (wider edges stop reading as bands).
     pub band_smoothness: f32,
     /// L* levels the base colour (texture times colour) is quantised into, keeping a*
-    /// and b*, `0..=64` (`MAX_TEXTURE_LEVELS`); 0 leaves it as it is.
-    pub texture_levels: u32,
+    /// and b*, `1..=64` (`MAX_TEXTURE_LEVELS`); `None` (the default) leaves it as it
+    /// is.
+    pub texture_levels: Option<u32>,
     /// Colour multiplied with the base colour where no light reaches: the floor below
     /// the lowest band. Used with [`ToonAmbient::Fixed`] only.
     pub shadow_color: Color,
@@ -110,6 +111,9 @@ pub enum ToonAmbient {
 }
 
 /// What a [`ToonMaterial`](super::ToonMaterial)'s pipelines are specialised on.
+/// Public only because it is `ToonShading`'s `AsBindGroup::Data`, which Bevy hands to
+/// anyone specialising a pipeline on a `ToonMaterial` (`MaterialExtensionKey`); not
+/// meant to be built by hand.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ToonPipelineKey {
     /// [`ToonShadowFilter::Hard`].
@@ -187,7 +191,7 @@ impl Default for ToonShading {
         Self {
             bands: 3,
             band_smoothness: 1.0,
-            texture_levels: 0,
+            texture_levels: None,
             shadow_color: Color::srgb(0.18, 0.18, 0.24),
             ambient: ToonAmbient::Fixed,
             specular_color: Color::BLACK,
@@ -219,7 +223,7 @@ pub(crate) const BANDING_SUMMED: u32 = 1;
 
 /// GPU layout of [`ToonShading`]; matches `ToonShading` in `bindings.wgsl`.
 #[derive(ShaderType, Clone, Debug)]
-pub struct ToonShadingUniform {
+pub(crate) struct ToonShadingUniform {
     shadow_color: Vec4,
     specular_color: Vec4,
     rim_color: Vec4,
@@ -243,12 +247,9 @@ impl Sanitize for ToonShading {
         let defaults = ToonShading::default();
         let (mut out, mut fixes) = (self.clone(), Fixes::default());
         fixes.count("bands", &mut out.bands, 1, Self::MAX_BANDS);
-        fixes.count(
-            "texture_levels",
-            &mut out.texture_levels,
-            0,
-            Self::MAX_TEXTURE_LEVELS,
-        );
+        if let Some(levels) = &mut out.texture_levels {
+            fixes.count("texture_levels", levels, 1, Self::MAX_TEXTURE_LEVELS);
+        }
         let smoothness = (Self::MAX_BAND_SMOOTHNESS, defaults.band_smoothness);
         fixes.float(
             "band_smoothness",
@@ -293,7 +294,8 @@ impl From<&ToonShading> for ToonShadingUniform {
             specular_color: linear(toon.specular_color),
             rim_color: linear(toon.rim_color),
             bands: toon.bands,
-            texture_levels: toon.texture_levels,
+            // 0: not quantised.
+            texture_levels: toon.texture_levels.unwrap_or(0),
             band_smoothness: toon.band_smoothness,
             specular_size: toon.specular_size,
             rim_width: toon.rim_width,
@@ -317,7 +319,7 @@ mod tests {
         let wild = ToonShading {
             bands: 0,
             band_smoothness: f32::NAN,
-            texture_levels: 1000,
+            texture_levels: Some(1000),
             specular_size: -1.0,
             rim_width: f32::INFINITY,
             ..default()
@@ -325,6 +327,15 @@ mod tests {
         let u = ToonShadingUniform::from(&wild);
         assert_eq!(u.bands, 1);
         assert_eq!(u.texture_levels, ToonShading::MAX_TEXTURE_LEVELS);
+        let none = ToonShading {
+            texture_levels: Some(0),
+            ..default()
+        };
+        assert_eq!(none.sanitized().0.texture_levels, Some(1));
+        assert_eq!(
+            ToonShadingUniform::from(&ToonShading::default()).texture_levels,
+            0
+        );
         assert_eq!(u.band_smoothness, 1.0);
         assert_eq!(u.specular_size, 0.0);
         assert_eq!(u.rim_width, 0.2);

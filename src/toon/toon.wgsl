@@ -287,6 +287,85 @@ fn shade_light(pbr_input: PbrInput, ranges: ptr<function, clustering::Clusterabl
 #endif
 }
 
+// What every light's shading reads of the fragment.
+struct Surface {
+    n: vec3<f32>,
+    v: vec3<f32>,
+    // The pixel's change of N (`length(fwidth(n))`), taken in uniform control flow.
+    normal_change: f32,
+    position: vec4<f32>,
+    world_normal: vec3<f32>,
+    receives_shadows: bool,
+    view_z: f32,
+    frag: vec2<f32>,
+}
+
+// The diffuse (banded, or joined to `sum`) and specular light of some lights.
+struct Lit {
+    diffuse: vec3<f32>,
+    specular: vec3<f32>,
+}
+
+// Every directional light, with its cascaded shadow.
+fn directional_lights(s: Surface, sum: ptr<function, LightSum>, occlusion: Occlusion) -> Lit {
+    var lit = Lit(vec3(0.0), vec3(0.0));
+    for (var i = 0u; i < view_bindings::lights.n_directional_lights; i++) {
+        let light = &view_bindings::lights.directional_lights[i];
+        var shadow = 1.0;
+        if s.receives_shadows && ((*light).flags & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u {
+            shadow = shadows::fetch_directional_shadow(i, s.position, s.world_normal, s.view_z, s.frag);
+        }
+        let to_light = (*light).direction_to_light;
+        lit.diffuse += add_light(sum, (*light).color.rgb, dot(s.n, to_light), shadow, s.normal_change, light_settings(i), occlusion);
+        lit.specular += (*light).color.rgb * highlight(s.n, to_light, s.v, s.normal_change) * shadow;
+    }
+    return lit;
+}
+
+// The point lights, then the spot lights, of the fragment's cluster (contiguous in its
+// list), with their shadows.
+fn clustered_lights(
+    s: Surface, ranges: ptr<function, clustering::ClusterableObjectIndexRanges>,
+    sum: ptr<function, LightSum>, occlusion: Occlusion,
+) -> Lit {
+    var lit = Lit(vec3(0.0), vec3(0.0));
+    for (var i = (*ranges).first_point_light_index_offset; i < (*ranges).first_reflection_probe_index_offset; i++) {
+        let light_id = clustering::get_clusterable_object_id(i);
+        let light = &view_bindings::clustered_lights.data[light_id];
+        let is_spot = i >= (*ranges).first_spot_light_index_offset;
+        let offset = (*light).position_radius.xyz - s.position.xyz;
+        let distance_squared = dot(offset, offset);
+        let to_light = offset * inverseSqrt(max(distance_squared, 1e-12));
+        var attenuation = lighting::getDistanceAttenuation(distance_squared, (*light).color_inverse_square_range.w);
+        var shadow = 1.0;
+        let casts = ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u;
+        if is_spot {
+            var spot_direction = vec3((*light).light_custom_data.x, 0.0, (*light).light_custom_data.y);
+            spot_direction.y = sqrt(max(0.0, 1.0 - spot_direction.x * spot_direction.x - spot_direction.z * spot_direction.z));
+            if ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SPOT_LIGHT_Y_NEGATIVE) != 0u {
+                spot_direction.y = -spot_direction.y;
+            }
+            let cone = saturate(dot(-spot_direction, to_light) * (*light).light_custom_data.z + (*light).light_custom_data.w);
+            attenuation *= cone * cone;
+            if s.receives_shadows && casts {
+                shadow = shadows::fetch_spot_shadow(light_id, s.position, s.world_normal, (*light).shadow_map_near_z, s.frag);
+            }
+        } else if s.receives_shadows && casts {
+            shadow = shadows::fetch_point_shadow(light_id, s.position, s.world_normal, s.frag);
+        }
+        let radiance = (*light).color_inverse_square_range.rgb * attenuation;
+        lit.diffuse += add_light(sum, radiance, dot(s.n, to_light), shadow, s.normal_change, light_settings(DIRECTIONAL_SLOTS + light_id), occlusion);
+        lit.specular += radiance * highlight(s.n, to_light, s.v, s.normal_change) * shadow;
+    }
+    return lit;
+}
+
+// The rim light at `1 - n.v` of `rim_x`, its edge anti-aliased over `rim_aa`.
+fn rim_light(rim_x: f32, rim_aa: f32) -> vec3<f32> {
+    let rim_edge = 1.0 - toon.rim_width;
+    return toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);
+}
+
 @fragment
 fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
     var pbr_input = pbr_input_from_standard_material(in, is_front);
@@ -319,52 +398,14 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
         view_bindings::view.view_from_world[3].z
     ), position);
 
-    var diffuse = vec3(0.0);
-    var specular = vec3(0.0);
+    let surface = Surface(n, v, normal_change, position, pbr_input.world_normal, receives_shadows, view_z, in.position.xy);
     var sum = LightSum(vec3(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);
-
-    for (var i = 0u; i < view_bindings::lights.n_directional_lights; i++) {
-        let light = &view_bindings::lights.directional_lights[i];
-        var shadow = 1.0;
-        if receives_shadows && ((*light).flags & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u {
-            shadow = shadows::fetch_directional_shadow(i, position, pbr_input.world_normal, view_z, in.position.xy);
-        }
-        let to_light = (*light).direction_to_light;
-        diffuse += add_light(&sum, (*light).color.rgb, dot(n, to_light), shadow, normal_change, light_settings(i), occlusion);
-        specular += (*light).color.rgb * highlight(n, to_light, v, normal_change) * shadow;
-    }
-
     let cluster_index = clustering::view_fragment_cluster_index(in.position.xy, view_z, pbr_input.is_orthographic);
     var ranges = clustering::unpack_clusterable_object_index_ranges(cluster_index);
-    // Point lights, then spot lights: contiguous in the cluster's list.
-    for (var i = ranges.first_point_light_index_offset; i < ranges.first_reflection_probe_index_offset; i++) {
-        let light_id = clustering::get_clusterable_object_id(i);
-        let light = &view_bindings::clustered_lights.data[light_id];
-        let is_spot = i >= ranges.first_spot_light_index_offset;
-        let offset = (*light).position_radius.xyz - position.xyz;
-        let distance_squared = dot(offset, offset);
-        let to_light = offset * inverseSqrt(max(distance_squared, 1e-12));
-        var attenuation = lighting::getDistanceAttenuation(distance_squared, (*light).color_inverse_square_range.w);
-        var shadow = 1.0;
-        let casts = ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u;
-        if is_spot {
-            var spot_direction = vec3((*light).light_custom_data.x, 0.0, (*light).light_custom_data.y);
-            spot_direction.y = sqrt(max(0.0, 1.0 - spot_direction.x * spot_direction.x - spot_direction.z * spot_direction.z));
-            if ((*light).flags & mesh_view_types::POINT_LIGHT_FLAGS_SPOT_LIGHT_Y_NEGATIVE) != 0u {
-                spot_direction.y = -spot_direction.y;
-            }
-            let cone = saturate(dot(-spot_direction, to_light) * (*light).light_custom_data.z + (*light).light_custom_data.w);
-            attenuation *= cone * cone;
-            if receives_shadows && casts {
-                shadow = shadows::fetch_spot_shadow(light_id, position, pbr_input.world_normal, (*light).shadow_map_near_z, in.position.xy);
-            }
-        } else if receives_shadows && casts {
-            shadow = shadows::fetch_point_shadow(light_id, position, pbr_input.world_normal, in.position.xy);
-        }
-        let radiance = (*light).color_inverse_square_range.rgb * attenuation;
-        diffuse += add_light(&sum, radiance, dot(n, to_light), shadow, normal_change, light_settings(DIRECTIONAL_SLOTS + light_id), occlusion);
-        specular += radiance * highlight(n, to_light, v, normal_change) * shadow;
-    }
+    let sun = directional_lights(surface, &sum, occlusion);
+    let lamps = clustered_lights(surface, &ranges, &sum, occlusion);
+    var diffuse = sun.diffuse + lamps.diffuse;
+    let specular = sun.specular + lamps.specular;
 
     diffuse += summed_level(sum, normal_change, occlusion);
 
@@ -380,8 +421,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 #endif
     var colour = base * (ambient + diffuse * exposure / PI);
     colour += toon.specular_color.rgb * specular * exposure / PI;
-    let rim_edge = 1.0 - toon.rim_width;
-    colour += toon.rim_color.rgb * smoothstep(rim_edge - rim_aa, rim_edge + rim_aa, rim_x) * f32(toon.rim_width > 0.0);
+    colour += rim_light(rim_x, rim_aa);
     colour += pbr_input.material.emissive.rgb * exposure;
     // Unlit, as StandardMaterial's: the base colour alone. Chosen here rather than by an
     // early return, so every derivative above stays in uniform control flow.

@@ -31,9 +31,8 @@ fn blur_lowers_variance_on_the_floor() {
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
     // Few samples: the raw AO near the box is visibly noisy.
     let ssao = Ssao {
-        samples: 8,
         // The hemisphere estimator at full resolution: what this test is about.
-        method: AoMethod::Hemisphere,
+        method: AoMethod::hemisphere(8),
         resolution: AoResolution::Full,
         ..Ssao::high()
     };
@@ -136,7 +135,7 @@ fn bilateral_blur_keeps_the_silhouette_edge() {
                     // is 7 cm from it), which the horizon method, seeing only the box's
                     // front 1.07 m away, does not.
                     resolution: AoResolution::Full,
-                    method: AoMethod::Hemisphere,
+                    method: AoMethod::hemisphere(32),
                     ..Ssao::high()
                 },
                 mode,

@@ -21,15 +21,19 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must
 /// stay off here.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
-    HeadlessRenderer::with_plugins(size, |plugins| {
-        plugins
-            .disable::<bevy::winit::WinitPlugin>()
-            .set(bevy::log::LogPlugin {
-                level: bevy::log::Level::WARN,
-                custom_layer: |_| Some(Box::new(WarningCapture)),
-                ..default()
-            })
-    })
+    HeadlessRenderer::with_plugins(size, test_plugins)
+}
+
+/// The plugins of every test's renderer: no winit, warnings captured for
+/// [`take_warnings`].
+pub fn test_plugins(plugins: bevy::app::PluginGroupBuilder) -> bevy::app::PluginGroupBuilder {
+    plugins
+        .disable::<bevy::winit::WinitPlugin>()
+        .set(bevy::log::LogPlugin {
+            level: bevy::log::Level::WARN,
+            custom_layer: |_| Some(Box::new(WarningCapture)),
+            ..default()
+        })
 }
 
 /// Where tests write the PNGs they render, for people to look at.

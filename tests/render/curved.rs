@@ -144,7 +144,7 @@ fn assert_measurable(m: &ContactMeasure) {
 /// shadow the floor too much) and no false reach.
 #[test]
 fn horizon_method_darkens_the_contact_and_no_farther_than_the_reference() {
-    let hemisphere = measure(AoMethod::Hemisphere, "hemisphere");
+    let hemisphere = measure(AoMethod::hemisphere(32), "hemisphere");
     let horizon = measure(AoMethod::horizon(4, 8), "horizon");
     assert_measurable(&horizon);
     assert!(

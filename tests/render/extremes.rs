@@ -3,7 +3,7 @@
 //! chain compute in 32-bit floats), so a NaN or an out-of-range value is seen.
 
 use bevy::{camera::Hdr, prelude::*, render::view::Msaa};
-use bevy_npr_ssao::{prelude::*, prepass::SKY_DEPTH};
+use bevy_npr_ssao::{prelude::*, prepass::SKY_DEPTH, validation::Sanitize};
 
 use crate::common::*;
 
@@ -133,7 +133,7 @@ fn radius_extremes() {
     // everywhere (finite, in range) and one warning says why.
     let huge = Ssao {
         radius: 1e4,
-        method: AoMethod::Hemisphere,
+        method: AoMethod::hemisphere(32),
         ..Ssao::high()
     };
     let _ = take_warnings();
@@ -156,9 +156,8 @@ fn radius_extremes() {
 fn sample_count_extremes() {
     for samples in [1, 256] {
         let ssao = Ssao {
-            samples,
             // The hemisphere estimator at full resolution: what this test is about.
-            method: AoMethod::Hemisphere,
+            method: AoMethod::hemisphere(samples),
             resolution: AoResolution::Full,
             ..Ssao::high()
         };
@@ -243,7 +242,6 @@ fn out_of_range_settings_render_as_their_sanitized_values() {
         radius: f32::NAN,
         intensity: -3.0,
         bias: f32::INFINITY,
-        samples: 0,
         blur: AoBlur::Bilateral {
             radius: 1000,
             depth_sigma: 0.0,
@@ -271,9 +269,14 @@ fn out_of_range_settings_render_as_their_sanitized_values() {
         let count = warnings.iter().filter(|w| w.contains(&needle)).count();
         assert_eq!(count, 1, "{needle}: {warnings:#?}");
     }
-    // Intensity -3 clamps to 0: no AO at all.
+    // Intensity -3 clamps to Ssao::MIN_INTENSITY (0.01): the AO all but vanishes (a
+    // visibility of 0.006 would still read 0.95; the darkest here is about 0.3, 0.988).
     let floats = clamped.floats.unwrap();
-    assert!(floats.iter().all(|p| p.x == 1.0), "intensity 0 is AO off");
+    let darkest = floats.iter().map(|p| p.x).fold(1.0, f32::min);
+    assert!(
+        (0.95..1.0).contains(&darkest),
+        "intensity at its least: darkest AO {darkest}"
+    );
 }
 
 #[test]

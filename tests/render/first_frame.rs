@@ -299,7 +299,7 @@ fn outline_width_switched_between_line_passes() {
     let _gpu = gpu_lock();
     let mut renderer = scene();
     let outlines = |width: f32| Outlines {
-        silhouette: SilhouetteStyle { width, ..default() },
+        silhouette: Some(SilhouetteStyle { width, ..default() }),
         ..default()
     };
     let camera = spawn_camera(&mut renderer, outlines(8.0));

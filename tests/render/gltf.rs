@@ -24,16 +24,18 @@ const GLASS: usize = 1;
 
 fn camp_renderer() -> HeadlessRenderer {
     HeadlessRenderer::with_plugins(UVec2::new(128, 96), |plugins| {
-        plugins
-            .disable::<bevy::winit::WinitPlugin>()
-            .set(AssetPlugin {
-                file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
-                ..default()
-            })
+        test_plugins(plugins).set(AssetPlugin {
+            file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
+            ..default()
+        })
     })
 }
 
 fn camp(world: &mut World) -> Entity {
+    camp_with(world, ToonShading::default())
+}
+
+fn camp_with(world: &mut World, shading: ToonShading) -> Entity {
     let scene = world
         .resource::<AssetServer>()
         .load(GltfAssetLabel::Scene(0).from_asset("models/camp.glb"));
@@ -41,7 +43,7 @@ fn camp(world: &mut World) -> Entity {
     world
         .spawn((
             WorldAssetRoot(scene),
-            ToonScene::new(ToonShading::default()).with_material("Glass", ToonChoice::Standard),
+            ToonScene::new(shading).with_material("Glass", ToonChoice::Standard),
         ))
         .id()
 }
@@ -150,4 +152,64 @@ fn a_gltf_scene_is_toon_shaded_in_one_line() {
     assert_eq!(distinct, MATERIALS);
     assert_eq!(conversions, MATERIALS);
     assert!(world.get::<MeshMaterial3d<ToonMaterial>>(late).is_some());
+}
+
+/// A warning about a toon material names it as its user knows it: a scene's converted
+/// material by the glTF material it came from (`models/camp.glb#Material0`), one made
+/// in code as `ToonMaterial` and its index, never by the whole generic type.
+#[test]
+fn warnings_name_toon_materials_as_their_user_knows_them() {
+    let _gpu = gpu_lock();
+    let mut renderer = camp_renderer();
+    renderer.app_mut().add_plugins(NprPlugin);
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    let _ = take_warnings();
+    camp_with(
+        world,
+        ToonShading {
+            bands: 0,
+            ..default()
+        },
+    );
+    let handmade = world
+        .resource_mut::<Assets<ToonMaterial>>()
+        .add(ToonMaterial {
+            base: StandardMaterial::default(),
+            extension: ToonShading {
+                bands: 0,
+                ..default()
+            },
+        });
+    let cube = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_length(0.3));
+    world.spawn((Mesh3d(cube), MeshMaterial3d(handmade)));
+    world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
+    ));
+    renderer.render().expect("the camp renders");
+    let warnings: Vec<String> = take_warnings()
+        .into_iter()
+        .filter(|w| w.contains("ToonShading::bands"))
+        .collect();
+    println!("{warnings:#?}");
+    let converted = warnings
+        .iter()
+        .filter(|w| w.contains("ToonMaterial converted from \"models/camp.glb#Material"))
+        .count();
+    assert_eq!(converted, MATERIALS - GLASS, "one per converted material");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("ToonMaterial { index: ")),
+        "the handmade material by its index"
+    );
+    assert_eq!(warnings.len(), MATERIALS - GLASS + 1);
+    assert!(
+        warnings.iter().all(|w| !w.contains("AssetId<")),
+        "a generic type name: {warnings:?}"
+    );
 }

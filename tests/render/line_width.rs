@@ -66,18 +66,12 @@ fn width_follows_the_falloff_with_distance() {
         min_width: 1.0,
     };
     let outlines = |falloff: Option<WidthFalloff>| Outlines {
-        silhouette: SilhouetteStyle {
+        silhouette: Some(SilhouetteStyle {
             width: 6.0,
             ..default()
-        },
-        ridge: CreaseStyle {
-            enabled: false,
-            ..default()
-        },
-        valley: CreaseStyle {
-            enabled: false,
-            ..default()
-        },
+        }),
+        ridge: None,
+        valley: None,
         width_falloff: falloff,
         ..default()
     };

@@ -56,7 +56,7 @@ fn two_spheres(
         move |camera| {
             camera.insert((
                 Outlines {
-                    silhouette: SilhouetteStyle { width, ..default() },
+                    silhouette: Some(SilhouetteStyle { width, ..default() }),
                     accent_color: Color::srgb(1.0, 0.0, 0.0),
                     ..default()
                 },

@@ -111,7 +111,7 @@ fn crease_and_floor(msaa: Msaa, method: AoMethod) -> (f32, f32) {
 #[test]
 fn ao_with_msaa_matches_ao_without_and_nothing_is_switched_off() {
     let _ = take_warnings();
-    for method in [AoMethod::Hemisphere, AoMethod::horizon(4, 8)] {
+    for method in [AoMethod::hemisphere(32), AoMethod::horizon(4, 8)] {
         let (crease_off, floor_off) = crease_and_floor(Msaa::Off, method);
         let (crease_4, floor_4) = crease_and_floor(Msaa::Sample4, method);
         println!(
@@ -156,10 +156,10 @@ fn outlines_draw_on_the_resolved_image_with_msaa() {
                 camera.insert((
                     msaa,
                     Outlines {
-                        silhouette: SilhouetteStyle {
+                        silhouette: Some(SilhouetteStyle {
                             color: Color::srgb(1.0, 0.0, 0.0),
                             ..default()
-                        },
+                        }),
                         ..default()
                     },
                 ));

@@ -250,14 +250,10 @@ fn silhouette_row(outlines: Option<Outlines>) -> (Frame, UVec2) {
 fn line_width_matches_the_setting() {
     let (plain, edge) = silhouette_row(None);
     for width in [1.0, 3.0, 8.0] {
-        let off = CreaseStyle {
-            enabled: false,
-            ..default()
-        };
         let outlines = Outlines {
-            silhouette: SilhouetteStyle { width, ..default() },
-            ridge: off,
-            valley: off,
+            silhouette: Some(SilhouetteStyle { width, ..default() }),
+            ridge: None,
+            valley: None,
             ..default()
         };
         let (lined, _) = silhouette_row(Some(outlines));
@@ -384,21 +380,29 @@ fn extreme_settings_stay_defined() {
             ..default()
         };
         Outlines {
-            silhouette: SilhouetteStyle {
+            silhouette: Some(SilhouetteStyle {
                 width,
                 depth_threshold,
                 ..default()
-            },
-            ridge: crease,
-            valley: crease,
+            }),
+            ridge: Some(crease),
+            valley: Some(crease),
             ..default()
         }
     };
-    // Width 0: no line at all.
+    // Every class left out: no line at all.
+    let none = Outlines {
+        silhouette: None,
+        ridge: None,
+        valley: None,
+        ..default()
+    };
+    assert_eq!(lit(Some(none)), plain, "no classes draw nothing");
+    // Width 0 is out of range: it draws as the thinnest line, not as none.
     assert_eq!(
         lit(Some(styled(0.0, 0.05, 35.0))),
-        plain,
-        "width 0 draws nothing"
+        lit(Some(styled(Outlines::MIN_WIDTH, 0.05, 35.0))),
+        "width 0 draws as Outlines::MIN_WIDTH"
     );
     // Maximal thresholds: only the floor's edge against the sky remains.
     let strict = lit(Some(styled(2.0, Outlines::MAX_DEPTH_THRESHOLD, 180.0)));

@@ -13,23 +13,15 @@ const SIZE: UVec2 = UVec2::new(256, 192);
 /// Only suggestive contours, in pure red (when `suggestive` is true; else no line at
 /// all).
 fn red_suggestive_only(suggestive: bool) -> Outlines {
-    let off = CreaseStyle {
-        enabled: false,
-        ..default()
-    };
     Outlines {
-        silhouette: SilhouetteStyle {
-            enabled: false,
-            ..default()
-        },
-        ridge: off,
-        valley: off,
-        suggestive: SuggestiveStyle {
-            enabled: suggestive,
+        silhouette: None,
+        ridge: None,
+        valley: None,
+        suggestive: suggestive.then_some(SuggestiveStyle {
             color: Color::srgb(1.0, 0.0, 0.0),
             width: 2.0,
             ..default()
-        },
+        }),
         ..default()
     }
 }
@@ -155,7 +147,7 @@ fn a_torus_gets_suggestive_contours_and_a_plane_none() {
         if orthographic {
             // There n.v is the same everywhere on a plane: no dip even at the least
             // setting.
-            outlines.suggestive.min_dip = 0.0;
+            outlines.suggestive.as_mut().unwrap().min_dip = 0.0;
         }
         let frame = plane_or_sphere(outlines, sphere, orthographic);
         frame

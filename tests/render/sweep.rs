@@ -123,7 +123,8 @@ const NAN: f32 = f32::NAN;
 const INF: f32 = f32::INFINITY;
 
 /// Ssao's fields: the radius is at least `Ssao::MIN_RADIUS` (1e-6), the intensity at
-/// least 0, the bias in `0..=1`, the samples in `1..=256`; NaN and infinity are wrong.
+/// least `Ssao::MIN_INTENSITY` (0.01), the bias in `0..=1`, the hemisphere's samples
+/// in `1..=256`; NaN and infinity are wrong.
 fn ssao_cases() -> Vec<Case> {
     let mut cases = Vec::new();
     let radius: Warns = &["Ssao::radius"];
@@ -146,7 +147,8 @@ fn ssao_cases() -> Vec<Case> {
     }
     let intensity: Warns = &["Ssao::intensity"];
     for (i, warns) in [
-        (0.0, &[][..]),
+        (0.01, &[][..]),
+        (0.0, intensity),
         (0.5, &[]),
         (4.0, &[]),
         (1e6, &[]),
@@ -167,7 +169,7 @@ fn ssao_cases() -> Vec<Case> {
     ] {
         cases.push(with_ssao(&format!("bias {b}"), warns, |s| s.bias = b));
     }
-    let samples: Warns = &["Ssao::samples"];
+    let samples: Warns = &["Ssao::method.samples"];
     for (n, warns) in [
         (0, samples),
         (1, &[]),
@@ -175,7 +177,9 @@ fn ssao_cases() -> Vec<Case> {
         (256, &[]),
         (1000, samples),
     ] {
-        cases.push(with_ssao(&format!("samples {n}"), warns, |s| s.samples = n));
+        cases.push(with_ssao(&format!("samples {n}"), warns, |s| {
+            s.method = AoMethod::hemisphere(n)
+        }));
     }
     for (name, ssao) in Ssao::PRESETS {
         cases.push(with_ssao(&format!("preset {name}"), &[], |s| *s = ssao));
@@ -257,8 +261,17 @@ fn blur_cases() -> Vec<Case> {
     cases
 }
 
-/// Outlines': widths in `0..=64` pixels, the depth threshold in `0..=10`, angles in
-/// `0..=180`; line colours may be HDR, a NaN channel is wrong and alpha is at most 1.
+/// The three line classes of an `Outlines` that has them all (the default's).
+fn classes(o: &mut Outlines) -> (&mut SilhouetteStyle, &mut CreaseStyle, &mut CreaseStyle) {
+    let (Some(s), Some(r), Some(v)) = (&mut o.silhouette, &mut o.ridge, &mut o.valley) else {
+        panic!("a case's Outlines lacks a class");
+    };
+    (s, r, v)
+}
+
+/// Outlines': widths in `0.1..=64` pixels (`Outlines::MIN_WIDTH`; a class without
+/// lines is `None`), the depth threshold in `0..=10`, angles in `0..=180`; line colours
+/// may be HDR, a NaN channel is wrong and alpha is at most 1.
 fn outline_cases() -> Vec<Case> {
     let mut cases = Vec::new();
     let widths: Warns = &[
@@ -267,8 +280,9 @@ fn outline_cases() -> Vec<Case> {
         "Outlines::valley.width",
     ];
     for (width, warns) in [
-        (0.0, &[][..]),
+        (0.1, &[][..]),
         (64.0, &[]),
+        (0.0, widths),
         (1e6, widths),
         (NAN, widths),
         (-1.0, widths),
@@ -277,9 +291,8 @@ fn outline_cases() -> Vec<Case> {
             // Lines 64 pixels wide cover all of a 48x40 image.
             visible: width.is_nan() || width < 64.0,
             ..with_outlines(&format!("widths {width}"), warns, |o| {
-                o.silhouette.width = width;
-                o.ridge.width = width;
-                o.valley.width = width;
+                let (s, r, v) = classes(o);
+                (s.width, r.width, v.width) = (width, width, width);
             })
         });
     }
@@ -292,7 +305,7 @@ fn outline_cases() -> Vec<Case> {
         (-1.0, threshold),
     ] {
         cases.push(with_outlines(&format!("depth threshold {t}"), warns, |o| {
-            o.silhouette.depth_threshold = t;
+            classes(o).0.depth_threshold = t;
         }));
     }
     let angles: Warns = &[
@@ -301,7 +314,8 @@ fn outline_cases() -> Vec<Case> {
     ];
     for (a, warns) in [(0.0, &[][..]), (180.0, &[]), (400.0, angles), (NAN, angles)] {
         cases.push(with_outlines(&format!("crease angles {a}"), warns, |o| {
-            (o.ridge.angle_degrees, o.valley.angle_degrees) = (a, a)
+            let (_, r, v) = classes(o);
+            (r.angle_degrees, v.angle_degrees) = (a, a)
         }));
     }
     // The silhouette's colour, then the ridge's on an HDR camera; whether it is wrong.
@@ -315,24 +329,24 @@ fn outline_cases() -> Vec<Case> {
         let warns = |field: Warns| if wrong { field } else { &[] };
         let silhouette = warns(&["Outlines::silhouette.color"]);
         cases.push(with_outlines(name, silhouette, |o| {
-            o.silhouette.color = color
+            classes(o).0.color = color
         }));
         let ridge = warns(&["Outlines::ridge.color"]);
         cases.push(Case {
             hdr: true,
-            ..with_outlines(&format!("{name}, hdr"), ridge, |o| o.ridge.color = color)
+            ..with_outlines(&format!("{name}, hdr"), ridge, |o| {
+                classes(o).1.color = color
+            })
         });
     }
     cases.push(with_outlines("lines off", &[], |o| {
-        o.silhouette.enabled = false;
-        o.ridge.enabled = false;
-        o.valley.enabled = false;
+        (o.silhouette, o.ridge, o.valley) = (None, None, None);
     }));
     cases
 }
 
 /// ToonShading's: bands in `1..=16`, band smoothness in `0..=8`, texture levels in
-/// `0..=64` (`ToonShading::MAX_TEXTURE_LEVELS`), specular size and rim width in `0..=1`;
+/// `1..=64` (`ToonShading::MAX_TEXTURE_LEVELS`) or none, specular size and rim width in `0..=1`;
 /// colours may be HDR, a NaN channel is wrong.
 fn toon_cases() -> Vec<Case> {
     let mut cases = Vec::new();
@@ -346,8 +360,14 @@ fn toon_cases() -> Vec<Case> {
         cases.push(with_toon(&name, warns, |t| t.band_smoothness = s));
     }
     let levels: Warns = &["ToonShading::texture_levels"];
-    for (n, warns) in [(0, &[][..]), (64, &[]), (1000, levels)] {
-        let name = format!("texture levels {n}");
+    for (n, warns) in [
+        (None, &[][..]),
+        (Some(1), &[]),
+        (Some(64), &[]),
+        (Some(0), levels),
+        (Some(1000), levels),
+    ] {
+        let name = format!("texture levels {n:?}");
         cases.push(with_toon(&name, warns, |t| t.texture_levels = n));
     }
     let colours = &[

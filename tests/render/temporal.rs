@@ -56,9 +56,8 @@ fn moving_box_leaves_no_trail(msaa: Msaa) {
         Ssao {
             radius,
             intensity: 1.0,
-            samples: 8,
             // The hemisphere estimator at full resolution: what this test is about.
-            method: AoMethod::Hemisphere,
+            method: AoMethod::hemisphere(8),
             resolution: AoResolution::Full,
             ..Ssao::high()
         },
@@ -123,9 +122,8 @@ fn eight_samples_over_sixteen_frames_match_sixty_four() {
         let ssao = Ssao {
             radius: BEVY_SSAO_RADIUS,
             intensity: 1.0,
-            samples,
             // The hemisphere estimator at full resolution: what this test is about.
-            method: AoMethod::Hemisphere,
+            method: AoMethod::hemisphere(samples),
             resolution: AoResolution::Full,
             ..Ssao::high()
         };

@@ -479,7 +479,7 @@ fn check_quantisation(levels: u32) {
                         ..default()
                     },
                     extension: ToonShading {
-                        texture_levels: levels,
+                        texture_levels: Some(levels),
                         shadow_color: Color::WHITE,
                         ..default()
                     },

@@ -2,12 +2,12 @@
 //! every marked shape in the mask, its style's line.
 
 use bevy::{
-    asset::{embedded_asset, load_embedded_asset},
-    core_pipeline::{FullscreenShader, schedule::Core3d},
+    asset::embedded_asset,
+    core_pipeline::schedule::Core3d,
     platform::collections::HashMap,
     prelude::*,
     render::{
-        Render, RenderApp, RenderStartup, RenderSystems,
+        GpuResourceAppExt, Render, RenderApp, RenderSystems,
         diagnostic::RecordDiagnostics,
         render_phase::{PhaseItem, SortedRenderPhase, ViewSortedRenderPhases},
         render_resource::{
@@ -22,9 +22,9 @@ use bevy::{
 
 use super::phase::EntityMask3d;
 use super::{EntityMaskViews, EntityOutline, EntityOutlines, HIDDEN_SLOT};
-use crate::NprSystems;
-use crate::fullscreen::FullscreenPass;
+use crate::fullscreen::fullscreen_pipeline;
 use crate::prepass::PrepassKey;
+use crate::schedule::NprSystems;
 
 pub(super) struct EntityLinesPlugin;
 
@@ -38,7 +38,7 @@ impl Plugin for EntityLinesPlugin {
             .init_resource::<SpecializedRenderPipelines<EntityLinesPipeline>>()
             .init_resource::<EntityLineStyles>()
             .init_resource::<EntityLineViews>()
-            .add_systems(RenderStartup, init_entity_lines_pipeline)
+            .init_gpu_resource::<EntityLinesPipeline>()
             .add_systems(
                 Render,
                 prepare_entity_lines.in_set(RenderSystems::PrepareBindGroups),
@@ -149,19 +149,7 @@ fn lines_layout() -> BindGroupLayoutDescriptor {
     )
 }
 
-#[derive(Resource)]
-struct EntityLinesPipeline(FullscreenPass);
-
-fn init_entity_lines_pipeline(
-    mut commands: Commands,
-    fullscreen: Res<FullscreenShader>,
-    asset_server: Res<AssetServer>,
-) {
-    commands.insert_resource(EntityLinesPipeline(FullscreenPass::new(
-        load_embedded_asset!(asset_server.as_ref(), "lines.wgsl"),
-        &fullscreen,
-    )));
-}
+fullscreen_pipeline!(EntityLinesPipeline, "lines.wgsl");
 
 impl SpecializedRenderPipeline for EntityLinesPipeline {
     /// The main texture's format, and the search radius: a constant trip count (a loop

@@ -39,8 +39,8 @@ use bevy::{
 
 use super::EntityOutlines;
 use super::phase::EntityMask3d;
-use crate::NprSystems;
 use crate::fullscreen::render_target_texture;
+use crate::schedule::NprSystems;
 
 /// The mask's slot of an `EntityOutline::Hidden` mesh; slot 0 is "no marked mesh", the
 /// line styles take `1..=MAX_STYLES`.

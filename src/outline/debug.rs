@@ -1,0 +1,79 @@
+//! What the outline stage shows in the debug view (`NprDebugView::Edges`, drawn by
+//! `debug.wgsl`): the edge flags before widening.
+
+use bevy::{
+    asset::{embedded_asset, load_embedded_asset},
+    core_pipeline::prepass::ViewPrepassTextures,
+    prelude::*,
+    render::{
+        Render, RenderApp, RenderSystems,
+        render_resource::PipelineCache,
+        renderer::RenderDevice,
+        view::{Msaa, ViewUniforms},
+    },
+};
+
+use super::lines::{OutlineBindGroups, OutlineBindGroupsPrepared};
+use super::settings::Outlines;
+use crate::debug_view::{
+    DebugSource, DebugSources, NprDebugView, plain_view_bind_group, plain_view_layout,
+    serve_debug_views,
+};
+use crate::fullscreen::texture_layout;
+use crate::prepass::PrepassKey;
+
+pub(crate) struct OutlineDebugPlugin;
+
+impl Plugin for OutlineDebugPlugin {
+    fn build(&self, app: &mut App) {
+        embedded_asset!(app, "debug.wgsl");
+        serve_debug_views::<Outlines>(app, &[NprDebugView::Edges]);
+        if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
+            render_app.add_systems(
+                Render,
+                edges_debug_source
+                    .in_set(DebugSources)
+                    .in_set(RenderSystems::PrepareBindGroups)
+                    .after(OutlineBindGroupsPrepared),
+            );
+        }
+    }
+}
+
+/// The edge flags of a view showing `Edges`: group 0 the plain view, then the flags.
+fn edges_debug_source(
+    mut commands: Commands,
+    render_device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    view_uniforms: Res<ViewUniforms>,
+    views: Query<(
+        Entity,
+        &NprDebugView,
+        &OutlineBindGroups,
+        &ViewPrepassTextures,
+        Option<&Msaa>,
+    )>,
+    asset_server: Res<AssetServer>,
+) {
+    for (entity, view, bind_groups, prepass, msaa) in &views {
+        if *view != NprDebugView::Edges {
+            continue;
+        }
+        let Some(view_group) = plain_view_bind_group(
+            &render_device,
+            &pipeline_cache,
+            &view_uniforms,
+            prepass,
+            msaa,
+        ) else {
+            continue;
+        };
+        commands.entity(entity).insert(DebugSource {
+            view: NprDebugView::Edges,
+            shader: load_embedded_asset!(asset_server.as_ref(), "debug.wgsl"),
+            defs: vec![],
+            layouts: vec![plain_view_layout(PrepassKey::of(msaa)), texture_layout()],
+            groups: vec![view_group, bind_groups.edges.clone()],
+        });
+    }
+}
