@@ -60,8 +60,8 @@ pub mod prelude {
         CreaseStyle, EntityOutline, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff,
     };
     pub use crate::toon::{
-        MaterialOutline, ToonAmbient, ToonBanding, ToonChoice, ToonLight, ToonMaterial,
-        ToonMaterialExt, ToonScene, ToonShading, ToonShadowFilter,
+        MaterialOutline, ToonAmbient, ToonBanding, ToonChoice, ToonHighlight, ToonLight,
+        ToonMaterial, ToonMaterialExt, ToonRim, ToonScene, ToonShading, ToonShadowFilter,
     };
 }
 

@@ -86,13 +86,20 @@ pub(super) fn toon_materials(
                 ui.horizontal(|ui| {
                     ui.label("shadow");
                     color_button(ui, &mut toon.shadow_color);
-                    ui.label("specular");
-                    color_button(ui, &mut toon.specular_color);
-                    ui.label("rim");
-                    color_button(ui, &mut toon.rim_color);
                 });
-                ui.add(egui::Slider::new(&mut toon.specular_size, 0.0..=1.0).text("specular size"));
-                ui.add(egui::Slider::new(&mut toon.rim_width, 0.0..=1.0).text("rim width"));
+                let least = ToonShading::MIN_HIGHLIGHT;
+                optional(ui, "specular", &mut toon.specular, |ui, s| {
+                    ui.horizontal(|ui| {
+                        color_button(ui, &mut s.color);
+                        ui.add(egui::Slider::new(&mut s.size, least..=1.0).text("size"));
+                    });
+                });
+                optional(ui, "rim", &mut toon.rim, |ui, r| {
+                    ui.horizontal(|ui| {
+                        color_button(ui, &mut r.color);
+                        ui.add(egui::Slider::new(&mut r.width, least..=1.0).text("width"));
+                    });
+                });
             });
         });
         if toon != material.extension

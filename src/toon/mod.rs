@@ -22,7 +22,8 @@ pub use scene::{
     ToonSource,
 };
 pub use settings::{
-    MaterialOutline, ToonAmbient, ToonBanding, ToonPipelineKey, ToonShading, ToonShadowFilter,
+    MaterialOutline, ToonAmbient, ToonBanding, ToonHighlight, ToonPipelineKey, ToonRim,
+    ToonShading, ToonShadowFilter,
 };
 
 use settings::ToonShadingUniform;

@@ -34,14 +34,10 @@ pub struct ToonShading {
     /// What lights the side no light reaches: `shadow_color`, or the scene's own
     /// ambient light (see [`ToonAmbient`]).
     pub ambient: ToonAmbient,
-    /// Colour of the hard specular highlight; black turns it off.
-    pub specular_color: Color,
-    /// Size of the highlight, `0..=1` (fraction of the half-vector cone).
-    pub specular_size: f32,
-    /// Colour of the rim light (grazing angles); black turns it off.
-    pub rim_color: Color,
-    /// Width of the rim, `0..=1` of `1 - n.v`.
-    pub rim_width: f32,
+    /// A hard specular highlight of every light; `None` (the default): none.
+    pub specular: Option<ToonHighlight>,
+    /// A rim light at grazing angles; `None` (the default): none.
+    pub rim: Option<ToonRim>,
     /// Whether each light's diffuse term is banded on its own or the banded lights'
     /// sum is (see [`ToonBanding`]).
     pub banding: ToonBanding,
@@ -61,6 +57,48 @@ pub struct ToonShading {
     /// lines, and in which colour (see [`MaterialOutline`]). Free: the prepass writes
     /// it into the normal texture's spare alpha bits.
     pub outline: MaterialOutline,
+}
+
+/// A [`ToonShading`]'s hard specular highlight: a disc of `color` where the half
+/// vector is within `size` of the normal, anti-aliased over a pixel.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct ToonHighlight {
+    /// The highlight's colour (times each light's).
+    pub color: Color,
+    /// Its size, [`ToonShading::MIN_HIGHLIGHT`]`..=1` (fraction of the half-vector
+    /// cone).
+    pub size: f32,
+}
+
+impl Default for ToonHighlight {
+    /// A white highlight a tenth of the cone.
+    fn default() -> Self {
+        Self {
+            color: Color::WHITE,
+            size: 0.1,
+        }
+    }
+}
+
+/// A [`ToonShading`]'s rim light: `color` added where `1 - n.v` exceeds `1 - width`.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, Clone, PartialEq)]
+pub struct ToonRim {
+    /// The rim's colour (added, whatever the lights).
+    pub color: Color,
+    /// Its width, [`ToonShading::MIN_HIGHLIGHT`]`..=1` of `1 - n.v`.
+    pub width: f32,
+}
+
+impl Default for ToonRim {
+    /// A soft grey rim, a fifth of `1 - n.v` wide.
+    fn default() -> Self {
+        Self {
+            color: Color::srgb(0.5, 0.5, 0.55),
+            width: 0.2,
+        }
+    }
 }
 
 /// How a [`ToonMaterial`](super::ToonMaterial) filters received shadows.
@@ -194,10 +232,8 @@ impl Default for ToonShading {
             texture_levels: None,
             shadow_color: Color::srgb(0.18, 0.18, 0.24),
             ambient: ToonAmbient::Fixed,
-            specular_color: Color::BLACK,
-            specular_size: 0.1,
-            rim_color: Color::BLACK,
-            rim_width: 0.2,
+            specular: None,
+            rim: None,
             banding: ToonBanding::PerLight,
             ramp: None,
             shadow_filter: ToonShadowFilter::Hard,
@@ -211,6 +247,9 @@ impl ToonShading {
     pub const MAX_BANDS: u32 = 16;
     /// Largest supported L* level count.
     pub const MAX_TEXTURE_LEVELS: u32 = 64;
+    /// The least highlight size and rim width: a highlight or rim that is not wanted
+    /// is `None`, not a size of 0.
+    pub const MIN_HIGHLIGHT: f32 = 0.01;
     /// Widest band edge, in pixels: past it a band is mostly its ramp.
     pub const MAX_BAND_SMOOTHNESS: f32 = 8.0;
 }
@@ -258,27 +297,24 @@ impl Sanitize for ToonShading {
             smoothness.0,
             smoothness.1,
         );
-        fixes.float(
-            "specular_size",
-            &mut out.specular_size,
-            0.0,
-            1.0,
-            defaults.specular_size,
-        );
-        fixes.float(
-            "rim_width",
-            &mut out.rim_width,
-            0.0,
-            1.0,
-            defaults.rim_width,
-        );
         fixes.color("shadow_color", &mut out.shadow_color, defaults.shadow_color);
-        fixes.color(
-            "specular_color",
-            &mut out.specular_color,
-            defaults.specular_color,
-        );
-        fixes.color("rim_color", &mut out.rim_color, defaults.rim_color);
+        let least = Self::MIN_HIGHLIGHT;
+        if let Some(specular) = &mut out.specular {
+            let default = ToonHighlight::default();
+            fixes.color("specular.color", &mut specular.color, default.color);
+            fixes.float(
+                "specular.size",
+                &mut specular.size,
+                least,
+                1.0,
+                default.size,
+            );
+        }
+        if let Some(rim) = &mut out.rim {
+            let default = ToonRim::default();
+            fixes.color("rim.color", &mut rim.color, default.color);
+            fixes.float("rim.width", &mut rim.width, least, 1.0, default.width);
+        }
         (out, fixes.0)
     }
 }
@@ -291,14 +327,15 @@ impl From<&ToonShading> for ToonShadingUniform {
         let linear = |c: Color| Vec4::from_array(c.to_linear().to_f32_array());
         Self {
             shadow_color: linear(toon.shadow_color),
-            specular_color: linear(toon.specular_color),
-            rim_color: linear(toon.rim_color),
+            // None: no colour and no size (the shader draws no rim of width 0).
+            specular_color: toon.specular.map_or(Vec4::ZERO, |s| linear(s.color)),
+            rim_color: toon.rim.map_or(Vec4::ZERO, |r| linear(r.color)),
             bands: toon.bands,
             // 0: not quantised.
             texture_levels: toon.texture_levels.unwrap_or(0),
             band_smoothness: toon.band_smoothness,
-            specular_size: toon.specular_size,
-            rim_width: toon.rim_width,
+            specular_size: toon.specular.map_or(0.0, |s| s.size),
+            rim_width: toon.rim.map_or(0.0, |r| r.width),
             banding: match toon.banding {
                 ToonBanding::PerLight => BANDING_PER_LIGHT,
                 ToonBanding::Summed => BANDING_SUMMED,
@@ -320,8 +357,14 @@ mod tests {
             bands: 0,
             band_smoothness: f32::NAN,
             texture_levels: Some(1000),
-            specular_size: -1.0,
-            rim_width: f32::INFINITY,
+            specular: Some(ToonHighlight {
+                size: -1.0,
+                ..default()
+            }),
+            rim: Some(ToonRim {
+                width: f32::INFINITY,
+                ..default()
+            }),
             ..default()
         };
         let u = ToonShadingUniform::from(&wild);
@@ -337,8 +380,8 @@ mod tests {
             0
         );
         assert_eq!(u.band_smoothness, 1.0);
-        assert_eq!(u.specular_size, 0.0);
-        assert_eq!(u.rim_width, 0.2);
+        assert_eq!(u.specular_size, ToonShading::MIN_HIGHLIGHT);
+        assert_eq!(u.rim_width, ToonRim::default().width);
         assert_eq!(
             ToonShadingUniform::from(&ToonShading {
                 bands: 99,
@@ -354,8 +397,8 @@ mod tests {
                 "bands",
                 "texture_levels",
                 "band_smoothness",
-                "specular_size",
-                "rim_width"
+                "specular.size",
+                "rim.width"
             ]
         );
         assert_eq!(ToonShading::default().sanitized().1, Vec::<&str>::new());
@@ -366,8 +409,14 @@ mod tests {
         let nan = Color::linear_rgb(f32::NAN, 0.5, 0.5);
         let wild = ToonShading {
             shadow_color: nan,
-            specular_color: nan,
-            rim_color: Color::linear_rgba(0.5, f32::INFINITY, 0.0, 1.0),
+            specular: Some(ToonHighlight {
+                color: nan,
+                ..default()
+            }),
+            rim: Some(ToonRim {
+                color: Color::linear_rgba(0.5, f32::INFINITY, 0.0, 1.0),
+                ..default()
+            }),
             ..default()
         };
         let u = ToonShadingUniform::from(&wild);
@@ -378,7 +427,7 @@ mod tests {
         assert_eq!(u.shadow_color, defaults.shadow_color);
         assert_eq!(
             wild.sanitized().1,
-            ["shadow_color", "specular_color", "rim_color"]
+            ["shadow_color", "specular.color", "rim.color"]
         );
     }
 }

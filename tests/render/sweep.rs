@@ -346,7 +346,8 @@ fn outline_cases() -> Vec<Case> {
 }
 
 /// ToonShading's: bands in `1..=16`, band smoothness in `0..=8`, texture levels in
-/// `1..=64` (`ToonShading::MAX_TEXTURE_LEVELS`) or none, specular size and rim width in `0..=1`;
+/// `1..=64` (`ToonShading::MAX_TEXTURE_LEVELS`) or none, specular size and rim width in
+/// `0.01..=1` (`ToonShading::MIN_HIGHLIGHT`; none is `None`);
 /// colours may be HDR, a NaN channel is wrong.
 fn toon_cases() -> Vec<Case> {
     let mut cases = Vec::new();
@@ -372,25 +373,27 @@ fn toon_cases() -> Vec<Case> {
     }
     let colours = &[
         "ToonShading::shadow_color",
-        "ToonShading::specular_color",
-        "ToonShading::rim_color",
+        "ToonShading::specular.color",
+        "ToonShading::rim.color",
     ];
+    let highlight = |color, size| Some(ToonHighlight { color, size });
+    let rim = |color, width| Some(ToonRim { color, width });
     cases.push(with_toon("toon colours nan", colours, |t| {
         let bad = Color::linear_rgb(NAN, 1.0, 0.0);
         t.shadow_color = bad;
-        t.specular_color = bad;
-        t.rim_color = bad;
+        (t.specular, t.rim) = (highlight(bad, 0.1), rim(bad, 0.2));
     }));
-    let extremes = &["ToonShading::specular_size", "ToonShading::rim_width"];
+    let extremes = &["ToonShading::specular.size", "ToonShading::rim.width"];
     cases.push(with_toon("specular and rim extremes", extremes, |t| {
-        t.specular_color = Color::WHITE;
-        t.specular_size = NAN;
-        t.rim_color = Color::WHITE;
-        t.rim_width = INF;
+        (t.specular, t.rim) = (highlight(Color::WHITE, NAN), rim(Color::WHITE, INF));
     }));
-    let size = &["ToonShading::specular_size"];
+    let size = &["ToonShading::specular.size"];
     cases.push(with_toon("specular size -1", size, |t| {
-        t.specular_size = -1.0
+        t.specular = highlight(Color::WHITE, -1.0)
+    }));
+    cases.push(with_toon("specular and rim at their least", &[], |t| {
+        let least = ToonShading::MIN_HIGHLIGHT;
+        (t.specular, t.rim) = (highlight(Color::WHITE, least), rim(Color::WHITE, least));
     }));
     cases
 }

@@ -602,3 +602,58 @@ fn shadow_strength_zero_removes_the_shadow() {
         "point light: shadowed floor {a} with shadows, {b} without"
     );
 }
+
+/// The highlight and the rim light: a red highlight reddens the middle of a sphere lit
+/// from the eye (where the half vector is the normal), a blue rim blues the pixels just
+/// inside its silhouette, and neither shows anywhere without them (`None`).
+#[test]
+fn highlight_and_rim_show_where_they_belong() {
+    let light = || vec![(Vec3::new(0.0, 0.0, 5.0), None)];
+    // Dim enough that the lit middle stays below white, so red can show on it.
+    let render = |shading| lit_sphere_with(shading, light(), 500.0);
+    let plain = render(black_floor(3));
+    let highlighted = render(ToonShading {
+        specular: Some(ToonHighlight {
+            color: Color::srgb(1.0, 0.0, 0.0),
+            size: 0.1,
+        }),
+        ..black_floor(3)
+    });
+    let rimmed = render(ToonShading {
+        rim: Some(ToonRim {
+            color: Color::srgb(0.0, 0.0, 1.0),
+            width: 0.3,
+        }),
+        ..black_floor(3)
+    });
+    highlighted.save_png(out_path("toon_highlight")).unwrap();
+    rimmed.save_png(out_path("toon_rim")).unwrap();
+    let middle = SIZE / 2;
+    let rgb = |frame: &Frame, x: u32| {
+        let p = frame.pixel(x, middle.y);
+        IVec3::new(p[0] as i32, p[1] as i32, p[2] as i32)
+    };
+    // The last sphere pixel of the middle row, and two pixels inside it.
+    let edge = (middle.x..SIZE.x)
+        .take_while(|&x| !is_background(&plain.pixel(x, middle.y)))
+        .last()
+        .expect("the sphere covers the middle");
+    let inside = edge - 2;
+    let (plain_middle, plain_edge) = (rgb(&plain, middle.x), rgb(&plain, inside));
+    println!(
+        "middle {plain_middle} -> highlighted {}; rim pixel {plain_edge} -> {}",
+        rgb(&highlighted, middle.x),
+        rgb(&rimmed, inside)
+    );
+    assert!(
+        plain_middle.x < 250,
+        "the lit middle is not below white: {plain_middle}"
+    );
+    let reddening = |c: IVec3| c.x - c.y;
+    let blueing = |c: IVec3| c.z - c.y;
+    assert!(reddening(rgb(&highlighted, middle.x)) > reddening(plain_middle) + 20);
+    assert!(blueing(rgb(&rimmed, inside)) > blueing(plain_edge) + 20);
+    // Each stays where it belongs: no highlight at the rim, no rim in the middle.
+    assert!(reddening(rgb(&highlighted, inside)) <= reddening(plain_edge) + 2);
+    assert!(blueing(rgb(&rimmed, middle.x)) <= blueing(plain_middle) + 2);
+}
