@@ -41,6 +41,7 @@ pub mod headless;
 #[cfg(feature = "inspector")]
 pub mod inspector;
 mod material_ao;
+pub mod memory;
 pub mod outline;
 pub mod prepass;
 mod schedule;
@@ -76,6 +77,7 @@ impl Plugin for NprPlugin {
             return;
         }
         app.add_plugins((
+            memory::MemoryPlugin,
             prepass::PrepassPlugin,
             material_ao::MaterialAoPlugin,
             ao::AoPlugin,

@@ -15,6 +15,8 @@
 
 use std::sync::atomic::AtomicBool;
 
+use crate::memory::{NprTexture, StageTextures, report_shared_textures};
+
 use bevy::{
     image::ToExtents,
     prelude::*,
@@ -40,6 +42,7 @@ pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// in the render world (`toon/mod.rs`), with no asset event in the game's world.
 #[derive(Resource)]
 pub struct MaterialAo {
+    texture: Texture,
     pub(crate) view: TextureView,
     size: UVec2,
     /// Whether the texture holds white (cleared by a camera without material AO),
@@ -70,6 +73,7 @@ impl MaterialAo {
         );
         Self {
             view: texture.create_view(&default()),
+            texture,
             size: UVec2::ONE,
             white: AtomicBool::new(true),
         }
@@ -89,12 +93,20 @@ impl MaterialAo {
         *self = if size == UVec2::ONE {
             Self::white_texel(device, queue)
         } else {
+            let texture = new_texture(device, size);
             Self {
-                view: new_texture(device, size).create_view(&default()),
+                view: texture.create_view(&default()),
+                texture,
                 size,
                 white: AtomicBool::new(false),
             }
         };
+    }
+}
+
+impl StageTextures for MaterialAo {
+    fn textures(&self) -> Vec<NprTexture> {
+        vec![NprTexture::of("npr_material_ao", &self.texture)]
     }
 }
 
@@ -110,6 +122,7 @@ impl Plugin for MaterialAoPlugin {
         if let Some(render_app) = app.get_sub_app_mut(RenderApp) {
             render_app.init_gpu_resource::<MaterialAo>();
         }
+        report_shared_textures::<MaterialAo>(app);
     }
 }
 

@@ -33,6 +33,7 @@ use super::{
     temporal_settings::TemporalAo,
 };
 use crate::fullscreen::{render_target_texture, texture_bind_group};
+use crate::memory::{NprTexture, StageTextures, report_view_textures};
 use crate::prepass::{PrepassKey, StageUniform, view_layout};
 use crate::validation::{Sanitize, WarnedOnce, validate};
 
@@ -86,6 +87,7 @@ impl Plugin for AoResourcesPlugin {
                 ),
             );
         validate::<Ssao>(app);
+        report_view_textures::<AoTextures>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -311,6 +313,25 @@ pub struct AoTextures {
     pub blurred_ao: Option<CachedTexture>,
     /// The raw AO blended with its history, with [`TemporalAo`] only.
     pub temporal_ao: Option<CachedTexture>,
+}
+
+impl StageTextures for AoTextures {
+    fn textures(&self) -> Vec<NprTexture> {
+        let optional = [
+            ("npr_blur_scratch", &self.blur_scratch),
+            ("npr_blurred_ao", &self.blurred_ao),
+            ("npr_temporal_ao", &self.temporal_ao),
+        ];
+        [("npr_gbuffer", &self.gbuffer), ("npr_raw_ao", &self.raw_ao)]
+            .into_iter()
+            .chain(
+                optional
+                    .into_iter()
+                    .filter_map(|(label, t)| Some((label, t.as_ref()?))),
+            )
+            .map(|(label, texture)| NprTexture::of(label, &texture.texture))
+            .collect()
+    }
 }
 
 impl AoTextures {

@@ -30,8 +30,8 @@ use super::resources::{
 };
 use super::settings::Ssao;
 use super::temporal_settings::TemporalAo;
-use crate::fullscreen::cleared_to_white;
-use crate::fullscreen::fullscreen_pipeline;
+use crate::fullscreen::{cleared_to_white, fullscreen_pipeline};
+use crate::memory::{NprTexture, StageTextures, report_view_textures};
 use crate::prepass::PrepassKey;
 use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
@@ -50,6 +50,7 @@ impl Plugin for TemporalPlugin {
         app.register_type::<TemporalAo>()
             .add_plugins(ExtractComponentPlugin::<TemporalAo>::default());
         validate::<TemporalAo>(app);
+        report_view_textures::<AoHistory>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -103,6 +104,7 @@ struct TemporalSettingsUniform {
 
 /// One history texture (the view keeps the texture alive).
 struct HistoryTexture {
+    texture: Texture,
     view: TextureView,
 }
 
@@ -114,6 +116,16 @@ pub struct AoHistory {
     /// This frame's view matrix, last frame's next frame.
     view_from_world: Mat4,
     uniform: UniformBuffer<TemporalSettingsUniform>,
+}
+
+impl StageTextures for AoHistory {
+    fn textures(&self) -> Vec<NprTexture> {
+        let [a, b] = &self.textures;
+        vec![
+            NprTexture::of("npr_ao_history_a", &a.texture),
+            NprTexture::of("npr_ao_history_b", &b.texture),
+        ]
+    }
 }
 
 impl AoHistory {
@@ -130,7 +142,7 @@ impl AoHistory {
                 view_formats: &[],
             });
             let view = texture.create_view(&TextureViewDescriptor::default());
-            HistoryTexture { view }
+            HistoryTexture { texture, view }
         };
         let mut uniform = UniformBuffer::default();
         uniform.set_label(Some("npr_temporal_settings"));

@@ -29,6 +29,7 @@ use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::fullscreen::{
     draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group, texture_layout,
 };
+use crate::memory::{NprTexture, StageTextures, report_view_textures};
 use crate::prepass::{PrepassKey, StageUniform};
 use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
@@ -40,6 +41,7 @@ impl Plugin for OutlineLinesPlugin {
         embedded_asset!(app, "outline.wgsl");
         app.add_plugins(ExtractComponentPlugin::<Outlines>::default());
         validate::<Outlines>(app);
+        report_view_textures::<OutlineTextures>(app);
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;
         };
@@ -161,6 +163,20 @@ pub struct OutlineTextures {
     distance: Option<CachedTexture>,
     /// Only with suggestive contours: their facing texture and flags.
     suggestive: Option<[CachedTexture; 2]>,
+}
+
+impl StageTextures for OutlineTextures {
+    fn textures(&self) -> Vec<NprTexture> {
+        let mut textures = vec![NprTexture::of("npr_outline_edges", &self.edges.texture)];
+        if let Some(distance) = &self.distance {
+            textures.push(NprTexture::of("npr_outline_distance", &distance.texture));
+        }
+        if let Some([facing, flags]) = &self.suggestive {
+            textures.push(NprTexture::of("npr_outline_facing", &facing.texture));
+            textures.push(NprTexture::of("npr_outline_suggestive", &flags.texture));
+        }
+        textures
+    }
 }
 
 fn prepare_outline_resources(

@@ -44,6 +44,7 @@ mod inspector;
 mod lifecycle;
 mod line_width;
 mod material_lines;
+mod memory;
 mod msaa;
 mod outline;
 mod plain;

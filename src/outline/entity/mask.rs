@@ -40,6 +40,7 @@ use bevy::{
 use super::EntityOutlines;
 use super::phase::EntityMask3d;
 use crate::fullscreen::render_target_texture;
+use crate::memory::{CameraTextures, NprTexture, report_camera_textures};
 use crate::schedule::NprSystems;
 
 /// The mask's slot of an `EntityOutline::Hidden` mesh; slot 0 is "no marked mesh", the
@@ -56,6 +57,7 @@ pub(super) struct EntityMaskPlugin;
 impl Plugin for EntityMaskPlugin {
     fn build(&self, app: &mut App) {
         embedded_asset!(app, "mask.wgsl");
+        report_camera_textures::<EntityMaskViews>(app);
         app.add_plugins(SortedRenderPhasePlugin::<EntityMask3d, MeshPipeline>::new(
             RenderDebugFlags::default(),
         ));
@@ -198,6 +200,21 @@ struct MaskSlots {
 /// so a view that stops seeing marked meshes keeps nothing).
 #[derive(Resource, Default)]
 pub(crate) struct EntityMaskViews(pub HashMap<RetainedViewEntity, EntityMaskView>);
+
+impl CameraTextures for EntityMaskViews {
+    fn camera_textures(&self) -> Vec<(Entity, Vec<NprTexture>)> {
+        self.0
+            .iter()
+            .map(|(view, mask)| {
+                let textures = vec![
+                    NprTexture::of("npr_entity_mask", &mask.mask.texture),
+                    NprTexture::of("npr_entity_mask_depth", &mask.depth.texture),
+                ];
+                (view.main_entity.id(), textures)
+            })
+            .collect()
+    }
+}
 
 impl EntityMaskViews {
     /// Whether `view` draws an `EntityOutline::Hidden` mesh into its mask this frame.

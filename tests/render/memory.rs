@@ -1,0 +1,137 @@
+//! What `NprMemory` reports of a camera's textures, against what each stage's
+//! documentation says it allocates (written here by hand: formats from the stages'
+//! docs, sizes from the target), and that removing the components frees them.
+
+use bevy::prelude::*;
+use bevy_npr_ssao::{
+    headless::HeadlessRenderer,
+    memory::{MemoryReport, NprMemory, NprTexture},
+    prelude::*,
+};
+
+use crate::common::*;
+
+const SIZE: UVec2 = UVec2::new(96, 64);
+/// The AO textures' size at half resolution.
+const HALF: UVec2 = UVec2::new(48, 32);
+
+/// (label, bytes per texel, size) of a texture the docs promise.
+type Expected = (&'static str, u64, UVec2);
+
+fn texels(size: UVec2) -> u64 {
+    u64::from(size.x) * u64::from(size.y)
+}
+
+/// The reported textures as (label, bytes per texel, size), sorted by label.
+fn described(textures: &[NprTexture]) -> Vec<Expected> {
+    let mut out: Vec<Expected> = textures
+        .iter()
+        .map(|t| {
+            assert_eq!(t.mip_levels, 1, "{}", t.label);
+            (t.label, t.bytes() / texels(t.size), t.size)
+        })
+        .collect();
+    out.sort_by_key(|e| e.0);
+    out
+}
+
+fn sorted(mut expected: Vec<Expected>) -> Vec<Expected> {
+    expected.sort_by_key(|e| e.0);
+    expected
+}
+
+/// The camera's report once the frame settles, with `components` on it.
+fn report(components: impl Bundle) -> (MemoryReport, Entity) {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    let mut camera = None;
+    spawn_view(
+        &mut renderer,
+        true,
+        View::new(Vec3::new(2.0, 1.6, 2.4), Vec3::new(0.0, 0.3, 0.0)),
+        |world| spawn_box_on_plane(world, 1.0, true),
+        |entity| {
+            entity.insert(components);
+            camera = Some(entity.id());
+        },
+    );
+    renderer.render().expect("renders");
+    let memory = renderer.app_mut().world().resource::<NprMemory>().clone();
+    (memory.report(), camera.unwrap())
+}
+
+/// `Ssao::high()`: at half resolution the G-buffer (`Rg32Uint`, 8 bytes) and the raw
+/// and box-blurred AO (`R8Unorm`); `TemporalAo` adds the accumulated AO (`R8Unorm`) and
+/// two `Rgba32Uint` histories at the AO's size; `Outlines::default()` the edge flags
+/// (`Rgba8Unorm`) at the target's size (its lines are narrow enough for the direct
+/// pass: no distance texture). Nothing is shared while no camera applies its AO in
+/// toon materials (one white texel).
+#[test]
+fn reported_textures_are_the_documented_ones() {
+    let ao = vec![
+        ("npr_gbuffer", 8, HALF),
+        ("npr_raw_ao", 1, HALF),
+        ("npr_blurred_ao", 1, HALF),
+    ];
+    let (high, camera) = report(Ssao::high());
+    assert_eq!(described(&high.cameras[&camera]), sorted(ao.clone()));
+    assert_eq!(
+        high.camera_bytes(camera),
+        8 * texels(HALF) + 2 * texels(HALF)
+    );
+    assert_eq!(high.shared_bytes(), 4, "the material AO's white texel");
+
+    let (all, camera) = report((Ssao::high(), TemporalAo::default(), Outlines::default()));
+    let mut everything = ao;
+    everything.extend([
+        ("npr_temporal_ao", 1, HALF),
+        ("npr_ao_history_a", 16, HALF),
+        ("npr_ao_history_b", 16, HALF),
+        ("npr_outline_edges", 4, SIZE),
+    ]);
+    assert_eq!(described(&all.cameras[&camera]), sorted(everything));
+    let per_pixel = all.camera_bytes(camera) as f64 / texels(SIZE) as f64;
+    println!("high() + TemporalAo + Outlines::default(): {per_pixel:.2} bytes a pixel");
+
+    // A camera whose toon materials apply its AO: the shared texture at its size.
+    let (ambient, _) = report(Ssao {
+        apply: AoApply::AmbientOnly,
+        ..Ssao::high()
+    });
+    assert_eq!(described(&ambient.shared), [("npr_material_ao", 4, SIZE)]);
+}
+
+/// Removing the components frees their textures: the camera reports none, and the
+/// render world's view keeps none of the stages' texture components.
+#[test]
+fn removed_components_leave_no_textures() {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    let mut camera = None;
+    spawn_view(
+        &mut renderer,
+        true,
+        View::new(Vec3::new(2.0, 1.6, 2.4), Vec3::new(0.0, 0.3, 0.0)),
+        |world| spawn_box_on_plane(world, 1.0, true),
+        |entity| {
+            entity.insert((Ssao::high(), TemporalAo::default(), Outlines::default()));
+            camera = Some(entity.id());
+        },
+    );
+    let camera = camera.unwrap();
+    renderer.render().expect("renders");
+    let bytes = |renderer: &mut HeadlessRenderer| {
+        let memory = renderer.app_mut().world().resource::<NprMemory>().clone();
+        memory.report().camera_bytes(camera)
+    };
+    assert!(bytes(&mut renderer) > 0);
+    renderer
+        .app_mut()
+        .world_mut()
+        .entity_mut(camera)
+        .remove::<(Ssao, TemporalAo, Outlines)>();
+    for _ in 0..2 {
+        renderer.update().expect("updates");
+    }
+    assert_eq!(bytes(&mut renderer), 0, "textures left after removal");
+}
