@@ -4,7 +4,7 @@
 use bevy::prelude::*;
 use bevy_egui::egui;
 
-use super::{color_button, optional};
+use super::{color_button, optional, optional_with};
 use crate::prelude::*;
 
 /// Every `ToonMaterial`'s shading; an asset is written only when the panel changed it
@@ -35,10 +35,12 @@ pub(super) fn toon_materials(
                     )
                     .text("band smoothness"),
                 );
-                optional(
+                // Turned on at 8 levels: 0 (`u32`'s default) is out of range.
+                optional_with(
                     ui,
                     "texture L* levels",
                     &mut toon.texture_levels,
+                    || 8,
                     |ui, levels| {
                         ui.add(egui::Slider::new(
                             levels,

@@ -428,11 +428,23 @@ pub(super) fn optional<T: Default>(
     setting: &mut Option<T>,
     edit: impl FnOnce(&mut egui::Ui, &mut T),
 ) {
+    optional_with(ui, label, setting, T::default, edit);
+}
+
+/// [`optional`] for a setting whose type's default is not a valid value of it (a count
+/// of 0): turned on at `make()`.
+pub(super) fn optional_with<T>(
+    ui: &mut egui::Ui,
+    label: &str,
+    setting: &mut Option<T>,
+    make: impl FnOnce() -> T,
+    edit: impl FnOnce(&mut egui::Ui, &mut T),
+) {
     let mut on = setting.is_some();
     ui.checkbox(&mut on, label);
     match (on, setting.as_mut()) {
         (true, Some(value)) => edit(ui, value),
-        (true, None) => *setting = Some(T::default()),
+        (true, None) => *setting = Some(make()),
         (false, _) => *setting = None,
     }
 }
