@@ -2,16 +2,7 @@
 // texture: linear view depth as the bits of a float, the world normal in two 16-bit
 // numbers (octahedral).
 #import bevy_npr_ssao::prepass::{linear_depth_from_device, prepass_depth, world_normal}
-#import bevy_npr_ssao::ao::prepass_texel
-
-// A unit vector as a point of the octahedron |x| + |y| + |z| = 1 unfolded onto
-// [-1, 1]^2 (the lower half folded over the diagonals): two numbers, and with 16 bits
-// each the worst angle lost is about 0.003 degrees.
-fn octahedral_encode(n: vec3<f32>) -> vec2<f32> {
-    let e = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
-    let folded = (1.0 - abs(e.yx)) * select(vec2(-1.0), vec2(1.0), e >= vec2(0.0));
-    return select(e, folded, n.z < 0.0);
-}
+#import bevy_npr_ssao::ao::{prepass_texel, octahedral_encode}
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {

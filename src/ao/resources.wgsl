@@ -38,7 +38,16 @@ fn noise_at(pixel: vec2<i32>) -> vec4<f32> {
 // (`GBUFFER_FORMAT` in `resources.rs` says why).
 @group(1) @binding(0) var gbuffer: texture_2d<u32>;
 
-// Inverse of `octahedral_encode` in `gbuffer.wgsl`: a unit vector from a point of the
+// A unit vector as a point of the octahedron |x| + |y| + |z| = 1 unfolded onto
+// [-1, 1]^2 (the lower half folded over the diagonals): two numbers, and with 16 bits
+// each the worst angle lost is about 0.003 degrees.
+fn octahedral_encode(n: vec3<f32>) -> vec2<f32> {
+    let e = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    let folded = (1.0 - abs(e.yx)) * select(vec2(-1.0), vec2(1.0), e >= vec2(0.0));
+    return select(e, folded, n.z < 0.0);
+}
+
+// Inverse of `octahedral_encode`: a unit vector from a point of the
 // octahedron unfolded onto [-1, 1]^2.
 fn octahedral_decode(e: vec2<f32>) -> vec3<f32> {
     var n = vec3(e, 1.0 - abs(e.x) - abs(e.y));

@@ -36,11 +36,11 @@ use crate::prepass::PrepassKey;
 use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
 
-/// The history: AO, linear depth and a packed normal (as bits), and the frames
-/// averaged. 32-bit integers, so WebGL2 renders into it without extensions and the
-/// AO keeps full precision across many blends (8 bits would stop converging 5/255
-/// short of the mean).
-const HISTORY_FORMAT: TextureFormat = TextureFormat::Rgba32Uint;
+/// The history: the AO (16-bit unorm: 8 bits would stop converging 5/255 short of the
+/// mean), the frames averaged, linear depth and an octahedral normal, packed into 64
+/// bits (`temporal.wgsl` says how). Integers, so WebGL2 renders into it without
+/// extensions; 8 bytes a texel (it was an `Rgba32Uint` of four 32-bit values, 16).
+const HISTORY_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
 pub(crate) struct TemporalPlugin;
 

@@ -1,8 +1,10 @@
 // Temporal accumulation (`TemporalAo`): this frame's raw AO blended into last frame's,
-// reprojected with Bevy's motion vectors. Writes the new history (AO, depth, normal,
-// frame count, as bits) and the accumulated AO the blur reads.
+// reprojected with Bevy's motion vectors. Writes the new history (AO, frame count,
+// depth and normal, packed into 64 bits) and the accumulated AO the blur reads.
 #import bevy_npr_ssao::prepass::{view, is_sky}
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, prepass_texel, ao_view_position}
+#import bevy_npr_ssao::ao::{
+    ao, gbuffer_texel, prepass_texel, ao_view_position, octahedral_encode, octahedral_decode,
+}
 
 struct TemporalSettings {
     previous_view_from_world: mat4x4<f32>,
@@ -31,24 +33,51 @@ const MIN_NORMAL_COS: f32 = 0.9;
 const CLAMP_MARGIN: f32 = 0.05;
 
 struct Output {
-    @location(0) history: vec4<u32>,
+    @location(0) history: vec2<u32>,
     @location(1) accumulated: vec4<f32>,
 }
 
-// A unit normal in 30 bits, 10 per component (GLSL ES 3.0 has no packSnorm4x8).
-fn pack_normal(n: vec3<f32>) -> u32 {
-    let q = vec3<u32>(round(clamp(n * 0.5 + 0.5, vec3(0.0), vec3(1.0)) * 1023.0));
-    return q.x | (q.y << 10u) | (q.z << 20u);
+// The history in 64 bits (`HISTORY_FORMAT`, `Rg32Uint`):
+// x: the AO as a 16-bit unorm (65,535 steps: a blend of 1/64 still moves it), the
+//    frames averaged (7 bits, up to `TemporalAo::MAX_FRAMES` = 64), and the normal's
+//    octahedral u in 9 bits;
+// y: the linear depth as f32 bits, its 9 lowest mantissa bits replaced by the normal's
+//    octahedral v: 14 mantissa bits kept, a relative error under 2^-14 (6e-5), below
+//    the least depth tolerance (1e-4). 9 bits of an octahedral coordinate place a
+//    normal within about half a degree; surfaces 25 degrees apart are told apart.
+struct History {
+    // Not `ao`: naga_oil would take it for the imported `ao` uniform.
+    visibility: f32,
+    frames: f32,
+    depth: f32,
+    normal: vec3<f32>,
 }
 
-fn unpack_normal(bits: u32) -> vec3<f32> {
-    let q = vec3<u32>(bits & 1023u, (bits >> 10u) & 1023u, (bits >> 20u) & 1023u);
-    return vec3<f32>(q) / 1023.0 * 2.0 - 1.0;
+const LOW_9: u32 = 511u;
+
+fn pack_history(visibility: f32, frames: f32, depth: f32, normal: vec3<f32>) -> vec2<u32> {
+    let e = vec2<u32>(round((octahedral_encode(normal) * 0.5 + 0.5) * f32(LOW_9)));
+    let ao_bits = u32(round(clamp(visibility, 0.0, 1.0) * 65535.0));
+    let frame_bits = min(u32(frames), 127u);
+    return vec2(
+        ao_bits | (frame_bits << 16u) | (e.x << 23u),
+        (bitcast<u32>(depth) & ~LOW_9) | e.y,
+    );
+}
+
+fn unpack_history(bits: vec2<u32>) -> History {
+    let e = vec2<f32>(vec2(bits.x >> 23u, bits.y & LOW_9)) / f32(LOW_9) * 2.0 - 1.0;
+    return History(
+        f32(bits.x & 65535u) / 65535.0,
+        f32((bits.x >> 16u) & 127u),
+        bitcast<f32>(bits.y & ~LOW_9),
+        octahedral_decode(e),
+    );
 }
 
 fn output(value: f32, texel: vec4<f32>, frames: f32) -> Output {
     var out: Output;
-    out.history = vec4(bitcast<u32>(value), bitcast<u32>(texel.w), pack_normal(texel.xyz), bitcast<u32>(frames));
+    out.history = pack_history(value, frames, texel.w, texel.xyz);
     out.accumulated = vec4(value);
     return out;
 }
@@ -77,19 +106,18 @@ fn fragment(@builtin(position) position: vec4<f32>) -> Output {
     if temporal.history_valid < 0.5 || any(previous_uv < vec2(0.0)) || any(previous_uv >= vec2(1.0)) {
         return output(current, texel, 1.0);
     }
-    let previous = textureLoad(history, vec2<i32>(floor(previous_uv * ao.ao_size)), 0);
-    let history_ao = bitcast<f32>(previous.x);
-    let history_depth = bitcast<f32>(previous.y);
-    let history_frames = bitcast<f32>(previous.w);
+    let previous = unpack_history(textureLoad(history, vec2<i32>(floor(previous_uv * ao.ao_size)), 0).xy);
+    let history_ao = previous.visibility;
+    let history_depth = previous.depth;
+    let history_frames = previous.frames;
     // Where this surface point lay in last frame's view (still geometry; a moving
     // object's point moved with it, which the tolerance covers at walking speeds).
     let here = ao_view_position(pixel, texel.w);
     let world = view.world_from_view * vec4(here, 1.0);
     let expected_depth = -(temporal.previous_view_from_world * world).z;
     let same_depth = abs(history_depth - expected_depth) <= temporal.depth_tolerance * expected_depth;
-    let same_normal = dot(unpack_normal(previous.z), texel.xyz) >= MIN_NORMAL_COS;
-    // `history_ao == history_ao` is false for NaN, which never enters the history.
-    let usable = same_depth && same_normal && history_ao == history_ao && history_frames >= 1.0;
+    let same_normal = dot(previous.normal, texel.xyz) >= MIN_NORMAL_COS;
+    let usable = same_depth && same_normal && history_frames >= 1.0;
     if !usable {
         return output(current, texel, 1.0);
     }

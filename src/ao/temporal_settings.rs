@@ -19,10 +19,10 @@ use crate::validation::{Fixes, Sanitize};
 /// over 8 frames reach what 64 samples give in one.
 ///
 /// # Cost
-/// One fullscreen pass of 10 reads per AO pixel, Bevy's motion-vector prepass, and two
-/// history textures of 16 bytes per AO pixel (a 1920x1080 camera at full resolution:
-/// 2 x 16 x 2,073,600 bytes, 63 MiB; at half resolution 16 MiB). Cameras without it
-/// pay nothing.
+/// One fullscreen pass of 10 reads per AO pixel, Bevy's motion-vector prepass, two
+/// history textures of 8 bytes per AO pixel (a 1920x1080 camera at full resolution:
+/// 2 x 8 x 2,073,600 bytes, 32 MiB; at half resolution 8 MiB) and the accumulated AO
+/// (one byte per AO pixel). Cameras without it pay nothing.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, Clone, PartialEq)]
 #[require(Ssao, MotionVectorPrepass)]

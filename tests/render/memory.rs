@@ -62,7 +62,7 @@ fn report(components: impl Bundle) -> (MemoryReport, Entity) {
 
 /// `Ssao::high()`: at half resolution the G-buffer (`Rg32Uint`, 8 bytes) and the raw
 /// and box-blurred AO (`R8Unorm`); `TemporalAo` adds the accumulated AO (`R8Unorm`) and
-/// two `Rgba32Uint` histories at the AO's size; `Outlines::default()` the edge flags
+/// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags
 /// (`Rgba8Unorm`) at the target's size (its lines are narrow enough for the direct
 /// pass: no distance texture). Nothing is shared while no camera applies its AO in
 /// toon materials (one white texel).
@@ -85,8 +85,8 @@ fn reported_textures_are_the_documented_ones() {
     let mut everything = ao;
     everything.extend([
         ("npr_temporal_ao", 1, HALF),
-        ("npr_ao_history_a", 16, HALF),
-        ("npr_ao_history_b", 16, HALF),
+        ("npr_ao_history_a", 8, HALF),
+        ("npr_ao_history_b", 8, HALF),
         ("npr_outline_edges", 4, SIZE),
     ]);
     assert_eq!(described(&all.cameras[&camera]), sorted(everything));
