@@ -5,7 +5,7 @@
 //! multiplied into the lit colour (`composite.rs`), or drawn for toon materials to
 //! apply themselves (`apply.rs`). `resources.rs` holds what the passes share per view,
 //! `settings.rs` and `temporal_settings.rs` the public settings, `debug.rs` what the
-//! debug view shows of the chain.
+//! debug view shows of the chain, `warnings.rs` what settings make the AO 1 everywhere.
 
 mod apply;
 mod blur;
@@ -19,6 +19,7 @@ mod settings;
 mod ssao;
 mod temporal;
 mod temporal_settings;
+mod warnings;
 
 pub use settings::{AoApply, AoBlur, AoMethod, AoResolution, Ssao};
 pub use temporal_settings::TemporalAo;
@@ -56,6 +57,7 @@ impl Plugin for AoPlugin {
             composite::CompositePlugin,
             apply::MaterialAoPassPlugin,
             debug::AoDebugPlugin,
+            warnings::AoWarningsPlugin,
         ));
     }
 }

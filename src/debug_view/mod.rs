@@ -11,7 +11,7 @@
 use bevy::{
     asset::{embedded_asset, load_embedded_asset},
     core_pipeline::{FullscreenShader, prepass::ViewPrepassTextures, schedule::Core3d},
-    ecs::{component::ComponentId, query::QueryItem},
+    ecs::{component::ComponentId, query::QueryItem, system::SystemParam},
     pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionResources},
     prelude::*,
     render::{
@@ -110,27 +110,53 @@ pub(crate) fn is_float_target(format: TextureFormat) -> bool {
 }
 
 /// Group 0 of a debug view that needs only the view and its prepass: its layout.
-pub(crate) fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
+fn plain_view_layout(key: PrepassKey) -> BindGroupLayoutDescriptor {
     view_layout("npr_debug_view_layout", None, key)
 }
 
-/// Group 0 of [`plain_view_layout`] for a view.
-pub(crate) fn plain_view_bind_group(
-    render_device: &RenderDevice,
-    pipeline_cache: &PipelineCache,
-    view_uniforms: &ViewUniforms,
-    prepass: &ViewPrepassTextures,
-    msaa: Option<&Msaa>,
-) -> Option<BindGroup> {
-    view_bind_group(
-        "npr_debug_view_bind_group",
-        render_device,
-        pipeline_cache,
-        &plain_view_layout(PrepassKey::of(msaa)),
-        view_uniforms,
-        prepass,
-        None,
-    )
+/// What a debug source of one texture over the plain view (group 0 the view and its
+/// prepass, group 1 a [`texture_layout`] group) is made with.
+#[derive(SystemParam)]
+pub(crate) struct TextureSources<'w> {
+    render_device: Res<'w, RenderDevice>,
+    pipeline_cache: Res<'w, PipelineCache>,
+    view_uniforms: Res<'w, ViewUniforms>,
+}
+
+impl TextureSources<'_> {
+    /// A [`texture_layout`] group of `texture`.
+    pub fn texture_group(&self, label: &'static str, texture: &TextureView) -> BindGroup {
+        texture_bind_group(&self.render_device, &self.pipeline_cache, label, texture)
+    }
+
+    /// The source drawing `view` with `shader` from `texture` (a [`texture_layout`]
+    /// group); `None` while the view's uniforms or prepass are not ready.
+    pub fn source(
+        &self,
+        view: NprDebugView,
+        shader: Handle<Shader>,
+        texture: BindGroup,
+        prepass: &ViewPrepassTextures,
+        msaa: Option<&Msaa>,
+    ) -> Option<DebugSource> {
+        let layout = plain_view_layout(PrepassKey::of(msaa));
+        let view_group = view_bind_group(
+            "npr_debug_view_bind_group",
+            &self.render_device,
+            &self.pipeline_cache,
+            &layout,
+            &self.view_uniforms,
+            prepass,
+            None,
+        )?;
+        Some(DebugSource {
+            view,
+            shader,
+            defs: vec![],
+            layouts: vec![layout, texture_layout()],
+            groups: vec![view_group, texture],
+        })
+    }
 }
 
 pub(crate) struct DebugViewPlugin;
@@ -256,9 +282,7 @@ fn forget_debug_sources(mut commands: Commands, views: Query<Entity, With<DebugS
 /// Bevy's SSAO texture on a view with `BevySsao`.
 fn bevy_ssao_debug_source(
     mut commands: Commands,
-    render_device: Res<RenderDevice>,
-    pipeline_cache: Res<PipelineCache>,
-    view_uniforms: Res<ViewUniforms>,
+    sources: TextureSources,
     views: Query<(
         Entity,
         &NprDebugView,
@@ -272,30 +296,16 @@ fn bevy_ssao_debug_source(
         if *view != NprDebugView::BevySsao {
             continue;
         }
-        let Some(view_group) = plain_view_bind_group(
-            &render_device,
-            &pipeline_cache,
-            &view_uniforms,
-            prepass,
-            msaa,
-        ) else {
-            continue;
-        };
-        let texture = texture_bind_group(
-            &render_device,
-            &pipeline_cache,
+        let texture = sources.texture_group(
             "npr_bevy_ssao_bind_group",
             &bevy_ssao
                 .screen_space_ambient_occlusion_texture
                 .default_view,
         );
-        commands.entity(entity).insert(DebugSource {
-            view: NprDebugView::BevySsao,
-            shader: load_embedded_asset!(asset_server.as_ref(), "bevy_ssao.wgsl"),
-            defs: vec![],
-            layouts: vec![plain_view_layout(PrepassKey::of(msaa)), texture_layout()],
-            groups: vec![view_group, texture],
-        });
+        let shader = load_embedded_asset!(asset_server.as_ref(), "bevy_ssao.wgsl");
+        if let Some(source) = sources.source(*view, shader, texture, prepass, msaa) {
+            commands.entity(entity).insert(source);
+        }
     }
 }
 

@@ -5,22 +5,12 @@ use bevy::{
     asset::{embedded_asset, load_embedded_asset},
     core_pipeline::prepass::ViewPrepassTextures,
     prelude::*,
-    render::{
-        Render, RenderApp, RenderSystems,
-        render_resource::PipelineCache,
-        renderer::RenderDevice,
-        view::{Msaa, ViewUniforms},
-    },
+    render::{Render, RenderApp, RenderSystems, view::Msaa},
 };
 
 use super::lines::{OutlineBindGroups, OutlineBindGroupsPrepared};
 use super::settings::Outlines;
-use crate::debug_view::{
-    DebugSource, DebugSources, NprDebugView, plain_view_bind_group, plain_view_layout,
-    serve_debug_views,
-};
-use crate::fullscreen::texture_layout;
-use crate::prepass::PrepassKey;
+use crate::debug_view::{DebugSources, NprDebugView, TextureSources, serve_debug_views};
 
 pub(crate) struct OutlineDebugPlugin;
 
@@ -43,9 +33,7 @@ impl Plugin for OutlineDebugPlugin {
 /// The edge flags of a view showing `Edges`: group 0 the plain view, then the flags.
 fn edges_debug_source(
     mut commands: Commands,
-    render_device: Res<RenderDevice>,
-    pipeline_cache: Res<PipelineCache>,
-    view_uniforms: Res<ViewUniforms>,
+    sources: TextureSources,
     views: Query<(
         Entity,
         &NprDebugView,
@@ -59,21 +47,10 @@ fn edges_debug_source(
         if *view != NprDebugView::Edges {
             continue;
         }
-        let Some(view_group) = plain_view_bind_group(
-            &render_device,
-            &pipeline_cache,
-            &view_uniforms,
-            prepass,
-            msaa,
-        ) else {
-            continue;
-        };
-        commands.entity(entity).insert(DebugSource {
-            view: NprDebugView::Edges,
-            shader: load_embedded_asset!(asset_server.as_ref(), "debug.wgsl"),
-            defs: vec![],
-            layouts: vec![plain_view_layout(PrepassKey::of(msaa)), texture_layout()],
-            groups: vec![view_group, bind_groups.edges.clone()],
-        });
+        let shader = load_embedded_asset!(asset_server.as_ref(), "debug.wgsl");
+        let edges = bind_groups.edges.clone();
+        if let Some(source) = sources.source(*view, shader, edges, prepass, msaa) {
+            commands.entity(entity).insert(source);
+        }
     }
 }

@@ -40,9 +40,8 @@ fn sorted(mut expected: Vec<Expected>) -> Vec<Expected> {
     expected
 }
 
-/// The camera's report once the frame settles, with `components` on it.
-fn report(components: impl Bundle) -> (MemoryReport, Entity) {
-    let _gpu = gpu_lock();
+/// The box on its floor and a camera with `components`, rendered until it settles.
+fn settled_camera(components: impl Bundle) -> (HeadlessRenderer, Entity) {
     let mut renderer = renderer(SIZE);
     let mut camera = None;
     spawn_view(
@@ -56,8 +55,19 @@ fn report(components: impl Bundle) -> (MemoryReport, Entity) {
         },
     );
     renderer.render().expect("renders");
-    let memory = renderer.app_mut().world().resource::<NprMemory>().clone();
-    (memory.report(), camera.unwrap())
+    (renderer, camera.unwrap())
+}
+
+/// The last frame's report.
+fn report_of(renderer: &mut HeadlessRenderer) -> MemoryReport {
+    renderer.app_mut().world().resource::<NprMemory>().report()
+}
+
+/// The camera's report once the frame settles, with `components` on it.
+fn report(components: impl Bundle) -> (MemoryReport, Entity) {
+    let _gpu = gpu_lock();
+    let (mut renderer, camera) = settled_camera(components);
+    (report_of(&mut renderer), camera)
 }
 
 /// `Ssao::high()`: at half resolution the G-buffer (`Rg32Uint`, 8 bytes) and the raw
@@ -101,30 +111,14 @@ fn reported_textures_are_the_documented_ones() {
     assert_eq!(described(&ambient.shared), [("npr_material_ao", 4, SIZE)]);
 }
 
-/// Removing the components frees their textures: the camera reports none, and the
-/// render world's view keeps none of the stages' texture components.
+/// Removing the components frees their textures: the camera reports none (that the
+/// view keeps none of the stages' components is `lifecycle.rs`'s test).
 #[test]
 fn removed_components_leave_no_textures() {
     let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    let mut camera = None;
-    spawn_view(
-        &mut renderer,
-        true,
-        View::new(Vec3::new(2.0, 1.6, 2.4), Vec3::new(0.0, 0.3, 0.0)),
-        |world| spawn_box_on_plane(world, 1.0, true),
-        |entity| {
-            entity.insert((Ssao::high(), TemporalAo::default(), Outlines::default()));
-            camera = Some(entity.id());
-        },
-    );
-    let camera = camera.unwrap();
-    renderer.render().expect("renders");
-    let bytes = |renderer: &mut HeadlessRenderer| {
-        let memory = renderer.app_mut().world().resource::<NprMemory>().clone();
-        memory.report().camera_bytes(camera)
-    };
-    assert!(bytes(&mut renderer) > 0);
+    let (mut renderer, camera) =
+        settled_camera((Ssao::high(), TemporalAo::default(), Outlines::default()));
+    assert!(report_of(&mut renderer).camera_bytes(camera) > 0);
     renderer
         .app_mut()
         .world_mut()
@@ -133,5 +127,9 @@ fn removed_components_leave_no_textures() {
     for _ in 0..2 {
         renderer.update().expect("updates");
     }
-    assert_eq!(bytes(&mut renderer), 0, "textures left after removal");
+    assert_eq!(
+        report_of(&mut renderer).camera_bytes(camera),
+        0,
+        "textures left after removal"
+    );
 }
