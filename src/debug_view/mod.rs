@@ -211,11 +211,11 @@ impl ExtractComponent for NprDebugView {
 }
 
 fn warn_debug_view_without_source(
-    cameras: Query<(Entity, Ref<NprDebugView>, EntityRef)>,
+    cameras: Query<(Entity, &NprDebugView, EntityRef), Changed<NprDebugView>>,
     servers: Res<DebugViewServers>,
 ) {
     for (entity, view, components) in &cameras {
-        if !view.is_changed() || *view == NprDebugView::Off {
+        if *view == NprDebugView::Off {
             continue;
         }
         let servers: Vec<_> = servers.0.iter().filter(|(v, ..)| *v == *view).collect();
