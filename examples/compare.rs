@@ -49,7 +49,7 @@ fn main() {
 }
 
 fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
-    statue_scene::spawn_statue(world, args.standard_material);
+    statue_scene::spawn_statue(world, args.standard_material, statue_scene::KNOT_SEGMENTS);
     for quadrant in 0..4u32 {
         let mut camera = world.spawn((
             Camera3d::default(),

@@ -155,7 +155,7 @@ fn main() {
 struct Orbit;
 
 fn build_scene(world: &mut World, args: &Args, target: CameraTarget) {
-    statue_scene::spawn_statue(world, args.standard_material);
+    statue_scene::spawn_statue(world, args.standard_material, statue_scene::KNOT_SEGMENTS);
     restyle(world, args);
     let camera = || {
         (

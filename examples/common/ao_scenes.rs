@@ -5,7 +5,7 @@
 
 use bevy::{camera::RenderTarget, prelude::*, render::view::Msaa};
 
-use super::statue_scene::spawn_statue;
+use super::statue_scene::{KNOT_SEGMENTS, spawn_statue};
 
 /// One test scene: what to spawn and where the camera looks from.
 #[derive(Clone, Copy)]
@@ -45,7 +45,7 @@ impl AoScene {
 pub const SCENES: [AoScene; 6] = [
     AoScene {
         name: "statue",
-        spawn: |world| spawn_statue(world, true),
+        spawn: |world| spawn_statue(world, true, KNOT_SEGMENTS),
         eye: Vec3::new(5.5, 4.5, 7.5),
         look_at: Vec3::new(0.0, 1.6, 0.0),
     },

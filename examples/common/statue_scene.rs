@@ -11,12 +11,17 @@ use bevy_npr_ssao::prelude::*;
 /// The statue's colour (the floor's differs).
 pub const STONE: Color = Color::srgb(0.85, 0.82, 0.75);
 
-/// The statue on its floor, and the sun; cameras are up to the example.
-pub fn spawn_statue(world: &mut World, standard_material: bool) {
+/// The statue's torus knot: rings of 24 sides (48 triangles a ring) along its length.
+pub const KNOT_SEGMENTS: u32 = 256;
+
+/// The statue on its floor, and the sun; cameras are up to the example. The knot has
+/// `knot_segments` rings: [`KNOT_SEGMENTS`] for the statue, more for a heavier model
+/// of the same shape.
+pub fn spawn_statue(world: &mut World, standard_material: bool, knot_segments: u32) {
     let mut meshes = world.resource_mut::<Assets<Mesh>>();
     let floor = meshes.add(Plane3d::default().mesh().size(30.0, 30.0));
     let step = meshes.add(Cuboid::new(1.0, 1.0, 1.0));
-    let knot = meshes.add(torus_knot(2, 3, 0.9, 0.28, 256, 24));
+    let knot = meshes.add(torus_knot(2, 3, 0.9, 0.28, knot_segments, 24));
     let sphere = meshes.add(Sphere::new(1.0).mesh().ico(4).unwrap());
     let bumpy = meshes.add(displaced_sphere(1.0, 5));
     let stone = Surface::new(world, STONE, standard_material);
