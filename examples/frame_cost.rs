@@ -255,7 +255,12 @@ fn main() {
                 times[index].push(time_frame(&mut apps[index]));
             }
         }
-        println!("\n### {side}x{side}: {triangle_count} triangles, {rounds} rounds\n");
+        println!(
+            "\n### {side}x{side}: {triangle_count} triangles (a knot of {} rings; the \
+             statue's has {}), {rounds} rounds\n",
+            args.knot_segments,
+            statue_scene::KNOT_SEGMENTS
+        );
         println!(
             "| configuration | frame ms (median) | / Bevy (median of rounds) | quartiles | \
              GPU ms by pass | rest of the frame (shadow maps, CPU) |"

@@ -26,6 +26,7 @@ use super::pipeline::{
     draws_directly, facing_layout, outline_view_layout,
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
+use crate::debug_view::NprDebugView;
 use crate::fullscreen::{
     draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group, texture_layout,
 };
@@ -64,9 +65,11 @@ impl Plugin for OutlineLinesPlugin {
     }
 }
 
-/// The validated settings of one view in GPU form.
+/// The validated settings of one view in GPU form, and whether its ridges and valleys
+/// are found as one crease class ([`Outlines::creases_alike`], and no
+/// `NprDebugView::Edges`, which shows the classes apart).
 #[derive(Component, Clone, Copy)]
-pub struct ExtractedOutlines(OutlineSettingsUniform);
+pub struct ExtractedOutlines(OutlineSettingsUniform, bool);
 
 // The render-world components below are `pub` because `SyncComponent::Target` names
 // them, but this module is private to the crate: they are not part of the API.
@@ -82,18 +85,24 @@ impl SyncComponent for Outlines {
 }
 
 impl ExtractComponent for Outlines {
-    type QueryData = (&'static Outlines, &'static Camera);
+    type QueryData = (
+        &'static Outlines,
+        &'static Camera,
+        Option<&'static NprDebugView>,
+    );
     type QueryFilter = ();
     type Out = ExtractedOutlines;
 
     fn extract_component(
-        (outlines, camera): QueryItem<'_, '_, Self::QueryData>,
+        (outlines, camera, debug_view): QueryItem<'_, '_, Self::QueryData>,
     ) -> Option<ExtractedOutlines> {
         let scale_factor = camera.target_scaling_factor().unwrap_or(1.0);
-        Some(ExtractedOutlines(OutlineSettingsUniform::new(
-            &outlines.sanitized().0,
-            scale_factor,
-        )))
+        let outlines = outlines.sanitized().0;
+        let shows_classes = debug_view == Some(&NprDebugView::Edges);
+        Some(ExtractedOutlines(
+            OutlineSettingsUniform::new(&outlines, scale_factor),
+            outlines.creases_alike() && !shows_classes,
+        ))
     }
 }
 
@@ -129,7 +138,10 @@ fn prepare_outline_pipelines(
         let direct = draws_directly(&outlines.0);
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
-            edges: specialize(OutlinePass::Edges { entity_mask }),
+            edges: specialize(OutlinePass::Edges {
+                entity_mask,
+                merged_creases: outlines.1,
+            }),
             distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
             lines: specialize(OutlinePass::Lines {
                 format: target.main_texture_format(),

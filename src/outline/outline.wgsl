@@ -3,7 +3,7 @@
 // straight from the flags.
 #import bevy_npr_ssao::prepass::{
     view, is_sky, linear_depth_from_device, view_position, view_step, ndc_of_pixel, prepass_depth,
-    world_normal, view_normal, outline_mark,
+    world_normal, view_normal, prepass_normal_texel, normal_of_texel, mark_of_texel,
 }
 
 // Mirrors `OutlineSettingsUniform` in `settings.rs`.
@@ -113,37 +113,43 @@ fn crease(
         return vec3(0.0);
     }
     let other = local + axis;
-    let other_mark = line_mark(other, other_tap.x);
+    let other_texel = prepass_normal_texel(vec2<i32>(view.viewport.xy) + other);
+    let other_mark = line_mark(other, other_tap.x, other_texel);
     if other_mark == #{MARK_HIDDEN}u {
         return vec3(0.0);
     }
-    let other_normal = world_normal(vec2<i32>(view.viewport.xy) + other);
+    let other_normal = normal_of_texel(other_texel);
     let cosine = dot(normal, other_normal);
     let sharp = vec2(settings.line_widths.y > 0.0, settings.line_widths.z > 0.0)
         & (vec2(cosine) < settings.edge_thresholds.yz);
     if !any(sharp) || abs(farther_jump(other_tap, centre, tap(other + axis))) > jump_limit {
         return vec3(0.0);
     }
+#ifdef MERGED_CREASES
+    // Ridges and valleys are styled alike: one class, drawn as ridges, and no need to
+    // tell convex from concave (about a fifth of this pass's time on the statue).
+    let flags = vec2(1.0, 0.0);
+#else
     let step = view_step(vec2<f32>(local), vec2<f32>(axis), vec2<f32>(viewport_size()), centre.x, other_tap.x);
     let w = view.world_from_view;
     let along = mat3x3(w[0].xyz, w[1].xyz, w[2].xyz) * step;
     // Convex when the normals spread apart along the surface.
     let convex = dot(other_normal - normal, along) > 0.0;
     let flags = select(vec2(0.0), vec2(1.0), sharp & vec2(convex, !convex));
+#endif
     return vec3(flags, select(0.0, 1.0, other_mark == #{MARK_ACCENT}u && any(flags > vec2(0.5))));
 }
 
-// A pixel's outline mark: its material's (`outline_mark`: MARK_ACCENT, MARK_HIDDEN or
-// a drawn one),
-// or hidden where the visible surface is an `EntityOutline::Hidden` mesh. `depth` is the
-// pixel's linear depth.
-fn line_mark(local: vec2<i32>, depth: f32) -> u32 {
+// A pixel's outline mark: its material's (`mark_of_texel` of its normal prepass texel
+// `encoded`: MARK_ACCENT, MARK_HIDDEN or a drawn one), or hidden where the visible
+// surface is an `EntityOutline::Hidden` mesh. `depth` is the pixel's linear depth.
+fn line_mark(local: vec2<i32>, depth: f32, encoded: vec4<f32>) -> u32 {
 #ifdef ENTITY_MASK
     if entity_hidden(local, depth) {
         return #{MARK_HIDDEN}u;
     }
 #endif
-    return outline_mark(vec2<i32>(view.viewport.xy) + local);
+    return mark_of_texel(encoded);
 }
 
 #ifdef ENTITY_MASK
@@ -187,7 +193,9 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     let local = vec2<i32>(floor(position.xy));
     let texel = vec2<i32>(view.viewport.xy) + local;
     let centre = tap(local);
-    let mark = line_mark(local, centre.x);
+    // The normal and the mark of this pixel, read once.
+    let encoded = prepass_normal_texel(texel);
+    let mark = line_mark(local, centre.x, encoded);
     if is_sky(centre.x) || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);
     }
@@ -205,7 +213,7 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     // (ridge, valley, beside an accent surface) of both creases.
     var creases = vec3(0.0);
     if settings.line_widths.y > 0.0 || settings.line_widths.z > 0.0 {
-        let normal = world_normal(texel);
+        let normal = normal_of_texel(encoded);
         creases = max(
             crease(local, vec2(1, 0), centre, normal, jump_right, right),
             crease(local, vec2(0, 1), centre, normal, jump_down, down),
@@ -419,7 +427,7 @@ fn dips(local: vec2<i32>, d: vec2<i32>, centre: Facing, reach: i32) -> bool {
 @fragment
 fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    let mark = line_mark(local, depth_at(local));
+    let mark = line_mark(local, depth_at(local), prepass_normal_texel(vec2<i32>(view.viewport.xy) + local));
     let centre = stored_facing(local);
     if centre.n_dot_v > 1.5 || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);

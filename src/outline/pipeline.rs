@@ -89,8 +89,11 @@ fullscreen_pipeline!(
 pub(super) enum OutlinePass {
     /// `entity_mask`: the view draws an `EntityOutline::Hidden` mesh into its entity
     /// mask, which the pass then reads (group 1) to leave those meshes unflagged.
+    /// `merged_creases`: ridges and valleys are styled alike, so every crease is
+    /// flagged a ridge and no convexity test is made (`MERGED_CREASES`).
     Edges {
         entity_mask: bool,
+        merged_creases: bool,
     },
     Distance {
         radius: u32,
@@ -169,7 +172,10 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             ]
         };
         let (label, entry, layout, defs, target) = match pass {
-            OutlinePass::Edges { entity_mask } => (
+            OutlinePass::Edges {
+                entity_mask,
+                merged_creases,
+            } => (
                 "npr_outline_edges_pipeline",
                 "detect_edges",
                 if entity_mask {
@@ -178,7 +184,15 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                     vec![view]
                 },
                 // The radius is unused by this entry point, but the module names it.
-                [radius_def(0), entity_mask_defs(entity_mask)].concat(),
+                [
+                    radius_def(0),
+                    entity_mask_defs(entity_mask),
+                    merged_creases
+                        .then(|| "MERGED_CREASES".into())
+                        .into_iter()
+                        .collect(),
+                ]
+                .concat(),
                 ColorTargetState::from(EDGES_FORMAT),
             ),
             OutlinePass::Distance { radius } => (

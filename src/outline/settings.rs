@@ -23,11 +23,18 @@ use crate::validation::{Fixes, Sanitize};
 /// them in [`Outlines::accent_color`] (`ToonShading::outline`).
 ///
 /// # Cost
-/// Edge detection (7 depth and 3 normal reads and the outline mark per pixel), then the
+/// Edge detection (7 depth and 3 normal reads per pixel, the outline mark in the
+/// normals' alpha), then the
 /// lines: for lines up to 4 pixels wide (the defaults) one pass of
 /// `(2 * ceil(widest / 2) + 1)^2` reads per pixel, for wider ones a separable distance
 /// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
-/// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines.
+/// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines. Where
+/// [`ridge`](Self::ridge) and [`valley`](Self::valley) are styled alike (the default;
+/// [`Outlines::creases_alike`]) every crease is found as one class, with no test of
+/// which way it bends: the edge pass costs about a fifth less, and where a ridge meets a
+/// valley the two lines are drawn as one (the nearest crease pixel's coverage instead
+/// of two overlapping lines, which only changes pixels within a pixel of such a meeting).
+/// [`NprDebugView::Edges`](crate::prelude::NprDebugView::Edges) still shows them apart.
 /// [`SuggestiveStyle`] adds three passes, an `Rg32Uint` and an `Rg8Unorm` texture when
 /// set.
 /// Cameras without this component pay nothing.
@@ -145,6 +152,12 @@ impl Default for CreaseStyle {
 }
 
 impl Outlines {
+    /// Whether ridges and valleys are both drawn, in the same style (colour, width and
+    /// angle): then they are found as one crease class (see the type's "Cost").
+    pub fn creases_alike(&self) -> bool {
+        self.ridge.is_some() && self.ridge == self.valley
+    }
+
     /// Widest supported line, in physical pixels.
     pub const MAX_WIDTH: f32 = 64.0;
     /// Thinnest line a class's style may set, in logical pixels: a class without lines

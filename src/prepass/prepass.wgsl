@@ -74,9 +74,15 @@ fn ndc_of_pixel(pixel: vec2<f32>, size: vec2<f32>) -> vec2<f32> {
     return vec2(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
 }
 
-// World-space unit normal from Bevy's normal prepass (encoded n * 0.5 + 0.5).
-fn world_normal(texel: vec2<i32>) -> vec3<f32> {
-    let n = textureLoad(prepass_normals, texel, 0).xyz * 2.0 - 1.0;
+// A texel of the normal prepass (sample 0 under MSAA): the normal in rgb, the outline
+// mark in alpha. A pass that needs both reads it once and decodes it twice.
+fn prepass_normal_texel(texel: vec2<i32>) -> vec4<f32> {
+    return textureLoad(prepass_normals, texel, 0);
+}
+
+// World-space unit normal of a normal prepass texel (encoded n * 0.5 + 0.5).
+fn normal_of_texel(encoded: vec4<f32>) -> vec3<f32> {
+    let n = encoded.xyz * 2.0 - 1.0;
     let len = length(n);
     return select(vec3(0.0, 0.0, 1.0), n / len, len > 1e-6);
 }
@@ -84,8 +90,18 @@ fn world_normal(texel: vec2<i32>) -> vec3<f32> {
 // The outline mark a ToonMaterial's prepass writes into the normal texture's 2-bit
 // alpha (`MaterialOutline::prepass_alpha`): 2 hidden, 1 accent, 0 drawn; every other
 // material writes 1.0 (3), also drawn.
+fn mark_of_texel(encoded: vec4<f32>) -> u32 {
+    return u32(round(encoded.a * f32(#{MARK_LEVELS}u)));
+}
+
+// World-space unit normal from Bevy's normal prepass.
+fn world_normal(texel: vec2<i32>) -> vec3<f32> {
+    return normal_of_texel(prepass_normal_texel(texel));
+}
+
+// The outline mark of a pixel (`mark_of_texel`).
 fn outline_mark(texel: vec2<i32>) -> u32 {
-    return u32(round(textureLoad(prepass_normals, texel, 0).a * f32(#{MARK_LEVELS}u)));
+    return mark_of_texel(prepass_normal_texel(texel));
 }
 
 fn view_normal(world: vec3<f32>) -> vec3<f32> {

@@ -153,23 +153,7 @@ fn open_floor_has_no_edges_even_at_grazing_angles() {
 fn staircase_noses_are_ridges_and_inner_corners_valleys() {
     const STEPS: usize = 4;
     let (rise, run) = (0.3, 0.4);
-    let scene = |world: &mut World| {
-        spawn_box_on_plane(world, 1.0, false);
-        let material = world
-            .resource_mut::<Assets<StandardMaterial>>()
-            .add(StandardMaterial::default());
-        for i in 0..STEPS {
-            let height = rise * (i + 1) as f32;
-            let mesh = world
-                .resource_mut::<Assets<Mesh>>()
-                .add(Cuboid::new(2.0, height, run));
-            world.spawn((
-                Mesh3d(mesh),
-                MeshMaterial3d(material.clone()),
-                Transform::from_xyz(0.0, height / 2.0, -run * i as f32),
-            ));
-        }
-    };
+    let scene = |world: &mut World| spawn_stairs(world, STEPS, rise, run);
     let view = View::new(Vec3::new(0.6, 2.6, 3.2), Vec3::new(0.0, 0.4, -0.6));
     let frame = render_edges(view, scene, Outlines::default());
     frame.save_png(out_path("outline_stairs_edges")).unwrap();
@@ -205,6 +189,103 @@ fn staircase_noses_are_ridges_and_inner_corners_valleys() {
             "first riser meets the floor"
         );
     }
+}
+
+/// A floor and `steps` stairs of `rise` x `run` metres, 2 m wide, climbing towards -z.
+fn spawn_stairs(world: &mut World, steps: usize, rise: f32, run: f32) {
+    spawn_box_on_plane(world, 1.0, false);
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::default());
+    for i in 0..steps {
+        let height = rise * (i + 1) as f32;
+        let mesh = world
+            .resource_mut::<Assets<Mesh>>()
+            .add(Cuboid::new(2.0, height, run));
+        world.spawn((
+            Mesh3d(mesh),
+            MeshMaterial3d(material.clone()),
+            Transform::from_xyz(0.0, height / 2.0, -run * i as f32),
+        ));
+    }
+}
+
+/// Ridges and valleys styled alike are found as one class (no convexity test): the
+/// frame may differ from telling them apart only where lines of both classes cover a
+/// pixel, that is within a line's reach of a ridge pixel and of a valley pixel (the
+/// classes as `NprDebugView::Edges` shows them). Small stairs put noses (ridges) and
+/// inner corners (valleys) a few pixels apart, so such pixels exist.
+#[test]
+fn alike_creases_change_only_pixels_where_ridge_meets_valley() {
+    let scene = |world: &mut World| spawn_stairs(world, 14, 0.05, 0.07);
+    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
+    let alike = Outlines::default();
+    assert!(alike.creases_alike());
+    // The same style but for an angle a ten-thousandth of a degree apart: the classes
+    // are told apart (the exact path), and no crease is flagged differently.
+    let apart = Outlines {
+        valley: Some(CreaseStyle {
+            angle_degrees: CreaseStyle::default().angle_degrees + 1e-4,
+            ..default()
+        }),
+        ..default()
+    };
+    assert!(!apart.creases_alike());
+    let draw = |outlines: Outlines| {
+        render_scene(SIZE, view, true, scene, |camera| {
+            camera.insert(outlines);
+        })
+    };
+    let (merged, exact) = (draw(alike), draw(apart));
+    let classes = render_edges(view, scene, alike);
+    merged.save_png(out_path("outline_alike_merged")).unwrap();
+    classes.save_png(out_path("outline_alike_classes")).unwrap();
+    // A crease line (1.5 px) covers pixels less than 1.25 px from its edge pixel: the
+    // pixel itself and its four neighbours. The debug view draws a silhouette pixel red
+    // over any crease flag it also has, so red may hide either class.
+    let within_reach = |x: u32, y: u32, channel: usize| {
+        [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)]
+            .iter()
+            .any(|&(dx, dy): &(i32, i32)| {
+                let (qx, qy) = (x as i32 + dx, y as i32 + dy);
+                (0..SIZE.x as i32).contains(&qx) && (0..SIZE.y as i32).contains(&qy) && {
+                    let class = classes.pixel(qx as u32, qy as u32);
+                    class[channel] > 128 || class[0] > 128
+                }
+            })
+    };
+    let (mut changed, mut meetings) = (Vec::new(), 0);
+    let mut marked = merged.clone();
+    for y in 0..SIZE.y {
+        for x in 0..SIZE.x {
+            let meeting = within_reach(x, y, 1) && within_reach(x, y, 2);
+            meetings += meeting as u32;
+            let (a, b) = (merged.pixel(x, y), exact.pixel(x, y));
+            if (0..3).any(|c| a[c].abs_diff(b[c]) > 1) {
+                changed.push((UVec2::new(x, y), meeting));
+                let i = 4 * (y * SIZE.x + x) as usize;
+                marked.rgba[i..i + 4].copy_from_slice(&[255, 0, 0, 255]);
+            }
+        }
+    }
+    marked.save_png(out_path("outline_alike_changed")).unwrap();
+    let stray: Vec<UVec2> = changed.iter().filter(|c| !c.1).map(|c| c.0).collect();
+    println!(
+        "alike creases: {} pixels changed, all within reach of both classes: {}; {meetings} \
+         such pixels",
+        changed.len(),
+        stray.is_empty()
+    );
+    assert!(
+        meetings > 0,
+        "no pixel where a ridge and a valley line meet: the scene tests nothing"
+    );
+    assert!(
+        stray.is_empty(),
+        "{} changed pixels away from where ridges meet valleys, e.g. {:?}",
+        stray.len(),
+        &stray[..stray.len().min(8)]
+    );
 }
 
 /// Colour of the middle row around a vertical silhouette: a white unlit box before a
