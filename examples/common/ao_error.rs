@@ -13,6 +13,9 @@ pub struct AoError {
     pub ssim: f32,
     /// Pixels compared.
     pub pixels: usize,
+    /// Root-mean-square difference over the compared pixels near a depth discontinuity
+    /// (silhouettes, contacts; [`compare_with_edges`]); NaN where not measured.
+    pub edge_rmse: f32,
 }
 
 /// Compares `estimate` with `reference` over the pixels where `mask` is true. Both are
@@ -33,6 +36,29 @@ pub fn compare(reference: &[f32], estimate: &[f32], mask: &[bool], width: usize)
         bias: (difference / n) as f32,
         ssim: ssim(reference, estimate, mask, width),
         pixels: pixels.len(),
+        edge_rmse: f32::NAN,
+    }
+}
+
+/// [`compare`], and the RMSE over the compared pixels that are also in `band` (the
+/// pixels near a depth discontinuity: `ReferenceAo::edge_band`); NaN if there are none.
+pub fn compare_with_edges(
+    reference: &[f32],
+    estimate: &[f32],
+    mask: &[bool],
+    band: &[bool],
+    width: usize,
+) -> AoError {
+    assert_eq!(band.len(), mask.len());
+    let edge_mask: Vec<bool> = mask.iter().zip(band).map(|(m, b)| *m && *b).collect();
+    let edges = compare(reference, estimate, &edge_mask, width);
+    AoError {
+        edge_rmse: if edges.pixels == 0 {
+            f32::NAN
+        } else {
+            edges.rmse
+        },
+        ..compare(reference, estimate, mask, width)
     }
 }
 

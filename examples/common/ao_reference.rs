@@ -291,21 +291,45 @@ impl ReferenceAo {
     /// neighbour: there screen-space AO mixes two surfaces), and `same_surface(pixel,
     /// reference_depth)` says the GPU saw the same surface there (compare its depth).
     pub fn mask(&self, same_surface: impl Fn(usize, f32) -> bool) -> Vec<bool> {
+        let w = self.size.x as i32;
+        (0..self.depth.len() as i32)
+            .map(|i| {
+                let d = self.depth[i as usize];
+                d.is_finite() && self.smooth_at(i % w, i / w) && same_surface(i as usize, d)
+            })
+            .collect()
+    }
+
+    /// Whether the surface at pixel `(x, y)` is smooth in depth: its two neighbours
+    /// along each axis have depths on a line through it within 2 % of its depth (a
+    /// silhouette, a contact or a crease fails; so does a pixel beside the sky).
+    fn smooth_at(&self, x: i32, y: i32) -> bool {
         let (w, h) = (self.size.x as i32, self.size.y as i32);
         let depth =
             |x: i32, y: i32| self.depth[(y.clamp(0, h - 1) * w + x.clamp(0, w - 1)) as usize];
+        let d = depth(x, y);
+        [(1, 0), (0, 1)].iter().all(|&(dx, dy)| {
+            let (a, b) = (depth(x - dx, y - dy), depth(x + dx, y + dy));
+            a.is_finite() && b.is_finite() && (a + b - 2.0 * d).abs() < 0.02 * d
+        })
+    }
+
+    /// The pixels within `radius` pixels (along both axes) of a depth discontinuity:
+    /// a surface pixel that is not [smooth](Self::smooth_at), where silhouettes,
+    /// contacts and creases are, and the AO's artifacts with them.
+    pub fn edge_band(&self, radius: i32) -> Vec<bool> {
+        let (w, h) = (self.size.x as i32, self.size.y as i32);
+        let edge: Vec<bool> = (0..w * h)
+            .map(|i| self.depth[i as usize].is_finite() && !self.smooth_at(i % w, i / w))
+            .collect();
         (0..w * h)
             .map(|i| {
                 let (x, y) = (i % w, i / w);
-                let d = depth(x, y);
-                if !d.is_finite() {
-                    return false;
-                }
-                let smooth = [(1, 0), (0, 1)].iter().all(|&(dx, dy)| {
-                    let (a, b) = (depth(x - dx, y - dy), depth(x + dx, y + dy));
-                    a.is_finite() && b.is_finite() && (a + b - 2.0 * d).abs() < 0.02 * d
-                });
-                smooth && same_surface(i as usize, d)
+                (y - radius..=y + radius).any(|qy| {
+                    (x - radius..=x + radius).any(|qx| {
+                        (0..w).contains(&qx) && (0..h).contains(&qy) && edge[(qy * w + qx) as usize]
+                    })
+                })
             })
             .collect()
     }

@@ -2,8 +2,10 @@
 //! estimator (the hemisphere's sample count, the horizon's directions and steps),
 //! resolution, blur and radius, and Bevy's own SSAO at its four presets; for
 //! every point, the GPU time of the AO passes (from the render time spans) and the
-//! error of the AO buffer against a ray-traced reference. Writes a CSV of every point,
-//! a markdown table and a PNG plot of error against GPU time.
+//! error of the AO buffer against a ray-traced reference (RMSE, bias, SSIM, and the
+//! RMSE near depth discontinuities). Writes a CSV of every point, a markdown table, a
+//! PNG plot of error against GPU time, and in `errors/` the reference, the estimate and
+//! their signed difference for each preset and Bevy High on every scene.
 //!
 //! ```sh
 //! cargo run --features inspector,headless --example tradeoff        # the full sweep, to docs/

@@ -8,14 +8,14 @@ use bevy_npr_ssao::prelude::*;
 
 use crate::ao_error::AoError;
 use crate::sweep::{
-    BEVY_QUALITIES, BEVY_RADIUS, Method, Point, blur_name, cost_name, estimator_name,
+    BEVY_QUALITIES, BEVY_RADIUS, EDGE_BAND, Method, Point, blur_name, cost_name, estimator_name,
 };
 
 /// The CSV's columns, in the order [`write_csv`] writes them. `samples` is filled for
 /// the hemisphere estimator only, `directions` and `steps` for the horizon only; all
 /// three and `estimator` are empty for Bevy's points; `temporal` says whether
 /// `TemporalAo` was on.
-const COLUMNS: [&str; 17] = [
+const COLUMNS: [&str; 18] = [
     "scene",
     "method",
     "label",
@@ -33,7 +33,11 @@ const COLUMNS: [&str; 17] = [
     "ssim",
     "pixels",
     "pareto",
+    "edge_rmse",
 ];
+
+/// Columns a CSV written before they existed lacks: read as NaN.
+const OPTIONAL_COLUMNS: [&str; 1] = ["edge_rmse"];
 
 /// Writes every point, one row each, after a header row of [`COLUMNS`].
 pub fn write_csv(points: &[Point], path: &Path) {
@@ -62,7 +66,7 @@ pub fn write_csv(points: &[Point], path: &Path) {
         };
         writeln!(
             csv,
-            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{temporal},{:.4},{:.4},{:.5},{:.5},{:.5},{},{}",
+            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{temporal},{:.4},{:.4},{:.5},{:.5},{:.5},{},{},{:.5}",
             p.scene,
             p.method.label(),
             p.method.radius(),
@@ -71,7 +75,8 @@ pub fn write_csv(points: &[Point], path: &Path) {
             p.error.bias,
             p.error.ssim,
             p.error.pixels,
-            p.on_front
+            p.on_front,
+            p.error.edge_rmse
         )
         .unwrap();
     }
@@ -88,12 +93,15 @@ pub fn read_csv(path: &Path) -> Vec<Point> {
     // by name rather than as a failed parse further down.
     let index: HashMap<&str, usize> = COLUMNS
         .iter()
-        .map(|&name| {
+        .filter_map(|&name| {
             let column = header.iter().position(|&h| h == name);
-            (
+            if column.is_none() && OPTIONAL_COLUMNS.contains(&name) {
+                return None;
+            }
+            Some((
                 name,
                 column.unwrap_or_else(|| panic!("{}: no column {name:?}", path.display())),
-            )
+            ))
         })
         .collect();
     lines
@@ -160,6 +168,9 @@ pub fn read_csv(path: &Path) -> Vec<Point> {
                     bias: number("bias") as f32,
                     ssim: number("ssim") as f32,
                     pixels: parse("pixels", field("pixels")),
+                    edge_rmse: index
+                        .get("edge_rmse")
+                        .map_or(f32::NAN, |&i| parse("edge_rmse", fields[i])),
                 },
                 on_front: field("pareto") == "true",
             }
@@ -210,7 +221,10 @@ pub fn write_table(
          against the ray-traced reference at radius {BEVY_RADIUS:.4} (Bevy's), intensity 1. \
          Our grid has both estimators: the hemisphere's points are named by samples per \
          pixel (\"32 spp\"), the horizon's by directions x steps (\"horizon 4x8\", \
-         2 x 4 x 8 = 64 depth reads a pixel).{}\n\n",
+         2 x 4 x 8 = 64 depth reads a pixel). Edge RMSE: over the compared pixels within \
+         {EDGE_BAND} pixels of a depth discontinuity (silhouettes, contacts, creases), where \
+         the artifacts are; `errors/` beside this table has, for every preset and Bevy High, \
+         the reference, the estimate and their signed difference.{}\n\n",
         size.x,
         size.y,
         frames,
@@ -225,7 +239,7 @@ pub fn write_table(
     );
     for &scene in scenes {
         writeln!(md, "## {scene}\n").unwrap();
-        md.push_str("| method | GPU ms | / Bevy High | RMSE | bias | SSIM | cheapest of our grid with RMSE as low | time ratio | ... and SSIM as high | time ratio |\n|---|---|---|---|---|---|---|---|---|---|\n");
+        md.push_str("| method | GPU ms | / Bevy High | RMSE | edge RMSE | bias | SSIM | cheapest of our grid with RMSE as low | time ratio | ... and SSIM as high | time ratio |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
         let bevy_high = points
             .iter()
             .find(|p| p.scene == scene && matches!(p.method, Method::Bevy("High", _)))
@@ -253,11 +267,12 @@ pub fn write_table(
             };
             writeln!(
                 md,
-                "| {} | {:.3} | {:.2} | {:.4} | {:+.4} | {:.3} | {} | {} |",
+                "| {} | {:.3} | {:.2} | {:.4} | {:.4} | {:+.4} | {:.3} | {} | {} |",
                 p.method.label(),
                 p.gpu_ms,
                 p.gpu_ms / bevy_high,
                 p.error.rmse,
+                p.error.edge_rmse,
                 p.error.bias,
                 p.error.ssim,
                 cheapest(f32::NEG_INFINITY),

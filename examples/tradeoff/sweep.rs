@@ -10,7 +10,7 @@ use bevy_npr_ssao::{
 };
 use indicatif::ProgressBar;
 
-use crate::ao_error::{self, AoError, compare};
+use crate::ao_error::{self, AoError, compare_with_edges};
 use crate::ao_reference::{RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes::AoScene;
 use crate::ao_timing::{BEVY_AO_SPANS, OUR_AO_SPANS, time_ao_passes, use_bevy, use_ours};
@@ -18,6 +18,9 @@ use crate::ao_timing::{BEVY_AO_SPANS, OUR_AO_SPANS, time_ao_passes, use_bevy, us
 /// The main sweep runs at Bevy's fixed radius, so every point is compared with the
 /// same reference.
 pub const BEVY_RADIUS: f32 = crate::ao_reference::BEVY_SSAO_RADIUS;
+/// The edge RMSE's band: pixels (of the lattice the error is measured on) within this
+/// many of a depth discontinuity.
+pub const EDGE_BAND: i32 = 3;
 
 /// Bevy's SSAO quality levels by the names the CSV and the plot give them: one table,
 /// so that reading a CSV back yields the same `&'static str` the sweep wrote.
@@ -102,6 +105,24 @@ impl Method {
                 }
             }
             Method::Bevy(name, _) => format!("Bevy {name}"),
+        }
+    }
+
+    /// The file name (without the scene) of the error images written for this point:
+    /// our presets (with or without accumulation) and Bevy High; `None` for the rest.
+    pub fn image_name(&self) -> Option<String> {
+        match self {
+            Method::Ours {
+                preset: Some(preset),
+                temporal,
+                ..
+            } => Some(if *temporal {
+                format!("{preset}_temporal")
+            } else {
+                preset.to_string()
+            }),
+            Method::Bevy("High", _) => Some("bevy_high".into()),
+            _ => None,
         }
     }
 }
@@ -392,7 +413,9 @@ pub fn run_scene(
     let rays = lattice.pick(&camera_rays(world, camera, size));
     let size = lattice.size;
 
-    let mut references: Vec<(f32, ReferenceAo, Vec<bool>)> = Vec::new();
+    let mut references: Vec<(f32, ReferenceAo, Vec<bool>, Vec<bool>)> = Vec::new();
+    let errors = out.join("errors");
+    std::fs::create_dir_all(&errors).expect("create the error images' folder");
     let mut points = Vec::new();
     // Reference, Ssao::high() and Bevy High side by side, to look at.
     let mut strip: Vec<(&'static str, Vec<f32>)> = Vec::new();
@@ -415,13 +438,23 @@ pub fn run_scene(
                 mask.len()
             );
             progress.suspend(|| eprintln!("{line}"));
-            references.push((radius, reference, mask));
+            let band = reference.edge_band(EDGE_BAND);
+            references.push((radius, reference, mask, band));
         }
-        let (_, reference, mask) = references.iter().find(|(r, ..)| *r == radius).unwrap();
+        let (_, reference, mask, band) = references.iter().find(|(r, ..)| *r == radius).unwrap();
         progress.set_message(format!("{}: {}", scene.name, method.label()));
         let values = lattice.pick(&bench.show(method, NprDebugView::BlurredAo).values());
         let gpu_ms = bench.time(method);
-        let error = compare(&reference.ao, &values, mask, size.x as usize);
+        let error = compare_with_edges(&reference.ao, &values, mask, band, size.x as usize);
+        if let Some(name) = method.image_name() {
+            write_error_images(
+                &reference.ao,
+                &values,
+                mask,
+                size,
+                &errors.join(format!("{}_{name}.png", scene.name)),
+            );
+        }
         if radius == BEVY_RADIUS && strip.is_empty() {
             strip.push((
                 "reference",
@@ -484,6 +517,42 @@ impl Lattice {
             .map(|(x, y)| image[(y * self.stride * self.full.x + x * self.stride) as usize].clone())
             .collect()
     }
+}
+
+/// The reference, the estimate and their signed difference side by side: grey levels
+/// = AO; the difference red where the estimate is lighter than the reference, blue
+/// where darker, full at 0.25, black where not compared (sky, another surface, a
+/// depth discontinuity).
+fn write_error_images(
+    reference: &[f32],
+    estimate: &[f32],
+    mask: &[bool],
+    size: UVec2,
+    path: &std::path::Path,
+) {
+    let mut strip = image::RgbImage::new(size.x * 3, size.y);
+    let grey = |v: f32| {
+        let g = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+        image::Rgb([g, g, g])
+    };
+    for (j, (&r, &e)) in reference.iter().zip(estimate).enumerate() {
+        let (x, y) = (j as u32 % size.x, j as u32 / size.x);
+        strip.put_pixel(x, y, grey(if r.is_nan() { 1.0 } else { r }));
+        strip.put_pixel(size.x + x, y, grey(e));
+        let difference = if mask[j] {
+            let d = ((e - r) / 0.25).clamp(-1.0, 1.0);
+            let level = |v: f32| (v * 255.0).round() as u8;
+            if d >= 0.0 {
+                image::Rgb([level(d), 0, 0])
+            } else {
+                image::Rgb([0, 0, level(-d)])
+            }
+        } else {
+            image::Rgb([0, 0, 0])
+        };
+        strip.put_pixel(2 * size.x + x, y, difference);
+    }
+    strip.save(path).expect("write the error images");
 }
 
 /// AO images side by side, grey levels = AO.

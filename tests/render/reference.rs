@@ -5,7 +5,9 @@
 use bevy::prelude::*;
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 
-use crate::ao_error::{AoError, compare, depth_view_ssao, depths_from_debug_view, same_surface};
+use crate::ao_error::{
+    AoError, compare, compare_with_edges, depth_view_ssao, depths_from_debug_view, same_surface,
+};
 use crate::ao_reference::{BEVY_SSAO_RADIUS, PrimaryRay, RayScene, ReferenceAo, camera_rays};
 use crate::ao_scenes;
 use crate::common::*;
@@ -209,6 +211,64 @@ fn comparison_of_an_image_with_itself_and_a_darker_copy() {
     assert!((error.bias + 0.1).abs() < 1e-5, "bias {}", error.bias);
     assert!((error.rmse - 0.1).abs() < 1e-5, "rmse {}", error.rmse);
     assert!(error.ssim < 1.0 && error.ssim > 0.5, "SSIM {}", error.ssim);
+}
+
+/// The edge band is the pixels within its radius of a depth discontinuity, and the
+/// edge RMSE is the RMSE over the compared pixels in it: a floor at depth 4 m with a
+/// nearer box (2 m) in columns 20..40, and an estimate 0.2 off only in columns 18..22.
+#[test]
+fn edge_band_lies_along_depth_steps_and_its_rmse_sees_only_them() {
+    let (w, h) = (64usize, 16usize);
+    let depth: Vec<f32> = (0..w * h)
+        .map(|i| {
+            if (20..40).contains(&(i % w)) {
+                2.0
+            } else {
+                4.0
+            }
+        })
+        .collect();
+    let reference = ReferenceAo {
+        size: UVec2::new(w as u32, h as u32),
+        ao: vec![0.8; w * h],
+        std_error: vec![0.0; w * h],
+        depth,
+        rays: 0,
+    };
+    let band = reference.edge_band(3);
+    // The steps are at columns 19|20 and 39|40: the pixels on either side are not
+    // smooth, and the band reaches 3 columns beyond them.
+    let banded: Vec<usize> = (0..w).filter(|&x| band[x]).collect();
+    assert_eq!(
+        banded,
+        [(16..24).collect::<Vec<_>>(), (36..44).collect()].concat()
+    );
+    assert!((0..h).all(|y| (0..w).all(|x| band[y * w + x] == band[x])));
+
+    let mask: Vec<bool> = (0..w * h).map(|_| true).collect();
+    let estimate: Vec<f32> = (0..w * h)
+        .map(|i| {
+            if (18..22).contains(&(i % w)) {
+                0.6
+            } else {
+                0.8
+            }
+        })
+        .collect();
+    let error = compare_with_edges(&reference.ao, &estimate, &mask, &band, w);
+    // 4 of the band's 16 columns are 0.2 off; 4 of all 64.
+    assert!(
+        (error.edge_rmse - 0.2 * 0.5).abs() < 1e-5,
+        "edge {}",
+        error.edge_rmse
+    );
+    assert!(
+        (error.rmse - 0.2 * 0.25).abs() < 1e-5,
+        "whole {}",
+        error.rmse
+    );
+    let plain = compare(&reference.ao, &estimate, &mask, w);
+    assert!(plain.edge_rmse.is_nan());
 }
 
 /// The bound on our SSAO's error on the room at `Ssao::high()` (intensity 1, Bevy's
