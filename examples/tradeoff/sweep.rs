@@ -122,6 +122,16 @@ impl Method {
                 preset.to_string()
             }),
             Method::Bevy("High", _) => Some("bevy_high".into()),
+            // `high()`'s estimator at every resolution and blur (`high_pass_by_pass`).
+            Method::Ours {
+                ssao,
+                preset: None,
+                temporal: false,
+            } if ssao.method == Ssao::high().method && ssao.radius == BEVY_RADIUS => Some(format!(
+                "horizon_4x4_{:?}_{}",
+                ssao.resolution,
+                blur_name(ssao.blur).replace(' ', "_")
+            )),
             _ => None,
         }
     }
@@ -216,8 +226,33 @@ const HORIZON_COUNTS_QUICK: [(u32, u32); 2] = [(2, 4), (4, 8)];
 /// large image size.
 pub fn presets() -> Vec<Method> {
     let mut methods = our_presets();
+    methods.extend(high_pass_by_pass());
     methods.extend(BEVY_QUALITIES.map(|(name, quality)| Method::Bevy(name, quality)));
     methods
+}
+
+/// `Ssao::high()`'s estimator with one pass changed at a time (no blur; full
+/// resolution; both), so the error images tell which pass makes an artifact: the
+/// estimator, the half resolution and its upsampling, or the blur.
+fn high_pass_by_pass() -> Vec<Method> {
+    let high = Ssao {
+        radius: BEVY_RADIUS,
+        intensity: 1.0,
+        ..Ssao::high()
+    };
+    [
+        (AoResolution::Half, AoBlur::None),
+        (AoResolution::Full, high.blur),
+        (AoResolution::Full, AoBlur::None),
+    ]
+    .map(|(resolution, blur)| {
+        Method::grid(Ssao {
+            resolution,
+            blur,
+            ..high
+        })
+    })
+    .into()
 }
 
 /// Our presets at Bevy's radius, intensity 1 (the estimator itself is measured).
