@@ -280,6 +280,12 @@ fn alike_creases_change_only_pixels_where_ridge_meets_valley() {
         meetings > 0,
         "no pixel where a ridge and a valley line meet: the scene tests nothing"
     );
+    // Where both lines overlap, one merged line is lighter than two: none changed
+    // would mean the alike style did not take the merged pass.
+    assert!(
+        !changed.is_empty(),
+        "the alike creases drew as the exact path"
+    );
     assert!(
         stray.is_empty(),
         "{} changed pixels away from where ridges meet valleys, e.g. {:?}",
