@@ -9,10 +9,10 @@
 //! cargo run --features inspector,headless --example entity_lines_cost -- --rounds 60
 //! ```
 
+#[path = "common/rotation.rs"]
+mod rotation;
 #[path = "common/size.rs"]
 mod size;
-
-use std::time::Instant;
 
 use bevy::{camera::RenderTarget, prelude::*};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
@@ -90,40 +90,16 @@ fn renderer(args: &Args, marked: u32) -> HeadlessRenderer {
     renderer
 }
 
-/// Wall-clock milliseconds of one frame.
-fn time_frame(renderer: &mut HeadlessRenderer) -> f64 {
-    let start = Instant::now();
-    renderer.update().unwrap_or_else(|e| panic!("{e}"));
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
-}
-
 fn main() {
     let args = Args::parse();
-    let mut apps: Vec<(u32, HeadlessRenderer)> = args
+    let mut apps: Vec<HeadlessRenderer> = args
         .marked
         .iter()
-        .map(|&marked| (marked, renderer(&args, marked.min(args.spheres))))
+        .map(|&marked| renderer(&args, marked.min(args.spheres)))
         .collect();
-    let mut times = vec![Vec::new(); apps.len()];
-    for round in 0..args.rounds as usize {
-        // Each app takes every place in the order in turn.
-        for k in 0..apps.len() {
-            let index = (round + k) % apps.len();
-            times[index].push(time_frame(&mut apps[index].1));
-        }
-    }
+    let times = rotation::time_in_rotation(&mut apps, args.rounds as usize);
     let baseline = times[0].clone();
-    for ((marked, app), times) in apps.iter().zip(&times) {
+    for ((marked, app), times) in args.marked.iter().zip(&apps).zip(&times) {
         let mut ratios: Vec<f64> = times.iter().zip(&baseline).map(|(t, b)| t / b).collect();
         ratios.sort_by(f64::total_cmp);
         let quartile = |q: usize| ratios[(ratios.len() - 1) * q / 4];
@@ -141,7 +117,7 @@ fn main() {
             args.size.x,
             args.size.y,
             args.rounds,
-            median(&mut times.clone()),
+            rotation::median(&mut times.clone()),
             quartile(2),
             quartile(1),
             quartile(2),

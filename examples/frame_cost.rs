@@ -21,10 +21,12 @@
 //! cargo run --features inspector,headless --example frame_cost -- --sizes 512,1024,2048
 //! ```
 
+#[path = "common/rotation.rs"]
+mod rotation;
 #[path = "common/statue_scene.rs"]
 mod statue_scene;
 
-use std::{collections::BTreeMap, time::Instant};
+use std::collections::BTreeMap;
 
 use bevy::{
     camera::RenderTarget,
@@ -209,13 +211,6 @@ fn renderer(side: u32, config: &Config, knot_segments: u32) -> (HeadlessRenderer
     (renderer, triangles)
 }
 
-/// Wall-clock milliseconds of one frame.
-fn time_frame(renderer: &mut HeadlessRenderer) -> f64 {
-    let start = Instant::now();
-    renderer.update().unwrap_or_else(|e| panic!("{e}"));
-    start.elapsed().as_secs_f64() * 1e3
-}
-
 /// The value at `q` (0 to 1) of sorted `values`.
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
@@ -247,14 +242,7 @@ fn main() {
             apps.push(app);
         }
         let rounds = (args.rounds * 512 / side).max(4);
-        let mut times = vec![Vec::new(); apps.len()];
-        for round in 0..rounds as usize {
-            // Each configuration takes every place in the order in turn.
-            for k in 0..apps.len() {
-                let index = (round + k) % apps.len();
-                times[index].push(time_frame(&mut apps[index]));
-            }
-        }
+        let times = rotation::time_in_rotation(&mut apps, rounds as usize);
         println!(
             "\n### {side}x{side}: {triangle_count} triangles (a knot of {} rings; the \
              statue's has {}), {rounds} rounds\n",
@@ -274,7 +262,7 @@ fn main() {
                 .map(|(t, bevy)| t / bevy)
                 .collect();
             let ratios = sorted(&ratios);
-            let median = quantile(&sorted(&times[i]), 0.5);
+            let median = rotation::median(&mut times[i].clone());
             medians.push(median);
             let passes: BTreeMap<String, f64> = apps[i].gpu_timings().into_iter().collect();
             let rest = median - passes.values().sum::<f64>();

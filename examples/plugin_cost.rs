@@ -8,10 +8,10 @@
 //! cargo run --features inspector,headless --example plugin_cost -- --pairs 400 --size 64x64
 //! ```
 
+#[path = "common/rotation.rs"]
+mod rotation;
 #[path = "common/size.rs"]
 mod size;
-
-use std::time::Instant;
 
 use bevy::{camera::RenderTarget, prelude::*};
 use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
@@ -83,42 +83,23 @@ fn renderer(args: &Args, with_plugin: bool) -> HeadlessRenderer {
     renderer
 }
 
-/// Wall-clock milliseconds of one frame.
-fn time_frame(renderer: &mut HeadlessRenderer) -> f64 {
-    let start = Instant::now();
-    renderer.update().unwrap_or_else(|e| panic!("{e}"));
-    start.elapsed().as_secs_f64() * 1e3
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
-}
-
 fn main() {
     let args = Args::parse();
-    let mut with = renderer(&args, !args.control);
-    let mut without = renderer(&args, false);
-    let (mut with_ms, mut without_ms, mut pair_ratios) = (Vec::new(), Vec::new(), Vec::new());
-    for pair in 0..args.pairs {
-        // Each app goes first in every other pair.
-        let (a, b) = if pair % 2 == 0 {
-            let a = time_frame(&mut with);
-            (a, time_frame(&mut without))
-        } else {
-            let b = time_frame(&mut without);
-            (time_frame(&mut with), b)
-        };
-        with_ms.push(a);
-        without_ms.push(b);
-        pair_ratios.push(a / b);
-    }
-    let (with_median, without_median) = (median(&mut with_ms), median(&mut without_ms));
+    let mut apps = [renderer(&args, !args.control), renderer(&args, false)];
+    // Each app goes first in every other pair.
+    let [mut with_ms, mut without_ms]: [Vec<f64>; 2] =
+        rotation::time_in_rotation(&mut apps, args.pairs as usize)
+            .try_into()
+            .expect("two apps");
+    let mut pair_ratios: Vec<f64> = with_ms
+        .iter()
+        .zip(&without_ms)
+        .map(|(a, b)| a / b)
+        .collect();
+    let (with_median, without_median) = (
+        rotation::median(&mut with_ms),
+        rotation::median(&mut without_ms),
+    );
     pair_ratios.sort_by(f64::total_cmp);
     let quartile = |q: usize| pair_ratios[(pair_ratios.len() - 1) * q / 4];
     println!(

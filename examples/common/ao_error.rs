@@ -21,6 +21,19 @@ pub struct AoError {
 /// Compares `estimate` with `reference` over the pixels where `mask` is true. Both are
 /// row-major images of width `width`.
 pub fn compare(reference: &[f32], estimate: &[f32], mask: &[bool], width: usize) -> AoError {
+    let (rmse, bias, pixels) = differences(reference, estimate, mask);
+    AoError {
+        rmse,
+        bias,
+        ssim: ssim(reference, estimate, mask, width),
+        pixels,
+        edge_rmse: f32::NAN,
+    }
+}
+
+/// RMSE and mean of (estimate - reference) over the pixels where `mask` is true, and
+/// how many those are.
+fn differences(reference: &[f32], estimate: &[f32], mask: &[bool]) -> (f32, f32, usize) {
     assert_eq!(reference.len(), estimate.len());
     assert_eq!(reference.len(), mask.len());
     let pixels: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
@@ -31,13 +44,11 @@ pub fn compare(reference: &[f32], estimate: &[f32], mask: &[bool], width: usize)
         squared += d * d;
         difference += d;
     }
-    AoError {
-        rmse: (squared / n).sqrt() as f32,
-        bias: (difference / n) as f32,
-        ssim: ssim(reference, estimate, mask, width),
-        pixels: pixels.len(),
-        edge_rmse: f32::NAN,
-    }
+    (
+        (squared / n).sqrt() as f32,
+        (difference / n) as f32,
+        pixels.len(),
+    )
 }
 
 /// [`compare`], and the RMSE over the compared pixels that are also in `band` (the
@@ -51,12 +62,12 @@ pub fn compare_with_edges(
 ) -> AoError {
     assert_eq!(band.len(), mask.len());
     let edge_mask: Vec<bool> = mask.iter().zip(band).map(|(m, b)| *m && *b).collect();
-    let edges = compare(reference, estimate, &edge_mask, width);
+    let (edge_rmse, _, edge_pixels) = differences(reference, estimate, &edge_mask);
     AoError {
-        edge_rmse: if edges.pixels == 0 {
+        edge_rmse: if edge_pixels == 0 {
             f32::NAN
         } else {
-            edges.rmse
+            edge_rmse
         },
         ..compare(reference, estimate, mask, width)
     }
