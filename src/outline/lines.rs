@@ -69,7 +69,10 @@ impl Plugin for OutlineLinesPlugin {
 /// are found as one crease class ([`Outlines::creases_alike`], and no
 /// `NprDebugView::Edges`, which shows the classes apart).
 #[derive(Component, Clone, Copy)]
-pub struct ExtractedOutlines(OutlineSettingsUniform, bool);
+pub struct ExtractedOutlines {
+    settings: OutlineSettingsUniform,
+    merged_creases: bool,
+}
 
 // The render-world components below are `pub` because `SyncComponent::Target` names
 // them, but this module is private to the crate: they are not part of the API.
@@ -99,10 +102,10 @@ impl ExtractComponent for Outlines {
         let scale_factor = camera.target_scaling_factor().unwrap_or(1.0);
         let outlines = outlines.sanitized().0;
         let shows_classes = debug_view == Some(&NprDebugView::Edges);
-        Some(ExtractedOutlines(
-            OutlineSettingsUniform::new(&outlines, scale_factor),
-            outlines.creases_alike() && !shows_classes,
-        ))
+        Some(ExtractedOutlines {
+            settings: OutlineSettingsUniform::new(&outlines, scale_factor),
+            merged_creases: outlines.creases_alike() && !shows_classes,
+        })
     }
 }
 
@@ -134,22 +137,22 @@ fn prepare_outline_pipelines(
     for (entity, view, target, outlines, msaa) in &views {
         let key = PrepassKey::of(msaa);
         let entity_mask = entity_masks.hides_in(view.retained_view_entity);
-        let radius = outlines.0.search_radius();
-        let direct = draws_directly(&outlines.0);
+        let radius = outlines.settings.search_radius();
+        let direct = draws_directly(&outlines.settings);
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
             edges: specialize(OutlinePass::Edges {
                 entity_mask,
-                merged_creases: outlines.1,
+                merged_creases: outlines.merged_creases,
             }),
             distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
             lines: specialize(OutlinePass::Lines {
                 format: target.main_texture_format(),
                 radius,
                 direct,
-                falloff: direct && outlines.0.has_falloff(),
+                falloff: direct && outlines.settings.has_falloff(),
             }),
-            suggestive: outlines.0.suggestive_radius().map(|radius| {
+            suggestive: outlines.settings.suggestive_radius().map(|radius| {
                 [
                     specialize(OutlinePass::Facing),
                     specialize(OutlinePass::Suggestive { entity_mask }),
@@ -214,9 +217,9 @@ fn prepare_outline_resources(
             edges: texture("npr_outline_edges", EDGES_FORMAT),
             // Decided from the settings, as the pipelines are: this system may run
             // before this frame's pipeline ids are inserted.
-            distance: (!draws_directly(&outlines.0))
+            distance: (!draws_directly(&outlines.settings))
                 .then(|| texture("npr_outline_distance", DISTANCE_FORMAT)),
-            suggestive: outlines.0.suggestive_radius().map(|_| {
+            suggestive: outlines.settings.suggestive_radius().map(|_| {
                 [
                     texture("npr_outline_facing", FACING_FORMAT),
                     texture("npr_outline_suggestive", SUGGESTIVE_FORMAT),
@@ -230,7 +233,7 @@ fn prepare_outline_resources(
             uniform,
             &mut entity,
             label,
-            outlines.0,
+            outlines.settings,
             &render_device,
             &render_queue,
         );
