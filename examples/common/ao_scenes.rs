@@ -81,9 +81,37 @@ pub const SCENES: [AoScene; 6] = [
     },
 ];
 
-/// The scene named `name`.
+/// Scenes made for one artifact each (issue 23), not in the sweep's six: `contact`
+/// (a sphere and a capsule resting on a floor: the contact line), `slab` (a thin slab
+/// standing in front of a wall: the seam beside a silhouette) and `box` (a box on a
+/// floor seen at a low angle: the contact shadow's edge at half resolution).
+pub const ARTIFACT_SCENES: [AoScene; 3] = [
+    AoScene {
+        name: "contact",
+        spawn: spawn_contact,
+        eye: Vec3::new(0.4, 1.1, 2.6),
+        look_at: Vec3::new(0.4, 0.25, 0.0),
+    },
+    AoScene {
+        name: "slab",
+        spawn: spawn_slab,
+        eye: Vec3::new(1.2, 1.0, 2.4),
+        look_at: Vec3::new(0.0, 0.6, -0.4),
+    },
+    AoScene {
+        name: "box",
+        spawn: spawn_box,
+        eye: Vec3::new(1.2, 0.5, 1.6),
+        look_at: Vec3::new(0.0, 0.15, 0.0),
+    },
+];
+
+/// The scene named `name`, of the sweep's six or the artifact scenes.
 pub fn scene(name: &str) -> Option<AoScene> {
-    SCENES.into_iter().find(|s| s.name == name)
+    SCENES
+        .into_iter()
+        .chain(ARTIFACT_SCENES)
+        .find(|s| s.name == name)
 }
 
 fn white(world: &mut World) -> MeshMaterial3d<StandardMaterial> {
@@ -238,6 +266,65 @@ pub fn spawn_pebbles(world: &mut World) {
     for (mesh, transform) in bodies {
         world.spawn((Mesh3d(mesh), material.clone(), transform));
     }
+}
+
+/// A finely tessellated sphere and a capsule lying on its side, resting on the floor:
+/// the crease closes to zero width along their contact, where the reference is darkest.
+pub fn spawn_contact(world: &mut World) {
+    let material = spawn_floor_and_sun(world, 8.0);
+    let mut meshes = world.resource_mut::<Assets<Mesh>>();
+    let sphere = meshes.add(Sphere::new(0.4).mesh().ico(6).expect("ico(6) is valid"));
+    let capsule = meshes.add(
+        Capsule3d::new(0.2, 0.8)
+            .mesh()
+            .rings(8)
+            .latitudes(48)
+            .longitudes(96),
+    );
+    world.spawn((
+        Mesh3d(sphere),
+        material.clone(),
+        Transform::from_xyz(-0.15, 0.4, 0.0),
+    ));
+    world.spawn((
+        Mesh3d(capsule),
+        material,
+        Transform::from_xyz(0.9, 0.2, 0.2).with_rotation(
+            Quat::from_rotation_y(-0.5) * Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+        ),
+    ));
+}
+
+/// A thin slab standing on the floor a little in front of a wall: the wall beside the
+/// slab's silhouette is occluded by it, though the slab hides what lies between.
+pub fn spawn_slab(world: &mut World) {
+    let material = spawn_floor_and_sun(world, 8.0);
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(8.0, 3.0, 0.1),
+        Vec3::new(0.0, 1.5, -0.85),
+    );
+    spawn_cuboid(
+        world,
+        &material,
+        Vec3::new(0.8, 1.2, 0.04),
+        Vec3::new(0.0, 0.6, -0.4),
+    );
+}
+
+/// A box on the floor seen at a low angle: the floor's depth changes fast from one AO
+/// texel to the next, and the contact shadow's edge runs across them diagonally.
+pub fn spawn_box(world: &mut World) {
+    let material = spawn_floor_and_sun(world, 8.0);
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_size(Vec3::splat(0.6)));
+    world.spawn((
+        Mesh3d(mesh),
+        material,
+        Transform::from_xyz(0.0, 0.3, 0.0).with_rotation(Quat::from_rotation_y(0.5)),
+    ));
 }
 
 /// Height of the rocks' fractal relief at unit direction `p`, in units of the rock's

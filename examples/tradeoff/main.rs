@@ -66,7 +66,8 @@ struct Args {
     /// cast there): a 1024x1024 image with 4 costs the ray tracer what 256x256 does.
     #[arg(long, default_value_t = 1)]
     reference_stride: u32,
-    /// Only these scenes (statue, room, branches, pebbles, rocks, field).
+    /// Only these scenes (statue, room, branches, pebbles, rocks, field; or the artifact
+    /// scenes contact, slab, box).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
     /// Redraw the table and plot from this CSV of an earlier run instead of measuring.

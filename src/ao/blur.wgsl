@@ -1,7 +1,10 @@
 // Stage 4: blur of the raw AO. BOX: the paper's 4x4 mean. HORIZONTAL / VERTICAL: the two
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
-#import bevy_npr_ssao::prepass::is_sky
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, gbuffer_depth}
+#import bevy_npr_ssao::prepass::{is_sky, view_normal}
+#import bevy_npr_ssao::ao::{
+    ao, gbuffer_texel, gbuffer_depth, ao_view_position, ao_pixel_centre, surface_difference,
+    surface_weight,
+}
 
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
 
@@ -15,20 +18,28 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         return vec4(1.0);
     }
 #ifdef BOX
-    // Offsets -2..1 (for a 4x4 tile) cover exactly one noise tile.
+    // Offsets -2..1 (for a 4x4 tile) cover exactly one noise tile. Only texels of this
+    // pixel's surface count: the plain mean carried the open AO of a near surface onto
+    // the one behind it beside a silhouette (a bright seam two AO pixels wide) and
+    // filled the dark line along a contact.
+    let origin = ao_view_position(pixel, depth);
+    let normal = view_normal(centre.xyz);
     let half = i32(#{NOISE_TILE}u / 2u);
     var sum = 0.0;
-    var count = 0.0;
+    var weight_sum = 0.0;
     for (var y = -half; y < half; y++) {
         for (var x = -half; x < half; x++) {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
-            if !is_sky(gbuffer_depth(p)) {
-                sum += textureLoad(ao_input, p, 0).r;
-                count += 1.0;
+            let d = gbuffer_depth(p);
+            if !is_sky(d) {
+                let weight = surface_weight(surface_difference(ao_pixel_centre(p), d, origin, depth, normal));
+                sum += weight * textureLoad(ao_input, p, 0).r;
+                weight_sum += weight;
             }
         }
     }
-    return vec4(sum / max(count, 1.0));
+    // The centre weighs 1 (its difference is 0), so weight_sum >= 1.
+    return vec4(sum / max(weight_sum, 1.0));
 #else
 #ifdef HORIZONTAL
     let step = vec2(1, 0);

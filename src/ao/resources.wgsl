@@ -80,6 +80,48 @@ fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
 // apart, and on a floor seen at a grazing angle that much of a shift lifts the point
 // off the plane its neighbours lie on (self-occlusion).
 fn ao_view_position(ao_pixel: vec2<i32>, depth: f32) -> vec3<f32> {
-    let full = (vec2<f32>(ao_pixel) * ao.ao_divisor + 0.5) / view.viewport.zw;
+    return view_position_at(ao_pixel_centre(ao_pixel), depth);
+}
+
+// The viewport point (full-resolution pixels) `ao_view_position` reconstructs an AO
+// pixel at.
+fn ao_pixel_centre(ao_pixel: vec2<i32>) -> vec2<f32> {
+    return vec2<f32>(ao_pixel) * ao.ao_divisor + 0.5;
+}
+
+// View-space position of the point at linear depth `depth` seen through the viewport
+// point `local` (full-resolution pixels).
+fn view_position_at(local: vec2<f32>, depth: f32) -> vec3<f32> {
+    let full = local / view.viewport.zw;
     return view_position(vec2(full.x * 2.0 - 1.0, 1.0 - full.y * 2.0), depth);
+}
+
+// Two depths this far apart, relative to the depth, are two surfaces to the blur and
+// the upsampling (`surface_weight`): 0.5 %, about 1 cm at 2 m.
+const SURFACE_TOLERANCE: f32 = 0.005;
+
+// How far, relative to its depth, the point seen through `local` at linear depth
+// `depth` lies from the surface through `origin` (linear depth `origin_depth`, view
+// normal `normal`): the distance along its view ray from the tangent plane there, or
+// the plain depth difference where that is smaller (a surface seen edge-on, whose
+// plane runs along the ray). A plain depth difference alone calls two texels of one
+// floor seen at a low angle two surfaces: that showed as stair steps along the edge
+// of a contact shadow at half resolution.
+fn surface_difference(local: vec2<f32>, depth: f32, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> f32 {
+    let scale = 1.0 / max(depth, 1e-20);
+    let plain = abs(depth - origin_depth) * scale;
+    // Positions along the ray are affine in depth, for both projections.
+    let near = view_position_at(local, 0.0);
+    let along = view_position_at(local, 1.0) - near;
+    let plane = abs(depth - dot(normal, origin - near) / dot(normal, along)) * scale;
+    // A ray parallel to the plane gives infinity or NaN: `min` may return either
+    // operand for NaN, so test it.
+    return select(plain, min(plain, plane), plane == plane);
+}
+
+// The weight of a texel `difference` (from `surface_difference`) away from the surface
+// a pixel lies on: 1 on it, 0.37 at SURFACE_TOLERANCE, 1e-4 at three times it.
+fn surface_weight(difference: f32) -> f32 {
+    let x = difference / SURFACE_TOLERANCE;
+    return exp(-x * x);
 }

@@ -4,16 +4,13 @@
 // sweep measures) is what darkens the frame.
 #define_import_path bevy_npr_ssao::ao_upsample
 
-#import bevy_npr_ssao::prepass::{sky_depth, is_sky, linear_depth_from_device, prepass_depth}
-#import bevy_npr_ssao::ao::{ao, gbuffer_depth}
+#import bevy_npr_ssao::prepass::{
+    sky_depth, is_sky, linear_depth_from_device, prepass_depth, view_normal,
+}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position, surface_difference, surface_weight}
 
 @group(2) @binding(0) var ao_texture: texture_2d<f32>;
 
-// Upsampling weights fall as 1 / (floor + relative depth difference / scale): a texel
-// 0.1 % nearer or farther than this pixel weighs 1/100 of one at the same depth, 1 %
-// away 1/1000; the floor keeps equal depths from dividing by zero. Sky texels weigh 0.
-const DIFFERENCE_SCALE: f32 = 0.01;
-const DIFFERENCE_FLOOR: f32 = 1e-3;
 
 // `target_pixel`: the pixel of the camera's target (where the prepass is read);
 // `local`: the position within the viewport.
@@ -23,9 +20,10 @@ fn applied_ao(target_pixel: vec2<i32>, local: vec2<f32>) -> f32 {
     if is_sky(depth) {
         return 1.0;
     }
-    // Bilinear weights over the 4 nearest AO texels, each scaled down by how far its
-    // depth is from this pixel's, so AO from a surface behind does not leak across a
-    // silhouette.
+    // Bilinear weights over the 4 nearest AO texels, each scaled by whether this pixel
+    // lies on the texel's surface (its tangent plane, `surface_difference`), so AO from
+    // a surface behind does not leak across a silhouette, while a floor seen at a low
+    // angle, whose texels differ in depth, still interpolates smoothly.
     let last = vec2<i32>(ao.ao_size) - 1;
     let coordinate = local / ao.ao_divisor - 0.5;
     let base = vec2<i32>(floor(coordinate));
@@ -37,11 +35,16 @@ fn applied_ao(target_pixel: vec2<i32>, local: vec2<f32>) -> f32 {
     for (var i = 0; i < 4; i++) {
         let offset = vec2(i & 1, i >> 1u);
         let p = clamp(base + offset, vec2(0), last);
-        let d = gbuffer_depth(p);
+        let texel = gbuffer_texel(p);
+        let d = texel.w;
         let value = textureLoad(ao_texture, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
-        let difference = select(abs(d - depth) / max(depth, 1e-20), sky_depth(), is_sky(d));
-        let weight = bilinear / (DIFFERENCE_FLOOR + difference / DIFFERENCE_SCALE);
+        let difference = select(
+            surface_difference(local, depth, ao_view_position(p, d), d, view_normal(texel.xyz)),
+            sky_depth(),
+            is_sky(d),
+        );
+        let weight = bilinear * surface_weight(difference);
         sum += weight * value;
         weight_sum += weight;
         if difference < nearest_difference {

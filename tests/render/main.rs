@@ -25,6 +25,7 @@ mod ao_error;
 mod ao_reference;
 #[path = "../../examples/common/ao_scenes.rs"]
 mod ao_scenes;
+mod artifacts;
 mod banding;
 mod blur;
 #[path = "../../examples/common/chart.rs"]

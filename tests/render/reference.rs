@@ -29,6 +29,13 @@ impl ReferenceScene {
     /// Spawns the scene `name` at `size`, reads its G-buffer depth back through the
     /// debug view and traces the reference.
     pub fn new(name: &str, size: UVec2) -> Self {
+        Self::new_within(name, size, |_| true)
+    }
+
+    /// [`ReferenceScene::new`], tracing the reference only at the pixels whose primary
+    /// ray hits a point `within` accepts (elsewhere the reference is NaN, as for sky):
+    /// for tests that look at a few lines of pixels.
+    pub fn new_within(name: &str, size: UVec2, within: impl Fn(Vec3) -> bool + Sync) -> Self {
         let mut renderer = renderer(size);
         renderer.app_mut().add_plugins(NprPlugin);
         let target = renderer.target();
@@ -43,7 +50,11 @@ impl ReferenceScene {
         let world = renderer.app_mut().world_mut();
         let scene = RayScene::from_world(world);
         let rays = camera_rays(world, camera, size);
-        let reference = ReferenceAo::compute(&scene, size, &rays, BEVY_SSAO_RADIUS);
+        let traced: Vec<Option<PrimaryRay>> = rays
+            .iter()
+            .map(|ray| ray.filter(|r| hit_point(&scene, r).is_some_and(&within)))
+            .collect();
+        let reference = ReferenceAo::compute(&scene, size, &traced, BEVY_SSAO_RADIUS);
         let mask = reference.mask(same_surface(&depths_from_debug_view(&depth.rgba)));
         Self {
             renderer,
@@ -70,6 +81,14 @@ impl ReferenceScene {
         frame.values()
     }
 
+    /// Where the primary ray of every pixel hits the scene (`None`: sky).
+    pub fn hit_points(&self) -> Vec<Option<Vec3>> {
+        self.rays
+            .iter()
+            .map(|ray| ray.and_then(|r| hit_point(&self.scene, &r)))
+            .collect()
+    }
+
     /// The error of an AO image against the reference, over the mask.
     pub fn error(&self, ao: &[f32]) -> AoError {
         compare(
@@ -79,6 +98,13 @@ impl ReferenceScene {
             self.reference.size.x as usize,
         )
     }
+}
+
+/// Where `ray` first hits `scene`.
+fn hit_point(scene: &RayScene, ray: &PrimaryRay) -> Option<Vec3> {
+    scene
+        .hit(ray.origin, ray.direction, f32::INFINITY)
+        .map(|(t, _)| ray.origin + ray.direction * t)
 }
 
 /// The reference AO of a point on a floor at distance `d` from a perpendicular wall
