@@ -70,6 +70,14 @@ struct Args {
     /// scenes contact, slab, box).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
+    /// Only the methods whose label contains one of these (`high()`, `Bevy High`,
+    /// `Full box`...).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Keep the ray-traced references in this folder and reuse them (for runs that
+    /// change only our estimator).
+    #[arg(long)]
+    reference_cache: Option<PathBuf>,
     /// Redraw the table and plot from this CSV of an earlier run instead of measuring.
     #[arg(long)]
     from_csv: Option<PathBuf>,
@@ -109,11 +117,19 @@ fn main() {
             .map(|name| ao_scenes::scene(name).unwrap_or_else(|| panic!("no scene {name:?}")))
             .collect()
     };
-    let methods = if args.presets {
+    let mut methods = if args.presets {
         sweep::presets()
     } else {
         sweep::sweep(args.quick)
     };
+    if !args.only.is_empty() {
+        methods.retain(|m| {
+            args.only
+                .iter()
+                .any(|only| m.label().contains(only.as_str()))
+        });
+        assert!(!methods.is_empty(), "no method matches {:?}", args.only);
+    }
     let progress = ProgressBar::new((methods.len() * scenes.len()) as u64).with_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} [{elapsed_precise}, ~{eta}] {msg}")
             .unwrap(),
@@ -128,6 +144,7 @@ fn main() {
             &methods,
             &progress,
             &args.out,
+            args.reference_cache.as_deref(),
         ));
     }
     progress.finish_and_clear();

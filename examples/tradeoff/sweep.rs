@@ -432,6 +432,7 @@ pub fn run_scene(
     methods: &[Method],
     progress: &ProgressBar,
     out: &std::path::Path,
+    reference_cache: Option<&std::path::Path>,
 ) -> Vec<Point> {
     let mut bench = Bench::new(scene, size, frames);
     let lattice = Lattice::new(size, stride);
@@ -461,7 +462,25 @@ pub fn run_scene(
                 "{}: reference AO at radius {radius:.3}",
                 scene.name
             ));
-            let reference = ReferenceAo::compute(&ray_scene, size, &rays, radius);
+            let cached = reference_cache.map(|dir| {
+                dir.join(format!(
+                    "{}_{}x{}_stride{stride}_radius{radius:.4}_{}tris.bin",
+                    scene.name,
+                    size.x,
+                    size.y,
+                    ray_scene.len()
+                ))
+            });
+            let reference = cached
+                .as_deref()
+                .and_then(|path| read_reference(path, size))
+                .unwrap_or_else(|| {
+                    let reference = ReferenceAo::compute(&ray_scene, size, &rays, radius);
+                    if let Some(path) = &cached {
+                        write_reference(&reference, path);
+                    }
+                    reference
+                });
             let mask = reference.mask(&same_surface);
             let line = format!(
                 "{}: reference at radius {radius:.3}: {} triangles, {:.1} M rays, max standard error {:.4}, {} of {} pixels compared",
@@ -524,6 +543,47 @@ pub fn run_scene(
         &out.join(format!("tradeoff_{}.png", scene.name)),
     );
     points
+}
+
+/// A reference written by [`write_reference`], if `path` holds one of `size`.
+fn read_reference(path: &std::path::Path, size: UVec2) -> Option<ReferenceAo> {
+    let bytes = std::fs::read(path).ok()?;
+    let pixels = (size.x * size.y) as usize;
+    if bytes.len() != 8 + 3 * 4 * pixels {
+        return None;
+    }
+    let rays = u64::from_le_bytes(bytes[..8].try_into().ok()?);
+    let floats: Vec<f32> = bytes[8..]
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    Some(ReferenceAo {
+        size,
+        ao: floats[..pixels].to_vec(),
+        std_error: floats[pixels..2 * pixels].to_vec(),
+        depth: floats[2 * pixels..].to_vec(),
+        rays,
+    })
+}
+
+/// Writes a reference for [`read_reference`]: the ray count, then the AO, the standard
+/// errors and the depths as little-endian floats. The file name carries what it
+/// depends on (scene, size, stride, radius, triangle count); delete the folder after
+/// changing a scene's camera or the reference's ray tracer.
+fn write_reference(reference: &ReferenceAo, path: &std::path::Path) {
+    let mut bytes = reference.rays.to_le_bytes().to_vec();
+    for value in reference
+        .ao
+        .iter()
+        .chain(&reference.std_error)
+        .chain(&reference.depth)
+    {
+        bytes.extend(value.to_le_bytes());
+    }
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).expect("create the reference cache");
+    }
+    std::fs::write(path, bytes).expect("write the reference cache");
 }
 
 /// Every `stride`-th pixel of every `stride`-th row of an image of `full` pixels.

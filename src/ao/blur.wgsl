@@ -32,7 +32,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
             let d = gbuffer_depth(p);
             if !is_sky(d) {
-                let weight = surface_weight(surface_difference(ao_pixel_centre(p), d, origin, depth, normal));
+                let weight = surface_weight(surface_difference(ao_pixel_centre(p, d), d, origin, depth, normal));
                 sum += weight * textureLoad(ao_input, p, 0).r;
                 weight_sum += weight;
             }

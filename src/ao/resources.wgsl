@@ -74,19 +74,33 @@ fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
     return clamp(full, vec2(0), vec2<i32>(textureDimensions(prepass_depth)) - 1);
 }
 
-// View-space position of an AO pixel whose G-buffer depth is `depth`: reconstructed at
-// the centre of the prepass texel that depth came from (`prepass_texel`), not at the
-// AO pixel's centre. At half resolution the two are half a full-resolution pixel
-// apart, and on a floor seen at a grazing angle that much of a shift lifts the point
-// off the plane its neighbours lie on (self-occlusion).
-fn ao_view_position(ao_pixel: vec2<i32>, depth: f32) -> vec3<f32> {
-    return view_position_at(ao_pixel_centre(ao_pixel), depth);
+// Which of its prepass texels an AO pixel's G-buffer depth came from (`gbuffer.wgsl`
+// picks one of the 2x2 at half resolution), kept in the depth's two lowest mantissa
+// bits as x + 2y: they change the depth by 2^-22 of itself, far below
+// DEPTH_PRECISION. Always 0 at full resolution.
+fn depth_subpixel(depth: f32) -> vec2<i32> {
+    let index = bitcast<u32>(depth) & 3u;
+    return vec2(i32(index & 1u), i32(index >> 1u));
 }
 
-// The viewport point (full-resolution pixels) `ao_view_position` reconstructs an AO
-// pixel at.
-fn ao_pixel_centre(ao_pixel: vec2<i32>) -> vec2<f32> {
-    return vec2<f32>(ao_pixel) * ao.ao_divisor + 0.5;
+// `depth` with `depth_subpixel` set to `subpixel`.
+fn with_subpixel(depth: f32, subpixel: vec2<i32>) -> f32 {
+    return bitcast<f32>((bitcast<u32>(depth) & ~3u) | u32(subpixel.x + 2 * subpixel.y));
+}
+
+// The viewport point (full-resolution pixels) an AO pixel whose G-buffer depth is
+// `depth` is reconstructed at: the centre of the prepass texel that depth came from
+// (`depth_subpixel`), not the AO pixel's centre. At half resolution the two are up to
+// a full-resolution pixel apart, and on a floor seen at a grazing angle that much of a
+// shift lifts the point off the plane its neighbours lie on (self-occlusion).
+fn ao_pixel_centre(ao_pixel: vec2<i32>, depth: f32) -> vec2<f32> {
+    return vec2<f32>(ao_pixel * i32(ao.ao_divisor) + depth_subpixel(depth)) + 0.5;
+}
+
+// View-space position of an AO pixel whose G-buffer depth is `depth`, at
+// `ao_pixel_centre`.
+fn ao_view_position(ao_pixel: vec2<i32>, depth: f32) -> vec3<f32> {
+    return view_position_at(ao_pixel_centre(ao_pixel, depth), depth);
 }
 
 // View-space position of the point at linear depth `depth` seen through the viewport

@@ -27,9 +27,10 @@ fn index(x: u32, y: u32) -> usize {
     (y * SIZE.x + x) as usize
 }
 
-/// Where a curved body meets the floor the reference is darkest; the estimate must not
-/// be lighter there than on the floor one pixel farther out (more than the reference
-/// is), which a thin white line along the contact is.
+/// Where a curved body meets the floor the reference is darkest. Neither the floor pixel
+/// at the contact nor the body's lowest pixel above it may be lighter than the floor
+/// one pixel farther out by more than the reference is: a thin white line along the
+/// contact is.
 #[test]
 fn the_contact_line_is_not_lighter_than_the_floor_beside_it() {
     let _gpu = gpu_lock();
@@ -45,7 +46,7 @@ fn the_contact_line_is_not_lighter_than_the_floor_beside_it() {
     let mut worst = f32::NEG_INFINITY;
     let mut columns = 0;
     // How much lighter than the floor beside it the body's lowest pixel is, beyond
-    // the reference: printed, not bounded (see the closing note of issue 23).
+    // what the reference has.
     let mut body_excess = Vec::new();
     for x in 0..SIZE.x {
         for y in 1..SIZE.y - 2 {
@@ -72,6 +73,14 @@ fn the_contact_line_is_not_lighter_than_the_floor_beside_it() {
     assert!(
         worst <= 0.02,
         "the contact is lighter than the floor beside it by {worst:.4}"
+    );
+    // The white line: the body's lowest pixels lighter than the floor beside them by
+    // more than the reference has them. Before the G-buffer's checkerboard it was the
+    // median column (+0.048 with the plain box blur, +0.033 with the surface-aware one).
+    let median = body_excess[body_excess.len() / 2];
+    assert!(
+        median <= 0.02,
+        "the body's lowest pixels are {median:.4} lighter than the reference has them"
     );
 }
 
