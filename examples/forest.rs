@@ -281,6 +281,9 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
         camera.insert((
             Ssao {
                 radius: 0.8,
+                // Branches and leaves are thin: counted as solid they would shade the
+                // ground under every tree as if under a roof.
+                thickness: 0.5,
                 ..Ssao::high()
             },
             Outlines {

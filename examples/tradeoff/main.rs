@@ -134,18 +134,16 @@ fn main() {
         ProgressStyle::with_template("{bar:30} {pos}/{len} [{elapsed_precise}, ~{eta}] {msg}")
             .unwrap(),
     );
+    let run = sweep::Run {
+        size: args.size,
+        stride: args.reference_stride,
+        frames: args.frames,
+        out: &args.out,
+        reference_cache: args.reference_cache.as_deref(),
+    };
     let mut points = Vec::new();
     for scene in &scenes {
-        points.extend(sweep::run_scene(
-            scene,
-            args.size,
-            args.reference_stride,
-            args.frames,
-            &methods,
-            &progress,
-            &args.out,
-            args.reference_cache.as_deref(),
-        ));
+        points.extend(sweep::run_scene(scene, &run, &methods, &progress));
     }
     progress.finish_and_clear();
     let names: Vec<&str> = scenes.iter().map(|s| s.name).collect();

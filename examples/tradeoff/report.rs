@@ -13,9 +13,9 @@ use crate::sweep::{
 
 /// The CSV's columns, in the order [`write_csv`] writes them. `samples` is filled for
 /// the hemisphere estimator only, `directions` and `steps` for the horizon only; all
-/// three and `estimator` are empty for Bevy's points; `temporal` says whether
-/// `TemporalAo` was on.
-const COLUMNS: [&str; 18] = [
+/// three, `estimator` and `thickness` are empty for Bevy's points; `temporal` says
+/// whether `TemporalAo` was on.
+const COLUMNS: [&str; 19] = [
     "scene",
     "method",
     "label",
@@ -34,10 +34,11 @@ const COLUMNS: [&str; 18] = [
     "pixels",
     "pareto",
     "edge_rmse",
+    "thickness",
 ];
 
 /// Columns a CSV written before they existed lacks: read as NaN.
-const OPTIONAL_COLUMNS: [&str; 1] = ["edge_rmse"];
+const OPTIONAL_COLUMNS: [&str; 2] = ["edge_rmse", "thickness"];
 
 /// Writes every point, one row each, after a header row of [`COLUMNS`].
 pub fn write_csv(points: &[Point], path: &Path) {
@@ -64,9 +65,13 @@ pub fn write_csv(points: &[Point], path: &Path) {
             },
             Method::Bevy(..) => (String::new(), String::new(), String::new()),
         };
+        let thickness = match &p.method {
+            Method::Ours { ssao, .. } => ssao.thickness.to_string(),
+            Method::Bevy(..) => String::new(),
+        };
         writeln!(
             csv,
-            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{temporal},{:.4},{:.4},{:.5},{:.5},{:.5},{},{},{:.5}",
+            "{},{method},{},{estimator},{samples},{directions},{steps},{resolution},{blur},{temporal},{:.4},{:.4},{:.5},{:.5},{:.5},{},{},{:.5},{}",
             p.scene,
             p.method.label(),
             p.method.radius(),
@@ -76,7 +81,8 @@ pub fn write_csv(points: &[Point], path: &Path) {
             p.error.ssim,
             p.error.pixels,
             p.on_front,
-            p.error.edge_rmse
+            p.error.edge_rmse,
+            thickness
         )
         .unwrap();
     }
@@ -141,6 +147,10 @@ pub fn read_csv(path: &Path) -> Vec<Point> {
                     },
                     radius: number("radius") as f32,
                     intensity: 1.0,
+                    // Before the column: the horizon's stretch heuristic, no thickness.
+                    thickness: index
+                        .get("thickness")
+                        .map_or(Ssao::high().thickness, |&i| parse("thickness", fields[i])),
                     ..Ssao::high()
                 };
                 let preset = field("label")

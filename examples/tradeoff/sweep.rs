@@ -161,7 +161,12 @@ pub fn estimator_name(method: AoMethod) -> &'static str {
 pub fn cost_name(ssao: &Ssao) -> String {
     match ssao.method {
         AoMethod::Hemisphere { samples } => format!("{samples} spp"),
-        AoMethod::Horizon { directions, steps } => format!("horizon {directions}x{steps}"),
+        AoMethod::Horizon { directions, steps } if ssao.thickness == Ssao::high().thickness => {
+            format!("horizon {directions}x{steps}")
+        }
+        AoMethod::Horizon { directions, steps } => {
+            format!("horizon {directions}x{steps} thickness {}", ssao.thickness)
+        }
     }
 }
 
@@ -197,10 +202,11 @@ impl Point {
     }
 
     /// Whether the point is on one of our grids at Bevy's radius, of either estimator
-    /// (not a preset, not the radius sweep, not Bevy's): the points the front and the
+    /// (not a preset, not the radius or thickness sweep, not Bevy's): the points the front and the
     /// "cheapest as accurate" columns choose from.
     pub fn is_grid_point(&self) -> bool {
-        matches!(self.method, Method::Ours { preset: None, ssao, .. } if ssao.radius == BEVY_RADIUS)
+        matches!(self.method, Method::Ours { preset: None, ssao, .. }
+            if ssao.radius == BEVY_RADIUS && ssao.thickness == Ssao::high().thickness)
     }
 }
 
@@ -325,6 +331,15 @@ pub fn sweep(quick: bool) -> Vec<Method> {
             let ssao = Ssao { radius, ..base };
             methods.push(Method::grid(ssao));
         }
+        // The horizon's thickness about `high()`'s estimator (its 2 is in the grid).
+        for thickness in [0.25, 0.5, 1.0, 4.0] {
+            let ssao = Ssao {
+                thickness,
+                method: Ssao::high().method,
+                ..base
+            };
+            methods.push(Method::grid(ssao));
+        }
     }
     methods.extend(our_presets());
     // Temporal accumulation: few samples a frame, turned and averaged over 8 frames,
@@ -426,14 +441,17 @@ impl Bench {
 /// read there), so a large image costs the ray tracer no more than a small one.
 pub fn run_scene(
     scene: &AoScene,
-    size: UVec2,
-    stride: u32,
-    frames: u32,
+    run: &Run,
     methods: &[Method],
     progress: &ProgressBar,
-    out: &std::path::Path,
-    reference_cache: Option<&std::path::Path>,
 ) -> Vec<Point> {
+    let Run {
+        size,
+        stride,
+        frames,
+        out,
+        reference_cache,
+    } = *run;
     let mut bench = Bench::new(scene, size, frames);
     let lattice = Lattice::new(size, stride);
     // The GPU's view depth, to mask pixels where it and the reference see different
@@ -584,6 +602,21 @@ fn write_reference(reference: &ReferenceAo, path: &std::path::Path) {
         std::fs::create_dir_all(dir).expect("create the reference cache");
     }
     std::fs::write(path, bytes).expect("write the reference cache");
+}
+
+/// How every scene of a run is measured and where its results go.
+#[derive(Clone, Copy)]
+pub struct Run<'a> {
+    /// Image size.
+    pub size: UVec2,
+    /// Every how many pixels and rows the error is measured (see [`run_scene`]).
+    pub stride: u32,
+    /// Frames timed per point.
+    pub frames: u32,
+    /// Where the error images and strips go.
+    pub out: &'a std::path::Path,
+    /// Where the references are kept for later runs, if anywhere.
+    pub reference_cache: Option<&'a std::path::Path>,
 }
 
 /// Every `stride`-th pixel of every `stride`-th row of an image of `full` pixels.

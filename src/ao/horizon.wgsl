@@ -1,9 +1,16 @@
-// Stage 3, horizon method (GTAO, Jimenez et al. 2016): for DIRECTIONS slices through
-// the pixel, STEPS depth reads on each side find the highest occluder within the
-// radius; the cosine-weighted visibility above the two horizons is integrated in
-// closed form. Over many slices the mean is the integral the ray-traced reference
-// computes, (1/pi) * integral of V_R(w) cos(w, n) dw over the hemisphere, for a height
-// field; over a few it is taken relative to the same slices' unoccluded integral.
+// Stage 3, horizon method (GTAO, Jimenez et al. 2016, with the visibility bitmask of
+// Therrien et al. 2023): for DIRECTIONS slices through the pixel, STEPS depth reads on
+// each side; each read blocks the angles of the slice between its front (the depth
+// buffer) and its back, `Ssao::thickness` radii behind it along the view ray, kept as
+// 32 sectors of the slice's hemisphere, and the cosine-weighted visibility of the open
+// sectors is integrated in closed form. Over many slices the mean is the integral the
+// ray-traced reference computes, (1/pi) * integral of V_R(w) cos(w, n) dw over the
+// hemisphere; over a few it is taken relative to the same slices' unoccluded integral.
+//
+// What it replaced (docs in README, "Thickness"): the highest read of each side (the
+// horizon) with reads in front of the pixel counted farther away (a stretch of 0.25
+// along the view axis), which left bodies on a floor too light (the floor in front of
+// them faded out) and, without the stretch, thin branches cast endless shadows.
 #import bevy_npr_ssao::prepass::{view, is_sky, view_normal}
 #import bevy_npr_ssao::ao::{
     ao, gbuffer_texel, gbuffer_depth, ao_view_position, DEPTH_PRECISION, noise_at,
@@ -13,42 +20,61 @@
 // reference's cut-off is hard (the mean of this fade is the same), a hard one here
 // would show the step pattern of the reads as rings.
 const FALLOFF_WIDTH: f32 = 0.2;
-// The thickness heuristic: a read's distance along the view axis counts this many
-// times over, so an occluder far in front of the pixel (a branch above the floor)
-// fades out like a distant one instead of raising the horizon to its full height.
-const THICKNESS_STRETCH: f32 = 0.25;
 // Reads never land closer than this to the pixel, in AO pixels: the pixel's own
 // depth says nothing about occlusion.
 const MIN_STEP_PIXELS: f32 = 1.0;
 
-// The cosine of the angle between the view vector and the read `offset` AO pixels
-// away, faded towards `low` (the slice's tangent plane) as the read's distance nears
-// the radius; `low` where the read is off screen or sky.
-fn horizon_cos(pixel: vec2<i32>, offset: vec2<f32>, origin: vec3<f32>, normal: vec3<f32>, tolerance: f32, to_eye: vec3<f32>, low: f32) -> f32 {
+// Equal angles a slice's hemisphere is cut into: the bits of a u32.
+const SECTORS: f32 = 32.0;
+
+// The index of the lowest set bit of `x` (not 0): the exponent of that bit alone as
+// a float, which holds a power of two exactly. `firstTrailingBit` and `insertBits`
+// become GLSL ES 3.1 functions, which WebGL2 lacks.
+fn lowest_set_bit(x: u32) -> u32 {
+    return (bitcast<u32>(f32(x & (~x + 1u))) >> 23u) - 127u;
+}
+
+// Bits `first` to `first + count - 1` set (count 0..=32 - first).
+fn bit_run(first: u32, count: u32) -> u32 {
+    return select(0u, (0xFFFFFFFFu >> (32u - max(count, 1u))) << first, count > 0u);
+}
+
+// The integral of cos(t - n) |sin t| from the view vector (t = 0) to `theta`: the
+// unoccluded arc's closed form of the horizon method, split at the view vector.
+fn arc_from_view(theta: f32, n: f32, sin_n: f32, cos_n: f32) -> f32 {
+    let p = (2.0 * theta * sin_n - cos(2.0 * theta - n) + cos_n) * 0.25;
+    return select(-p, p, theta >= 0.0);
+}
+
+// The sectors a read `offset` AO pixels away blocks, on the side `side` (+1 along the
+// slice's direction, -1 against it); `n` is the projected normal's angle.
+fn blocked_sectors(pixel: vec2<i32>, offset: vec2<f32>, origin: vec3<f32>, normal: vec3<f32>, tolerance: f32, to_eye: vec3<f32>, side: f32, n: f32) -> u32 {
     let at = vec2<f32>(pixel) + 0.5 + offset;
     if any(at < vec2(0.0)) || any(at >= ao.ao_size) {
-        return low;
+        return 0u;
     }
     let sample_pixel = vec2<i32>(floor(at));
     let sample_depth = gbuffer_depth(sample_pixel);
     if is_sky(sample_depth) {
-        return low;
+        return 0u;
     }
-    let sample = ao_view_position(sample_pixel, sample_depth);
-    let delta = sample - origin;
+    let delta = ao_view_position(sample_pixel, sample_depth) - origin;
     let distance = length(delta);
-    // Below the tangent plane (by the tolerance) a read cannot block the hemisphere. The slice
-    // test alone would let it: a read rounded to its pixel's centre lies off the slice
-    // plane, and on a surface seen at a grazing angle that puts points of the surface
-    // itself above the slice's tangent line.
     if !(distance > 1e-30) || dot(delta, normal) <= tolerance {
-        return low;
+        return 0u;
     }
-    let along_view = dot(delta, to_eye);
-    let in_front = max(along_view, 0.0);
-    let stretched = length(delta + to_eye * in_front * THICKNESS_STRETCH);
-    let weight = clamp(0.5 + (ao.radius - stretched) / (ao.radius * FALLOFF_WIDTH), 0.0, 1.0);
-    return mix(low, along_view / distance, weight);
+    let weight = clamp(0.5 + (ao.radius - distance) / (ao.radius * FALLOFF_WIDTH), 0.0, 1.0);
+    let back = delta - to_eye * (ao.radius * ao.thickness);
+    let front_angle = side * acos(clamp(dot(delta, to_eye) / distance, -1.0, 1.0));
+    let back_angle = side * acos(clamp(dot(back, to_eye) / max(length(back), 1e-30), -1.0, 1.0));
+    // Faded with distance as the horizon's reads are: the blocked span shrinks towards
+    // its front.
+    let far_angle = mix(front_angle, back_angle, weight);
+    let start = (min(front_angle, far_angle) - n + HALF_PI) * (SECTORS / PI);
+    let end = (max(front_angle, far_angle) - n + HALF_PI) * (SECTORS / PI);
+    let first = u32(clamp(round(start), 0.0, SECTORS));
+    let last = u32(clamp(round(end), 0.0, SECTORS));
+    return bit_run(first, last - first);
 }
 
 @fragment
@@ -107,27 +133,30 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         }
         let cos_normal = clamp(dot(projected_normal, to_eye) / projected_length, -1.0, 1.0);
         let n = sign(dot(ortho_direction, projected_normal)) * acos(cos_normal);
-        // Horizons as cosines of their angle to the view vector, starting at the
-        // slice's tangent plane (nothing occluded).
-        let low = vec2(cos(n + HALF_PI), cos(n - HALF_PI));
-        var horizon = low;
+        let sin_n = sin(n);
+        var blocked = 0u;
         for (var k = 0u; k < #{STEPS}u; k++) {
             // Quadratic spacing: denser near the pixel, where occluders matter most.
             let s = (f32(k) + jitter) / f32(#{STEPS}u);
             let offset = screen_direction * max(s * s * radius_pixels, MIN_STEP_PIXELS + f32(k));
-            horizon.x = max(horizon.x, horizon_cos(pixel, offset, origin, normal, tolerance, to_eye, low.x));
-            horizon.y = max(horizon.y, horizon_cos(pixel, -offset, origin, normal, tolerance, to_eye, low.y));
+            blocked |= blocked_sectors(pixel, offset, origin, normal, tolerance, to_eye, 1.0, n);
+            blocked |= blocked_sectors(pixel, -offset, origin, normal, tolerance, to_eye, -1.0, n);
         }
-        // Horizon angles from the view vector, clamped to the hemisphere of the
-        // projected normal; side 0 is the positive direction.
-        let h1 = n + clamp(acos(clamp(horizon.x, -1.0, 1.0)) - n, -HALF_PI, HALF_PI);
-        let h0 = n + clamp(-acos(clamp(horizon.y, -1.0, 1.0)) - n, -HALF_PI, HALF_PI);
-        let sin_n = sin(n);
-        let arc0 = (cos_normal + 2.0 * h0 * sin_n - cos(2.0 * h0 - n)) * 0.25;
-        let arc1 = (cos_normal + 2.0 * h1 * sin_n - cos(2.0 * h1 - n)) * 0.25;
-        visibility += projected_length * (arc0 + arc1);
-        // arc0 + arc1 with the horizons at n -+ pi/2.
-        unoccluded += projected_length * (cos_normal + n * sin_n);
+        // The blocked runs of sectors, each integrated in closed form.
+        var occluded = 0.0;
+        for (var run = 0u; run < 16u && blocked != 0u; run++) {
+            let first = lowest_set_bit(blocked);
+            let rest = ~(blocked >> first);
+            let count = select(32u - first, lowest_set_bit(rest), rest != 0u);
+            let from_angle = n - HALF_PI + f32(first) * (PI / SECTORS);
+            let to_angle = n - HALF_PI + f32(first + count) * (PI / SECTORS);
+            occluded += arc_from_view(to_angle, n, sin_n, cos_normal) - arc_from_view(from_angle, n, sin_n, cos_normal);
+            blocked &= ~bit_run(first, count);
+        }
+        // The whole hemisphere's integral (arc_from_view from n - pi/2 to n + pi/2).
+        let open = cos_normal + n * sin_n;
+        visibility += projected_length * max(open - occluded, 0.0);
+        unoccluded += projected_length * open;
     }
     let mean = clamp(select(1.0, visibility / unoccluded, unoccluded > 1e-6), 0.0, 1.0);
     // pow(0, 0) is undefined in WGSL: keep the base positive.

@@ -27,12 +27,13 @@ pub enum AoMethod {
         /// linearly.
         samples: u32,
     },
-    /// Horizon-based (GTAO, Jimenez et al. 2016): along `directions` screen-space
-    /// slices through the pixel, `steps` depth reads on each side find the highest
-    /// occluder within the radius; the cosine-weighted visibility above those two
-    /// horizons is integrated in closed form. Occluders far in front of the pixel
-    /// count as if farther away (a thickness heuristic), so thin branches do not cast
-    /// endless shadows. Cost: `2 * directions * steps` reads per pixel.
+    /// Horizon-based (GTAO, Jimenez et al. 2016, with the visibility bitmask of
+    /// Therrien et al. 2023): along `directions` screen-space slices through the
+    /// pixel, `steps` depth reads on each side; each read within the radius blocks the
+    /// directions between its front and a point
+    /// [`Ssao::thickness`](super::settings::Ssao::thickness) radii behind it, and the
+    /// cosine-weighted visibility of the directions left open is integrated in closed
+    /// form. Cost: `2 * directions * steps` reads per pixel.
     Horizon {
         /// Slices through the pixel, `1..=16`, each rotated by the noise tile.
         directions: u32,

@@ -124,6 +124,8 @@ pub struct AoSettingsUniform {
     radius: f32,
     intensity: f32,
     bias: f32,
+    /// [`Ssao::thickness`], in radii.
+    thickness: f32,
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,
@@ -173,6 +175,7 @@ impl AoSettingsUniform {
             radius: ssao.radius,
             intensity: ssao.intensity,
             bias: ssao.bias,
+            thickness: ssao.thickness,
             // The kernel ends at two sigmas.
             blur_spatial_sigma: (blur_radius as f32 * 0.5).max(MIN_SPATIAL_SIGMA),
             depth_sigma,

@@ -11,6 +11,8 @@ struct AoSettings {
     radius: f32,
     intensity: f32,
     bias: f32,
+    // `Ssao::thickness`, in radii.
+    thickness: f32,
     blur_spatial_sigma: f32,
     depth_sigma: f32,
     normal_sigma: f32,

@@ -50,6 +50,14 @@ pub struct Ssao {
     /// on flat and finely tessellated surfaces; being relative, it means the same at any
     /// scene scale.
     pub bias: f32,
+    /// How thick, in radii, whatever the depth buffer shows is taken to be, by
+    /// [`AoMethod::Horizon`] (the hemisphere ignores it): a surface blocks the
+    /// directions between its front and a point this far behind it along the view
+    /// ray. Large values suit solid scenes (bodies, walls, terrain: 2, the default);
+    /// thin geometry in front of other geometry (branches, fences, foliage) wants
+    /// about 0.5, or every thin thing casts a shadow as if it were a wall. At least
+    /// [`Ssao::MIN_THICKNESS`]. Costs nothing either way.
+    pub thickness: f32,
     /// Which estimator computes the AO, with its sample counts.
     pub method: AoMethod,
     /// Resolution at which AO is computed.
@@ -241,6 +249,14 @@ impl Ssao {
     /// 0.5 then reads 0.993).
     pub const MIN_INTENSITY: f32 = 0.01;
 
+    /// Smallest thickness, in radii: a finite thickness below it clamps to it (at 0
+    /// nothing would occlude).
+    pub const MIN_THICKNESS: f32 = 0.01;
+
+    /// Largest thickness, in radii: beyond it nothing changes (every read blocks down
+    /// to the edge of its slice), and an infinite one would be no direction.
+    pub const MAX_THICKNESS: f32 = 1000.0;
+
     /// The presets by name, cheapest first: what the inspector's buttons and the
     /// tradeoff sweep offer.
     pub const PRESETS: [(&'static str, Ssao); 4] = [
@@ -288,6 +304,7 @@ impl Ssao {
             radius: 0.5,
             intensity: 1.5,
             bias: 0.05,
+            thickness: 2.0,
             method: AoMethod::horizon(4, 4),
             resolution: AoResolution::Half,
             blur: AoBlur::Box,
@@ -317,7 +334,9 @@ impl Ssao {
 
 /// A radius, intensity or bias that is not a number falls back to [`Ssao::high`]'s;
 /// out of range, it clamps: the radius to at least [`Ssao::MIN_RADIUS`], the
-/// intensity to at least [`Ssao::MIN_INTENSITY`], the bias to `0..=1`; the hemisphere's sample count to
+/// intensity to at least [`Ssao::MIN_INTENSITY`], the bias to `0..=1`, the thickness
+/// to [`Ssao::MIN_THICKNESS`]`..=`[`Ssao::MAX_THICKNESS`] (not finite: `high()`'s);
+/// the hemisphere's sample count to
 /// `1..=256`, the horizon method's directions to `1..=16` and steps to `1..=32`; a tint with a
 /// channel that is not a number falls back to black, and its channels clamp to `0..=1`
 /// (above 1 it would brighten creases).
@@ -341,6 +360,13 @@ impl Sanitize for Ssao {
             defaults.intensity,
         );
         fixes.float("bias", &mut out.bias, 0.0, 1.0, defaults.bias);
+        fixes.float(
+            "thickness",
+            &mut out.thickness,
+            Self::MIN_THICKNESS,
+            Self::MAX_THICKNESS,
+            defaults.thickness,
+        );
         out.method.sanitize_into(&mut fixes);
         out.blur.sanitize_into(&mut fixes);
         // Occlusion darkens: a tint channel above 1 would brighten creases.
@@ -374,6 +400,7 @@ mod tests {
             radius: f32::NAN,
             intensity: -1.0,
             bias: f32::INFINITY,
+            thickness: 0.0,
             method: AoMethod::horizon(0, 99),
             resolution: AoResolution::Half,
             blur: AoBlur::Bilateral {
@@ -391,6 +418,7 @@ mod tests {
                 "radius",
                 "intensity",
                 "bias",
+                "thickness",
                 "method.directions",
                 "method.steps",
                 "blur.radius",
@@ -400,6 +428,12 @@ mod tests {
             ]
         );
         assert_eq!(fixed.tint.to_linear(), Color::BLACK.to_linear());
+        assert_eq!(fixed.thickness, Ssao::MIN_THICKNESS);
+        let huge = Ssao {
+            thickness: 1e9,
+            ..default()
+        };
+        assert_eq!(huge.sanitized().0.thickness, Ssao::MAX_THICKNESS);
         // A tint brighter than white would lighten creases: clamped.
         let bright = Ssao {
             tint: Color::linear_rgb(2.0, 0.5, 0.0),

@@ -289,6 +289,11 @@ fn ssao_settings(ui: &mut egui::Ui, ssao: &mut Ssao) {
     );
     ui.add(egui::Slider::new(&mut ssao.intensity, Ssao::MIN_INTENSITY..=4.0).text("intensity"));
     ui.add(egui::Slider::new(&mut ssao.bias, 0.0..=0.5).text("bias"));
+    ui.add(
+        egui::Slider::new(&mut ssao.thickness, Ssao::MIN_THICKNESS..=8.0)
+            .logarithmic(true)
+            .text("thickness (radii)"),
+    );
     ui.horizontal(|ui| {
         color_button(ui, &mut ssao.tint);
         ui.label("tint");

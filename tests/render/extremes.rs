@@ -242,6 +242,7 @@ fn out_of_range_settings_render_as_their_sanitized_values() {
         radius: f32::NAN,
         intensity: -3.0,
         bias: f32::INFINITY,
+        thickness: f32::NAN,
         blur: AoBlur::Bilateral {
             radius: 1000,
             depth_sigma: 0.0,

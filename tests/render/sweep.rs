@@ -169,6 +169,18 @@ fn ssao_cases() -> Vec<Case> {
     ] {
         cases.push(with_ssao(&format!("bias {b}"), warns, |s| s.bias = b));
     }
+    let thickness: Warns = &["Ssao::thickness"];
+    for (t, warns) in [
+        (Ssao::MIN_THICKNESS, &[][..]),
+        (Ssao::MAX_THICKNESS, &[]),
+        (0.0, thickness),
+        (1e9, thickness),
+        (NAN, thickness),
+    ] {
+        cases.push(with_ssao(&format!("thickness {t}"), warns, |s| {
+            s.thickness = t
+        }));
+    }
     let samples: Warns = &["Ssao::method.samples"];
     for (n, warns) in [
         (0, samples),
