@@ -2,8 +2,8 @@
 // passes of a separable bilateral Gaussian weighted by depth and normal similarity.
 #import bevy_npr_ssao::prepass::{is_sky, view_normal}
 #import bevy_npr_ssao::ao::{
-    ao, gbuffer_texel, gbuffer_depth, ao_view_position, ao_pixel_centre, surface_difference,
-    surface_weight,
+    ao, gbuffer_texel, gbuffer_depth, ao_view_position, ao_pixel_centre, tangent_plane,
+    plane_difference, surface_weight,
 }
 
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
@@ -22,8 +22,12 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     // pixel's surface count: the plain mean carried the open AO of a near surface onto
     // the one behind it beside a silhouette (a bright seam two AO pixels wide) and
     // filled the dark line along a contact.
-    let origin = ao_view_position(pixel, depth);
-    let normal = view_normal(centre.xyz);
+    let plane = tangent_plane(
+        ao_pixel_centre(pixel, depth),
+        ao_view_position(pixel, depth),
+        depth,
+        view_normal(centre.xyz),
+    );
     let half = i32(#{NOISE_TILE}u / 2u);
     var sum = 0.0;
     var weight_sum = 0.0;
@@ -32,7 +36,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
             let p = clamp(pixel + vec2(x, y), vec2(0), last);
             let d = gbuffer_depth(p);
             if !is_sky(d) {
-                let weight = surface_weight(surface_difference(ao_pixel_centre(p, d), d, origin, depth, normal));
+                let weight = surface_weight(plane_difference(plane, ao_pixel_centre(p, d), d));
                 sum += weight * textureLoad(ao_input, p, 0).r;
                 weight_sum += weight;
             }

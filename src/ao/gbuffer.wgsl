@@ -16,25 +16,25 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {
     let corner = prepass_texel(pixel);
     let last = vec2<i32>(textureDimensions(prepass_depth)) - 1;
     let nearest = ((pixel.x + pixel.y) & 1) == 0;
+    // Compared as device depths, which fall with distance (reversed Z, in Bevy's
+    // perspective and orthographic projections alike; 0 is the sky): one
+    // linearisation instead of four.
     var chosen = vec2(0);
-    var depth = linear_depth_from_device(textureLoad(prepass_depth, corner, 0));
+    var device_depth = textureLoad(prepass_depth, corner, 0);
     for (var i = 1; i < i32(ao.ao_divisor * ao.ao_divisor); i++) {
         let subpixel = vec2(i & 1, i >> 1u);
         let texel = corner + subpixel;
         if any(texel > last) {
             continue;
         }
-        let d = linear_depth_from_device(textureLoad(prepass_depth, texel, 0));
-        let better = select(
-            (d > depth && !is_sky(d)) || is_sky(depth),
-            d < depth,
-            nearest,
-        );
+        let d = textureLoad(prepass_depth, texel, 0);
+        let better = select((d < device_depth && d > 0.0) || device_depth <= 0.0, d > device_depth, nearest);
         if better {
-            depth = d;
+            device_depth = d;
             chosen = subpixel;
         }
     }
+    let depth = linear_depth_from_device(device_depth);
     let normal = world_normal(corner + chosen);
     // Sky keeps its exact value (`is_sky` compares with it).
     let stored = select(with_subpixel(depth, chosen), depth, is_sky(depth));

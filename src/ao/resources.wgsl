@@ -116,23 +116,66 @@ fn view_position_at(local: vec2<f32>, depth: f32) -> vec3<f32> {
 // the upsampling (`surface_weight`): 0.5 %, about 1 cm at 2 m.
 const SURFACE_TOLERANCE: f32 = 0.005;
 
+// The tangent plane through a point (view normal `normal`), as the depth at which the
+// view ray through each viewport point meets it: numerator / denominator, both affine
+// in the viewport point (positions along a ray are affine in depth, and at one depth
+// affine in the point, for both projections), so each is kept as its value at `at`
+// and its steps per pixel in x and y.
+struct TangentPlane {
+    at: vec2<f32>,
+    numerator: vec3<f32>,
+    denominator: vec3<f32>,
+    // The point's linear depth.
+    depth: f32,
+}
+
+fn tangent_plane(at: vec2<f32>, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> TangentPlane {
+    let here = plane_terms(at, origin, normal);
+    let right = plane_terms(at + vec2(1.0, 0.0), origin, normal);
+    let down = plane_terms(at + vec2(0.0, 1.0), origin, normal);
+    return TangentPlane(
+        at,
+        vec3(here.x, right.x - here.x, down.x - here.x),
+        vec3(here.y, right.y - here.y, down.y - here.y),
+        origin_depth,
+    );
+}
+
+// The depth at which the view ray through `local` meets the plane through `origin`
+// with normal `normal`, as (numerator, denominator).
+fn plane_terms(local: vec2<f32>, origin: vec3<f32>, normal: vec3<f32>) -> vec2<f32> {
+    let near = view_position_at(local, 0.0);
+    return vec2(dot(normal, origin - near), dot(normal, view_position_at(local, 1.0) - near));
+}
+
 // How far, relative to its depth, the point seen through `local` at linear depth
-// `depth` lies from the surface through `origin` (linear depth `origin_depth`, view
-// normal `normal`): the distance along its view ray from the tangent plane there, or
-// the plain depth difference where that is smaller (a surface seen edge-on, whose
-// plane runs along the ray). A plain depth difference alone calls two texels of one
-// floor seen at a low angle two surfaces: that showed as stair steps along the edge
-// of a contact shadow at half resolution.
+// `depth` lies from `plane`'s surface: the distance along its view ray from the
+// tangent plane, or the plain depth difference from the plane's point where that is
+// smaller (a surface seen edge-on, whose plane runs along the ray). A plain depth
+// difference alone calls two texels of one floor seen at a low angle two surfaces:
+// that showed as stair steps along the edge of a contact shadow at half resolution.
+fn plane_difference(plane: TangentPlane, local: vec2<f32>, depth: f32) -> f32 {
+    let step = local - plane.at;
+    let numerator = plane.numerator.x + dot(plane.numerator.yz, step);
+    let denominator = plane.denominator.x + dot(plane.denominator.yz, step);
+    return relative_difference(depth, numerator / denominator, plane.depth);
+}
+
+// `plane_difference` from the tangent plane through `origin` (linear depth
+// `origin_depth`, view normal `normal`), for one point.
 fn surface_difference(local: vec2<f32>, depth: f32, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> f32 {
+    let terms = plane_terms(local, origin, normal);
+    return relative_difference(depth, terms.x / terms.y, origin_depth);
+}
+
+// The smaller of |depth - plane_depth| and |depth - origin_depth|, relative to depth.
+fn relative_difference(depth: f32, plane_depth: f32, origin_depth: f32) -> f32 {
     let scale = 1.0 / max(depth, 1e-20);
     let plain = abs(depth - origin_depth) * scale;
-    // Positions along the ray are affine in depth, for both projections.
-    let near = view_position_at(local, 0.0);
-    let along = view_position_at(local, 1.0) - near;
-    let plane = abs(depth - dot(normal, origin - near) / dot(normal, along)) * scale;
+    let difference = abs(depth - plane_depth) * scale;
     // A ray parallel to the plane gives infinity or NaN: `min` may return either
     // operand for NaN, so test it.
-    return select(plain, min(plain, plane), plane == plane);
+    return select(plain, min(plain, difference), difference == difference);
 }
 
 // The weight of a texel `difference` (from `surface_difference`) away from the surface
