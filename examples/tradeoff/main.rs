@@ -70,8 +70,8 @@ struct Args {
     /// scenes contact, slab, box).
     #[arg(long, value_delimiter = ',')]
     scenes: Vec<String>,
-    /// Only the methods whose label contains one of these (`high()`, `Bevy High`,
-    /// `Full box`...).
+    /// Only the methods whose family and label ("Horizon Half, box horizon 2x4",
+    /// "Horizon Half, box Ssao::high()", "Bevy Bevy High") contain one of these.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Keep the ray-traced references in this folder and reuse them (for runs that
@@ -124,9 +124,8 @@ fn main() {
     };
     if !args.only.is_empty() {
         methods.retain(|m| {
-            args.only
-                .iter()
-                .any(|only| m.label().contains(only.as_str()))
+            let name = format!("{} {}", m.family(), m.label());
+            args.only.iter().any(|only| name.contains(only.as_str()))
         });
         assert!(!methods.is_empty(), "no method matches {:?}", args.only);
     }

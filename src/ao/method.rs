@@ -9,13 +9,13 @@ use crate::validation::Fixes;
 ///
 /// Which to pick: `Horizon` (the default, and every preset but `low()`) computes the
 /// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
-/// blocked within `radius`): on the measured scenes (`docs/tradeoff.csv`, 320x240, full
-/// resolution, no blur), at the same number of depth reads (4x4 against 32 samples)
-/// it has 0.71 (room), 0.78 (rocks) and 0.84 (pebbles) of the hemisphere's error,
-/// about the same on the open field (0.95) and the statue (1.07), and 1.06x on thin
-/// branches; and it keeps the contact of a curved body with the floor dark. `Hemisphere` is the paper's look and the cheapest
-/// per sample; it measures the occupied fraction of a half ball, so it reads open
-/// corners too light and darkens the floor behind a body where the reference is open.
+/// blocked within `radius`) and keeps the contact of a curved body with the floor
+/// dark: at half resolution with the box blur, its 1x4 (8 reads, `medium()`) has a
+/// mean RMSE of 0.074 over the six measured scenes against the hemisphere's 16
+/// samples' 0.097 (`low()`) at about the same time (README, "Speed for accuracy").
+/// `Hemisphere` is the paper's look and the cheapest per sample; it measures the
+/// occupied fraction of a half ball, so it reads open corners too light and darkens the
+/// floor behind a body where the reference is open.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoMethod {
@@ -42,11 +42,11 @@ pub enum AoMethod {
     },
 }
 
-/// The horizon method with 4 directions of 4 steps, as [`Ssao::high`](super::settings::Ssao::high) (the default)
+/// The horizon method with 2 directions of 4 steps, as [`Ssao::high`](super::settings::Ssao::high) (the default)
 /// uses it.
 impl Default for AoMethod {
     fn default() -> Self {
-        AoMethod::horizon(4, 4)
+        AoMethod::horizon(2, 4)
     }
 }
 

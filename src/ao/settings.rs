@@ -267,17 +267,16 @@ impl Ssao {
     ];
 
     // The presets come from the measured trade of GPU time against error
-    // (`examples/tradeoff`, docs/tradeoff.md, six scenes at 320x240, and the presets
-    // alone at 1024x1024 in docs/1024/): at half resolution the horizon method is both
-    // cheaper and more accurate than the hemisphere at full resolution, so three presets
-    // use it. `high()`, horizon 4x4 at half resolution, beats Bevy's High on RMSE and
-    // SSIM on all six scenes at 0.23-0.37 of its time. Horizon 2x8 at the same cost is
-    // more accurate on five scenes (mean RMSE 0.076 vs 0.084) but worse on thin branches
-    // (0.109 vs 0.081), the forest's case, so `high()` keeps the smaller worst case.
-    // `ultra()` is horizon 2x8 at full resolution with the bilateral blur: as accurate
-    // as 4x8 (mean RMSE 0.068 vs 0.070, SSIM higher on every scene) at 0.81 of its
-    // time. Temporal accumulation barely moved any point (what error is left is bias,
-    // not noise), so no preset turns it on.
+    // (`examples/tradeoff`, six scenes at 320x240, and the presets alone at 1024x1024
+    // in docs/1024/; re-chosen with the visibility bitmask, README "Speed for
+    // accuracy"): at half resolution with the box blur, horizon 2x4 is as accurate as
+    // 4x4 (mean RMSE 0.067 against 0.066, worst 0.100 against 0.098) at 0.30-0.40 of
+    // Bevy High's time against 0.38-0.58, so it is `high()`; 1x4 (mean 0.074, worst
+    // 0.106, 0.24-0.29x) is `medium()`. `ultra()` stays 2x8 at full resolution with
+    // the bilateral blur, the most accurate on five scenes (0.030-0.065); on thin
+    // branches it needs a smaller `thickness` (0.159 at 2). Temporal accumulation
+    // barely moves any point (what error is left is bias, not noise), so no preset
+    // turns it on.
 
     /// Cheapest: the paper's hemisphere estimator, 16 samples at half resolution, the
     /// paper's 4x4 box blur.
@@ -288,16 +287,16 @@ impl Ssao {
         }
     }
 
-    /// The horizon method, 2 directions of 4 steps (16 reads), half resolution, box
+    /// The horizon method, 1 direction of 4 steps (8 reads), half resolution, box
     /// blur.
     pub const fn medium() -> Self {
         Self {
-            method: AoMethod::horizon(2, 4),
+            method: AoMethod::horizon(1, 4),
             ..Self::high()
         }
     }
 
-    /// The horizon method, 4 directions of 4 steps (32 reads), half resolution, box
+    /// The horizon method, 2 directions of 4 steps (16 reads), half resolution, box
     /// blur. The default.
     pub const fn high() -> Self {
         Self {
@@ -305,7 +304,7 @@ impl Ssao {
             intensity: 1.5,
             bias: 0.05,
             thickness: 2.0,
-            method: AoMethod::horizon(4, 4),
+            method: AoMethod::horizon(2, 4),
             resolution: AoResolution::Half,
             blur: AoBlur::Box,
             tint: Color::BLACK,
@@ -314,9 +313,9 @@ impl Ssao {
     }
 
     /// The horizon method, 2 directions of 8 steps (32 reads) at full resolution,
-    /// bilateral blur: the most accurate preset on five of six scenes (RMSE 0.045 on
-    /// the room, 0.054 on rocks and the open field at 320x240); on thin branches
-    /// `high()` is better (0.081 vs 0.110).
+    /// bilateral blur: the most accurate preset on five of six scenes (RMSE 0.030 on
+    /// the room, 0.034 on rocks, 0.041 on the statue at 320x240); on thin branches
+    /// set `thickness` to about 0.5 (at 2, 0.159 against `high()`'s 0.100).
     pub const fn ultra() -> Self {
         Self {
             method: AoMethod::horizon(2, 8),
@@ -384,9 +383,12 @@ mod tests {
         for (name, preset) in Ssao::PRESETS {
             assert_eq!(preset.sanitized().1, Vec::<&str>::new(), "{name}");
         }
+        // Reads of the two estimators cost differently (`low()`'s 16 hemisphere reads
+        // and `medium()`'s 8 horizon reads take about the same time): the horizon
+        // presets are in order among themselves.
         let cost =
             |s: Ssao| s.reads_per_pixel() / (s.resolution.divisor() * s.resolution.divisor());
-        let costs: Vec<u32> = Ssao::PRESETS.iter().map(|(_, s)| cost(*s)).collect();
+        let costs: Vec<u32> = Ssao::PRESETS[1..].iter().map(|(_, s)| cost(*s)).collect();
         assert!(costs.windows(2).all(|w| w[0] <= w[1]), "{costs:?}");
         assert_eq!(Ssao::default(), Ssao::high());
         assert_eq!(Ssao::default().blur, AoBlur::default());
