@@ -130,9 +130,9 @@ struct TangentPlane {
 }
 
 fn tangent_plane(at: vec2<f32>, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> TangentPlane {
-    let here = plane_terms(at, origin, normal);
-    let right = plane_terms(at + vec2(1.0, 0.0), origin, normal);
-    let down = plane_terms(at + vec2(0.0, 1.0), origin, normal);
+    let here = plane_terms(view_ray(at), origin, normal);
+    let right = plane_terms(view_ray(at + vec2(1.0, 0.0)), origin, normal);
+    let down = plane_terms(view_ray(at + vec2(0.0, 1.0)), origin, normal);
     return TangentPlane(
         at,
         vec3(here.x, right.x - here.x, down.x - here.x),
@@ -141,11 +141,22 @@ fn tangent_plane(at: vec2<f32>, origin: vec3<f32>, origin_depth: f32, normal: ve
     );
 }
 
-// The depth at which the view ray through `local` meets the plane through `origin`
-// with normal `normal`, as (numerator, denominator).
-fn plane_terms(local: vec2<f32>, origin: vec3<f32>, normal: vec3<f32>) -> vec2<f32> {
+// The view ray through a viewport point: its point at depth `d` is
+// `near + along * d`.
+struct ViewRay {
+    near: vec3<f32>,
+    along: vec3<f32>,
+}
+
+fn view_ray(local: vec2<f32>) -> ViewRay {
     let near = view_position_at(local, 0.0);
-    return vec2(dot(normal, origin - near), dot(normal, view_position_at(local, 1.0) - near));
+    return ViewRay(near, view_position_at(local, 1.0) - near);
+}
+
+// The depth at which `ray` meets the plane through `origin` with normal `normal`, as
+// (numerator, denominator).
+fn plane_terms(ray: ViewRay, origin: vec3<f32>, normal: vec3<f32>) -> vec2<f32> {
+    return vec2(dot(normal, origin - ray.near), dot(normal, ray.along));
 }
 
 // How far, relative to its depth, the point seen through `local` at linear depth
@@ -162,9 +173,10 @@ fn plane_difference(plane: TangentPlane, local: vec2<f32>, depth: f32) -> f32 {
 }
 
 // `plane_difference` from the tangent plane through `origin` (linear depth
-// `origin_depth`, view normal `normal`), for one point.
-fn surface_difference(local: vec2<f32>, depth: f32, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> f32 {
-    let terms = plane_terms(local, origin, normal);
+// `origin_depth`, view normal `normal`), for the point at `depth` on `ray`: several
+// planes tested against one pixel share its ray.
+fn surface_difference(ray: ViewRay, depth: f32, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> f32 {
+    let terms = plane_terms(ray, origin, normal);
     return relative_difference(depth, terms.x / terms.y, origin_depth);
 }
 

@@ -7,7 +7,9 @@
 #import bevy_npr_ssao::prepass::{
     sky_depth, is_sky, linear_depth_from_device, prepass_depth, view_normal,
 }
-#import bevy_npr_ssao::ao::{ao, gbuffer_texel, ao_view_position, surface_difference, surface_weight}
+#import bevy_npr_ssao::ao::{
+    ao, gbuffer_texel, ao_view_position, view_ray, surface_difference, surface_weight,
+}
 
 @group(2) @binding(0) var ao_texture: texture_2d<f32>;
 
@@ -24,6 +26,8 @@ fn applied_ao(target_pixel: vec2<i32>, local: vec2<f32>) -> f32 {
     // lies on the texel's surface (its tangent plane, `surface_difference`), so AO from
     // a surface behind does not leak across a silhouette, while a floor seen at a low
     // angle, whose texels differ in depth, still interpolates smoothly.
+    // The four texels' planes are tested against this one pixel's ray.
+    let ray = view_ray(local);
     let last = vec2<i32>(ao.ao_size) - 1;
     let coordinate = local / ao.ao_divisor - 0.5;
     let base = vec2<i32>(floor(coordinate));
@@ -40,7 +44,7 @@ fn applied_ao(target_pixel: vec2<i32>, local: vec2<f32>) -> f32 {
         let value = textureLoad(ao_texture, p, 0).r;
         let bilinear = select(1.0 - f.x, f.x, offset.x == 1) * select(1.0 - f.y, f.y, offset.y == 1);
         let difference = select(
-            surface_difference(local, depth, ao_view_position(p, d), d, view_normal(texel.xyz)),
+            surface_difference(ray, depth, ao_view_position(p, d), d, view_normal(texel.xyz)),
             sky_depth(),
             is_sky(d),
         );
