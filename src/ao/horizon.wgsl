@@ -16,10 +16,14 @@
     ao, gbuffer_texel, gbuffer_depth, ao_view_position, DEPTH_PRECISION, noise_at,
 }
 #import bevy_render::maths::{PI, HALF_PI}
-// Occluders fade out over this fraction of the radius, centred on the radius: the
-// reference's cut-off is hard (the mean of this fade is the same), a hard one here
-// would show the step pattern of the reads as rings.
-const FALLOFF_WIDTH: f32 = 0.2;
+// Occluders fade out over this fraction of the radius, centred on the radius (from
+// half the radius to one and a half): the reference's cut-off is hard (the mean of
+// this fade is the same). A hard cut-off (each read's span clipped to the radius's
+// sphere) measured worse (mean RMSE 0.085 over six scenes against 0.062), and a
+// narrower fade lighter: 0.2 gave 0.062, 0.4 0.061, 0.7 0.060, 1.0 0.060, bias nearer 0 on
+// five of six scenes; the wide fade stands in, in part, for occluders the depth
+// buffer hides behind a body (README, "Where the reads land").
+const FALLOFF_WIDTH: f32 = 1.0;
 // Reads never land closer than this to the pixel, in AO pixels: the pixel's own
 // depth says nothing about occlusion.
 const MIN_STEP_PIXELS: f32 = 1.0;
@@ -136,9 +140,11 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
         let sin_n = sin(n);
         var blocked = 0u;
         for (var k = 0u; k < #{STEPS}u; k++) {
-            // Quadratic spacing: denser near the pixel, where occluders matter most.
+            // Even spacing: with a few reads a side, quadratic spacing (denser near the
+            // pixel) left the far half of the radius to one read, and a floor that a
+            // body's lower half faces there was missed (mean RMSE 0.067 against 0.062).
             let s = (f32(k) + jitter) / f32(#{STEPS}u);
-            let offset = screen_direction * max(s * s * radius_pixels, MIN_STEP_PIXELS + f32(k));
+            let offset = screen_direction * max(s * radius_pixels, MIN_STEP_PIXELS + f32(k));
             blocked |= blocked_sectors(pixel, offset, origin, normal, tolerance, to_eye, 1.0, n);
             blocked |= blocked_sectors(pixel, -offset, origin, normal, tolerance, to_eye, -1.0, n);
         }

@@ -11,7 +11,7 @@ use crate::validation::Fixes;
 /// integral a ray tracer computes (the cosine-weighted fraction of the hemisphere not
 /// blocked within `radius`) and keeps the contact of a curved body with the floor
 /// dark: at half resolution with the box blur, its 1x4 (8 reads, `medium()`) has a
-/// mean RMSE of 0.074 over the six measured scenes against the hemisphere's 16
+/// mean RMSE of 0.066 over the six measured scenes against the hemisphere's 16
 /// samples' 0.097 (`low()`) at about the same time (README, "Speed for accuracy").
 /// `Hemisphere` is the paper's look and the cheapest per sample; it measures the
 /// occupied fraction of a half ball, so it reads open corners too light and darkens the

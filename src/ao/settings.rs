@@ -268,15 +268,15 @@ impl Ssao {
 
     // The presets come from the measured trade of GPU time against error
     // (`examples/tradeoff`, six scenes at 320x240, and the presets alone at 1024x1024
-    // in docs/1024/; re-chosen with the visibility bitmask, README "Speed for
-    // accuracy"): at half resolution with the box blur, horizon 2x4 is as accurate as
-    // 4x4 (mean RMSE 0.067 against 0.066, worst 0.100 against 0.098) at 0.30-0.40 of
-    // Bevy High's time against 0.38-0.58, so it is `high()`; 1x4 (mean 0.074, worst
-    // 0.106, 0.24-0.29x) is `medium()`. `ultra()` stays 2x8 at full resolution with
-    // the bilateral blur, the most accurate on five scenes (0.030-0.065); on thin
-    // branches it needs a smaller `thickness` (0.159 at 2). Temporal accumulation
-    // barely moves any point (what error is left is bias, not noise), so no preset
-    // turns it on.
+    // in docs/1024/; re-measured with the visibility bitmask and its evenly spread
+    // reads, README "Speed for accuracy"): at half resolution with the box blur,
+    // horizon 2x4 is as accurate as 4x4 (mean RMSE 0.060 against 0.059, worst 0.126
+    // against 0.125) at 0.28-0.41 of Bevy High's time against 0.38-0.51, so it is
+    // `high()`; 1x4 (mean 0.066, worst 0.124, 0.21-0.29x) is `medium()`. `ultra()` is
+    // 2x8 at full resolution with the bilateral blur, the most accurate on the five
+    // solid scenes (mean 0.037); on thin branches it needs a smaller `thickness`
+    // (0.207 at 2). Temporal accumulation barely moves any point (what error is left
+    // is bias, not noise), so no preset turns it on.
 
     /// Cheapest: the paper's hemisphere estimator, 16 samples at half resolution, the
     /// paper's 4x4 box blur.
@@ -313,9 +313,9 @@ impl Ssao {
     }
 
     /// The horizon method, 2 directions of 8 steps (32 reads) at full resolution,
-    /// bilateral blur: the most accurate preset on five of six scenes (RMSE 0.030 on
-    /// the room, 0.034 on rocks, 0.041 on the statue at 320x240); on thin branches
-    /// set `thickness` to about 0.5 (at 2, 0.159 against `high()`'s 0.100).
+    /// bilateral blur: the most accurate preset on five of six scenes (RMSE 0.025 on
+    /// the room, 0.030 on rocks, 0.035 on the statue at 320x240); on thin branches
+    /// set `thickness` to about 0.5 (at 2, 0.207 against `high()`'s 0.126).
     pub const fn ultra() -> Self {
         Self {
             method: AoMethod::horizon(2, 8),
