@@ -274,7 +274,7 @@ impl Ssao {
     // against 0.125) at 0.28-0.41 of Bevy High's time against 0.38-0.51, so it is
     // `high()`; 1x4 (mean 0.066, worst 0.124, 0.21-0.29x) is `medium()`. `ultra()` is
     // 2x8 at full resolution with the bilateral blur, the most accurate on the five
-    // solid scenes (mean 0.037); on thin branches it needs a smaller `thickness`
+    // solid scenes (mean 0.036); on thin branches it needs a smaller `thickness`
     // (0.207 at 2). Temporal accumulation barely moves any point (what error is left
     // is bias, not noise), so no preset turns it on.
 
