@@ -9,6 +9,7 @@
 
 mod apply;
 mod blur;
+mod blur_settings;
 mod composite;
 mod debug;
 mod gbuffer;
