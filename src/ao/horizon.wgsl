@@ -20,9 +20,9 @@
 // half the radius to one and a half): the reference's cut-off is hard (the mean of
 // this fade is the same). A hard cut-off (each read's span clipped to the radius's
 // sphere) measured worse (mean RMSE 0.085 over six scenes against 0.062), and a
-// narrower fade lighter: 0.2 gave 0.062, 0.4 0.061, 0.7 0.060, 1.0 0.060, bias nearer 0 on
-// five of six scenes; the wide fade stands in, in part, for occluders the depth
-// buffer hides behind a body (README, "Where the reads land").
+// narrower fade lighter: 0.2 gave 0.062, 0.4 0.061, 0.7 0.060, 1.0 0.060, bias
+// nearer 0 on five of six scenes; the wide fade stands in, in part, for occluders
+// the depth buffer hides behind a body (README, "Where the reads land").
 const FALLOFF_WIDTH: f32 = 1.0;
 // Reads never land closer than this to the pixel, in AO pixels: the pixel's own
 // depth says nothing about occlusion.
