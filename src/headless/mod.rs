@@ -203,6 +203,21 @@ impl HeadlessRenderer {
         self
     }
 
+    /// Gives the target a new size (each side at least 1), in its format, keeping its
+    /// handle: cameras on [`target`](Self::target) render at the new size from the next
+    /// frame. One app can then render many sizes and reuse its compiled pipelines.
+    pub fn resize(&mut self, size: UVec2) {
+        let size = size.max(UVec2::ONE);
+        let mut images = self.app.world_mut().resource_mut::<Assets<Image>>();
+        let format = images
+            .get(&self.target)
+            .map_or(TextureFormat::Rgba8UnormSrgb, |image| {
+                image.texture_descriptor.format
+            });
+        let _ = images.insert(&self.target, Self::target_image(size, format));
+        self.size = size;
+    }
+
     fn target_image(size: UVec2, format: TextureFormat) -> Image {
         let mut image = Image::new_target_texture(size.x, size.y, format, None);
         image.texture_descriptor.usage |= TextureUsages::COPY_SRC;

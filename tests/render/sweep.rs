@@ -2,6 +2,7 @@
 //! `AoBlur`, `Outlines`, `ToonShading`, `ToonLight` and the camera. Each must render
 //! with no wgpu error and no panic, write only finite values (read back as raw floats),
 //! show the scene where it is in view, and warn exactly about the fields it got wrong.
+//! The cases share one app (pipelines compile once); each despawns what it spawned.
 
 use bevy::{
     asset::RenderAssetUsages,
@@ -13,6 +14,7 @@ use bevy::{
 use bevy_npr_ssao::prelude::*;
 
 use crate::common::*;
+use bevy_npr_ssao::headless::HeadlessRenderer;
 
 const SIZE: UVec2 = UVec2::new(48, 40);
 
@@ -556,13 +558,17 @@ fn expected_warnings(case: &Case) -> Vec<String> {
     fields.chain(others).collect()
 }
 
-fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
+/// Renders one case in the sweep's app (one app for every case, so each pipeline
+/// compiles once; the cases' own entities are despawned before the next one, which
+/// also checks that a case leaves nothing that changes the next one's warnings or
+/// pixels).
+fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<String>) {
     let _gpu = gpu_lock();
     let _ = take_warnings();
-    let mut renderer = renderer(case.size).with_float_target();
-    renderer.app_mut().add_plugins(NprPlugin);
+    renderer.resize(case.size);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
+    let mut spawned = Vec::new();
     let floor = world
         .resource_mut::<Assets<Mesh>>()
         .add(Plane3d::default().mesh().size(20.0, 20.0));
@@ -575,44 +581,68 @@ fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
             base: StandardMaterial::from_color(Color::srgb(0.8, 0.6, 0.4)),
             extension: case.toon.clone(),
         });
-    world.spawn((Mesh3d(floor.clone()), MeshMaterial3d(material.clone())));
-    world.spawn((
-        Mesh3d(cube),
-        MeshMaterial3d(material.clone()),
-        Transform::from_xyz(0.0, 0.5, 0.0),
-    ));
+    spawned.push(
+        world
+            .spawn((Mesh3d(floor.clone()), MeshMaterial3d(material.clone())))
+            .id(),
+    );
+    spawned.push(
+        world
+            .spawn((
+                Mesh3d(cube),
+                MeshMaterial3d(material.clone()),
+                Transform::from_xyz(0.0, 0.5, 0.0),
+            ))
+            .id(),
+    );
     if case.far_floor {
-        world.spawn((
-            Mesh3d(floor),
-            MeshMaterial3d(material.clone()),
-            Transform::from_xyz(0.0, -10.0, -1e6).with_scale(Vec3::splat(1e4)),
-        ));
+        spawned.push(
+            world
+                .spawn((
+                    Mesh3d(floor),
+                    MeshMaterial3d(material.clone()),
+                    Transform::from_xyz(0.0, -10.0, -1e6).with_scale(Vec3::splat(1e4)),
+                ))
+                .id(),
+        );
     }
     if case.degenerate_mesh {
         let mesh = world.resource_mut::<Assets<Mesh>>().add(degenerate_mesh());
-        world.spawn((Mesh3d(mesh), MeshMaterial3d(material.clone())));
+        spawned.push(
+            world
+                .spawn((Mesh3d(mesh), MeshMaterial3d(material.clone())))
+                .id(),
+        );
     }
     if case.sun {
-        world.spawn((
-            DirectionalLight {
-                shadow_maps_enabled: true,
-                ..default()
-            },
-            case.light,
-            Transform::from_xyz(1.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
-        ));
+        spawned.push(
+            world
+                .spawn((
+                    DirectionalLight {
+                        shadow_maps_enabled: true,
+                        ..default()
+                    },
+                    case.light,
+                    Transform::from_xyz(1.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+                ))
+                .id(),
+        );
     }
     for i in 0..case.extra_lights {
         let angle = i as f32 * 0.7;
-        world.spawn((
-            PointLight {
-                intensity: 1e4,
-                range: 3.0,
-                ..default()
-            },
-            case.light,
-            Transform::from_xyz(3.0 * angle.cos(), 0.5 + (i % 5) as f32, 3.0 * angle.sin()),
-        ));
+        spawned.push(
+            world
+                .spawn((
+                    PointLight {
+                        intensity: 1e4,
+                        range: 3.0,
+                        ..default()
+                    },
+                    case.light,
+                    Transform::from_xyz(3.0 * angle.cos(), 0.5 + (i % 5) as f32, 3.0 * angle.sin()),
+                ))
+                .id(),
+        );
     }
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
     let projection = match case.orthographic {
@@ -659,6 +689,7 @@ fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
             ..default()
         });
     }
+    spawned.push(camera.id());
     let frame = renderer
         .render()
         .unwrap_or_else(|e| panic!("{}: headless render failed: {e}", case.name));
@@ -666,6 +697,10 @@ fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
         .into_iter()
         .filter(|w| w.contains("bevy_npr_ssao") || w.starts_with("ERROR"))
         .collect();
+    let world = renderer.app_mut().world_mut();
+    for entity in spawned {
+        world.despawn(entity);
+    }
     (frame.floats.expect("a float target"), ours)
 }
 
@@ -673,9 +708,14 @@ fn render_case(case: &Case) -> (Vec<Vec4>, Vec<String>) {
 fn every_extreme_configuration_renders_finite_and_warns_exactly() {
     let cases = cases();
     assert!(cases.len() >= 80, "{} configurations", cases.len());
+    let mut renderer = renderer(SIZE).with_float_target();
+    renderer.app_mut().add_plugins(NprPlugin);
     let mut table = Vec::new();
     for case in &cases {
-        let (floats, warnings) = render_case(case);
+        let (floats, warnings) = render_case(&mut renderer, case);
+        // The shared target took this case's size.
+        let pixels = (case.size.x * case.size.y) as usize;
+        assert_eq!(floats.len(), pixels, "{}: frame size", case.name);
         if let Some((i, p)) = floats.iter().enumerate().find(|(_, p)| !p.is_finite()) {
             panic!("{}: pixel {i} is {p}", case.name);
         }
