@@ -1,10 +1,10 @@
 //! Per-camera debug view: draw one of the NPR buffers instead of the scene.
 //!
 //! The debug view knows no stage. A stage that has buffers to show says so twice: in
-//! the main world, which views its component serves ([`serve_debug_views`], for the
+//! the main world, which views its component serves (`serve_debug_views`, for the
 //! warning when a camera asks for a buffer it does not have), and in the render world,
-//! by inserting a [`DebugSource`] on each view whose [`NprDebugView`] it serves, in
-//! [`DebugSources`]: its fragment shader, shader defs, layouts and bind groups. This
+//! by inserting a `DebugSource` on each view whose [`NprDebugView`] it serves, in
+//! `DebugSources`: its fragment shader, shader defs, layouts and bind groups. This
 //! module specialises a pipeline from that and draws it over the camera's output.
 //! Adding a stage's view touches that stage only (and the enum's variant).
 

@@ -6,7 +6,7 @@ use std::path::Path;
 use bevy::{prelude::*, render::render_resource::TextureFormat};
 
 /// An image read back from the GPU: RGBA8 (sRGB), and the raw floats when the target
-/// is a float target ([`HeadlessRenderer::with_float_target`]).
+/// is a float target ([`HeadlessRenderer::with_float_target`](super::HeadlessRenderer::with_float_target)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     /// Width and height in pixels.
