@@ -19,6 +19,7 @@
 
 mod lines;
 mod mask;
+mod mask_pipeline;
 mod phase;
 
 use bevy::{
