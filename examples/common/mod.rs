@@ -28,6 +28,11 @@ pub struct SceneOptions {
     /// the capture, to show the scene moves. 0 captures the still scene.
     #[arg(long, default_value_t = 0)]
     pub frames: u32,
+    /// With `--screenshot` and `--frames`: also save the scene after this many frames
+    /// (fewer than `--frames`), as `<screenshot>_at_<N>.png` beside it, from the same
+    /// run (the animation stands still while it is captured).
+    #[arg(long)]
+    pub also_at: Option<u32>,
     /// Samples per pixel of the camera's MSAA: 1 (off), 2, 4 or 8.
     #[arg(long, default_value = "1", value_parser = msaa_parser())]
     pub msaa: Msaa,
@@ -154,12 +159,18 @@ fn headless<M>(
     renderer
 }
 
-fn start_clock(renderer: &mut HeadlessRenderer) {
+/// Where `--also-at N` saves its screenshot: `<stem>_at_<N>.png` beside `path`.
+fn early_path(path: &std::path::Path, frames: u32) -> std::path::PathBuf {
+    let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+    path.with_file_name(format!("{stem}_at_{frames}.png"))
+}
+
+fn set_clock(renderer: &mut HeadlessRenderer, running: bool) {
     renderer
         .app_mut()
         .world_mut()
         .resource_mut::<SceneClock>()
-        .running = true;
+        .running = running;
 }
 
 /// Runs the example with its parsed options: in a window, headless to a PNG
@@ -179,7 +190,7 @@ pub fn run<M>(
             bevy::diagnostic::FrameTimeDiagnosticsPlugin::default(),
         ));
         renderer.settle().unwrap_or_else(|e| panic!("{title}: {e}"));
-        start_clock(&mut renderer);
+        set_clock(&mut renderer, true);
         // Drop warm-up measurements: only the benchmarked frames count.
         renderer.clear_timings();
         for _ in 0..frames {
@@ -208,13 +219,27 @@ pub fn run<M>(
     }
     match options.screenshot.clone() {
         Some(path) => {
+            if options.also_at.is_some_and(|n| n >= options.frames) {
+                eprintln!("{title}: --also-at must be less than --frames");
+                std::process::exit(2);
+            }
             let mut renderer = headless(options, scene, update);
             let frame = if options.frames == 0 {
                 renderer.render()
             } else {
                 renderer.settle().and_then(|_| {
-                    start_clock(&mut renderer);
-                    for _ in 0..options.frames {
+                    set_clock(&mut renderer, true);
+                    for frame in 0..options.frames {
+                        if options.also_at == Some(frame) {
+                            let path = early_path(&path, frame);
+                            set_clock(&mut renderer, false);
+                            renderer
+                                .capture()?
+                                .save_png(&path)
+                                .expect("write the screenshot");
+                            set_clock(&mut renderer, true);
+                            println!("saved {}", path.display());
+                        }
                         renderer.update()?;
                     }
                     renderer.capture()

@@ -25,11 +25,30 @@ pub fn run(name: &str, args: &[&str], png: &str) -> Frame {
 /// Runs `name` headless with environment variables `env`, checks that it exited 0 and
 /// logged no error (wgpu validation errors included), and reads back its PNG.
 pub fn run_with(name: &str, args: &[&str], png: &str, env: &[(&str, &str)]) -> Frame {
+    run_also_at(name, args, png, env, None).0
+}
+
+/// Like [`run_with`], also capturing after `also_at` frames of the same run (the
+/// examples' `--also-at`): (the last frame, the earlier one if asked for).
+fn run_also_at(
+    name: &str,
+    args: &[&str],
+    png: &str,
+    env: &[(&str, &str)],
+    also_at: Option<u32>,
+) -> (Frame, Option<Frame>) {
     let _gpu = gpu_lock();
     let path = out_path(png);
+    let also_at_arg = also_at.map(|n| n.to_string());
+    let early_path = also_at.map(|n| path.with_file_name(format!("{png}_at_{n}.png")));
+    // No earlier run's image may stand in for one this run failed to write.
+    for stale in std::iter::once(&path).chain(&early_path) {
+        let _ = std::fs::remove_file(stale);
+    }
     let output = Command::new(example(name))
         .args(["--screenshot", path.to_str().unwrap(), "--size", "192x144"])
         .args(args)
+        .args(also_at_arg.iter().flat_map(|n| ["--also-at", n.as_str()]))
         .envs(env.iter().copied())
         .output()
         .unwrap_or_else(|e| panic!("{name} did not start: {e} (built at {:?}?)", example(name)));
@@ -44,12 +63,17 @@ pub fn run_with(name: &str, args: &[&str], png: &str, env: &[(&str, &str)]) -> F
         errors.is_empty(),
         "{name} {args:?} {env:?} logged errors: {errors:#?}"
     );
-    let image = image::open(&path).unwrap().to_rgba8();
-    Frame {
-        size: bevy::math::UVec2::new(image.width(), image.height()),
-        rgba: image.into_raw(),
-        floats: None,
-    }
+    let read = |path: &std::path::Path| {
+        let image = image::open(path)
+            .unwrap_or_else(|e| panic!("{name}: {path:?}: {e}"))
+            .to_rgba8();
+        Frame {
+            size: bevy::math::UVec2::new(image.width(), image.height()),
+            rgba: image.into_raw(),
+            floats: None,
+        }
+    };
+    (read(&path), early_path.as_deref().map(read))
 }
 
 fn luminance(p: &[u8]) -> f32 {
@@ -153,8 +177,15 @@ fn texture_bands_runs_and_draws() {
 
 #[test]
 fn forest_runs_draws_and_moves() {
-    let early = run("forest", &["--frames", "10"], "example_forest_10");
-    let late = run("forest", &["--frames", "60"], "example_forest_60");
+    // Frames 10 and 60 of one run.
+    let (late, early) = run_also_at(
+        "forest",
+        &["--frames", "60"],
+        "example_forest",
+        &[],
+        Some(10),
+    );
+    let early = early.expect("the capture at frame 10");
     assert_not_blank("forest", &late);
     let changed = early
         .rgba
@@ -172,27 +203,32 @@ fn forest_runs_draws_and_moves() {
 }
 
 /// Pixels darker with shadow maps than without, at the same moment.
-fn shadow_mask(frames: &str) -> (Vec<bool>, Frame) {
-    let args = ["--frames", frames, "--still-camera"];
-    let lit = run("forest", &args, &format!("example_forest_shadows_{frames}"));
-    let unlit = run(
-        "forest",
-        &[&args[..], &["--no-shadows"]].concat(),
-        &format!("example_forest_no_shadows_{frames}"),
-    );
-    let mask = lit
-        .rgba
+fn shadow_mask(lit: &Frame, unlit: &Frame) -> Vec<bool> {
+    lit.rgba
         .chunks_exact(4)
         .zip(unlit.rgba.chunks_exact(4))
         .map(|(a, b)| luminance(a) < luminance(b) - 0.04)
-        .collect();
-    (mask, unlit)
+        .collect()
+}
+
+/// The forest with a still camera at frames 10 and 60 of one run, with shadow maps or
+/// without: (frame 10, frame 60).
+fn still_forest(shadows: bool) -> (Frame, Frame) {
+    let mut args = vec!["--frames", "60", "--still-camera"];
+    if !shadows {
+        args.push("--no-shadows");
+    }
+    let png = format!("example_forest_still_shadows_{shadows}");
+    let (late, early) = run_also_at("forest", &args, &png, &[], Some(10));
+    (early.expect("the capture at frame 10"), late)
 }
 
 #[test]
 fn forest_sun_shadows_move() {
-    let (early, early_unlit) = shadow_mask("10");
-    let (late, late_unlit) = shadow_mask("60");
+    let (early_lit, late_lit) = still_forest(true);
+    let (early_unlit, late_unlit) = still_forest(false);
+    let early = shadow_mask(&early_lit, &early_unlit);
+    let late = shadow_mask(&late_lit, &late_unlit);
     let count = |mask: &[bool]| mask.iter().filter(|&&s| s).count();
     let pixels = early.len() as f32;
     assert!(
