@@ -1,7 +1,7 @@
 //! The AO chain, the paper's stages 1, 3, 4 and the AO part of 5: for every camera
 //! with [`Ssao`], Bevy's prepass is gathered into a G-buffer (`gbuffer.rs`), sampled
-//! into raw AO (`ssao.rs`, on a kernel made on the CPU in `kernel.rs`), optionally accumulated over
-//! frames (`temporal.rs`), smoothed (`blur.rs`) and
+//! into raw AO (`ssao.rs`, on a kernel made on the CPU in `kernel.rs`), optionally
+//! accumulated over frames (`temporal.rs`), smoothed (`blur.rs`) and
 //! multiplied into the lit colour (`composite.rs`), or drawn for toon materials to
 //! apply themselves (`apply.rs`). `resources.rs` holds what the passes share per view,
 //! `settings.rs` and `temporal_settings.rs` the public settings, `debug.rs` what the

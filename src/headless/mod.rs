@@ -139,12 +139,7 @@ impl HeadlessRenderer {
     /// floats ([`Frame::floats`]): what the debug view writes there is the buffers'
     /// values, NaN included. Call before spawning cameras on [`target`](Self::target).
     pub fn with_float_target(mut self) -> Self {
-        let image = Self::target_image(self.size, TextureFormat::Rgba32Float);
-        let _ = self
-            .app
-            .world_mut()
-            .resource_mut::<Assets<Image>>()
-            .insert(&self.target, image);
+        self.replace_target(self.size, TextureFormat::Rgba32Float);
         self
     }
 
@@ -152,14 +147,25 @@ impl HeadlessRenderer {
     /// handle: cameras on [`target`](Self::target) render at the new size from the next
     /// frame. One app can then render many sizes and reuse its compiled pipelines.
     pub fn resize(&mut self, size: UVec2) {
-        let size = size.max(UVec2::ONE);
-        let mut images = self.app.world_mut().resource_mut::<Assets<Image>>();
-        let format = images
+        let format = self
+            .app
+            .world()
+            .resource::<Assets<Image>>()
             .get(&self.target)
             .map_or(TextureFormat::Rgba8UnormSrgb, |image| {
                 image.texture_descriptor.format
             });
-        let _ = images.insert(&self.target, Self::target_image(size, format));
+        self.replace_target(size.max(UVec2::ONE), format);
+    }
+
+    /// A new image of `size` and `format` behind the target's handle.
+    fn replace_target(&mut self, size: UVec2, format: TextureFormat) {
+        let image = Self::target_image(size, format);
+        let _ = self
+            .app
+            .world_mut()
+            .resource_mut::<Assets<Image>>()
+            .insert(&self.target, image);
         self.size = size;
     }
 

@@ -11,10 +11,9 @@ use bevy::{
     prelude::*,
     render::view::Msaa,
 };
-use bevy_npr_ssao::prelude::*;
+use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 
 use crate::common::*;
-use bevy_npr_ssao::headless::HeadlessRenderer;
 
 const SIZE: UVec2 = UVec2::new(48, 40);
 
@@ -558,6 +557,10 @@ fn expected_warnings(case: &Case) -> Vec<String> {
     fields.chain(others).collect()
 }
 
+/// Marks what a case spawned, for it to be despawned before the next case.
+#[derive(Component)]
+struct CaseEntity;
+
 /// Renders one case in the sweep's app (one app for every case, so each pipeline
 /// compiles once; the cases' own entities are despawned before the next one, which
 /// also checks that a case leaves nothing that changes the next one's warnings or
@@ -568,7 +571,6 @@ fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<
     renderer.resize(case.size);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
-    let mut spawned = Vec::new();
     let floor = world
         .resource_mut::<Assets<Mesh>>()
         .add(Plane3d::default().mesh().size(20.0, 20.0));
@@ -581,68 +583,52 @@ fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<
             base: StandardMaterial::from_color(Color::srgb(0.8, 0.6, 0.4)),
             extension: case.toon.clone(),
         });
-    spawned.push(
-        world
-            .spawn((Mesh3d(floor.clone()), MeshMaterial3d(material.clone())))
-            .id(),
-    );
-    spawned.push(
-        world
-            .spawn((
-                Mesh3d(cube),
-                MeshMaterial3d(material.clone()),
-                Transform::from_xyz(0.0, 0.5, 0.0),
-            ))
-            .id(),
-    );
+    world.spawn((
+        CaseEntity,
+        Mesh3d(floor.clone()),
+        MeshMaterial3d(material.clone()),
+    ));
+    world.spawn((
+        CaseEntity,
+        Mesh3d(cube),
+        MeshMaterial3d(material.clone()),
+        Transform::from_xyz(0.0, 0.5, 0.0),
+    ));
     if case.far_floor {
-        spawned.push(
-            world
-                .spawn((
-                    Mesh3d(floor),
-                    MeshMaterial3d(material.clone()),
-                    Transform::from_xyz(0.0, -10.0, -1e6).with_scale(Vec3::splat(1e4)),
-                ))
-                .id(),
-        );
+        world.spawn((
+            CaseEntity,
+            Mesh3d(floor),
+            MeshMaterial3d(material.clone()),
+            Transform::from_xyz(0.0, -10.0, -1e6).with_scale(Vec3::splat(1e4)),
+        ));
     }
     if case.degenerate_mesh {
         let mesh = world.resource_mut::<Assets<Mesh>>().add(degenerate_mesh());
-        spawned.push(
-            world
-                .spawn((Mesh3d(mesh), MeshMaterial3d(material.clone())))
-                .id(),
-        );
+        world.spawn((CaseEntity, Mesh3d(mesh), MeshMaterial3d(material.clone())));
     }
     if case.sun {
-        spawned.push(
-            world
-                .spawn((
-                    DirectionalLight {
-                        shadow_maps_enabled: true,
-                        ..default()
-                    },
-                    case.light,
-                    Transform::from_xyz(1.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
-                ))
-                .id(),
-        );
+        world.spawn((
+            CaseEntity,
+            DirectionalLight {
+                shadow_maps_enabled: true,
+                ..default()
+            },
+            case.light,
+            Transform::from_xyz(1.0, 3.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+        ));
     }
     for i in 0..case.extra_lights {
         let angle = i as f32 * 0.7;
-        spawned.push(
-            world
-                .spawn((
-                    PointLight {
-                        intensity: 1e4,
-                        range: 3.0,
-                        ..default()
-                    },
-                    case.light,
-                    Transform::from_xyz(3.0 * angle.cos(), 0.5 + (i % 5) as f32, 3.0 * angle.sin()),
-                ))
-                .id(),
-        );
+        world.spawn((
+            CaseEntity,
+            PointLight {
+                intensity: 1e4,
+                range: 3.0,
+                ..default()
+            },
+            case.light,
+            Transform::from_xyz(3.0 * angle.cos(), 0.5 + (i % 5) as f32, 3.0 * angle.sin()),
+        ));
     }
     let view = View::new(Vec3::new(2.2, 1.8, 2.2), Vec3::new(0.0, 0.3, 0.0));
     let projection = match case.orthographic {
@@ -660,6 +646,7 @@ fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<
         }),
     };
     let mut camera = world.spawn((
+        CaseEntity,
         Camera3d::default(),
         RenderTarget::Image(target.into()),
         view.transform(),
@@ -689,7 +676,6 @@ fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<
             ..default()
         });
     }
-    spawned.push(camera.id());
     let frame = renderer
         .render()
         .unwrap_or_else(|e| panic!("{}: headless render failed: {e}", case.name));
@@ -698,6 +684,10 @@ fn render_case(renderer: &mut HeadlessRenderer, case: &Case) -> (Vec<Vec4>, Vec<
         .filter(|w| w.contains("bevy_npr_ssao") || w.starts_with("ERROR"))
         .collect();
     let world = renderer.app_mut().world_mut();
+    let spawned: Vec<Entity> = world
+        .query_filtered::<Entity, With<CaseEntity>>()
+        .iter(world)
+        .collect();
     for entity in spawned {
         world.despawn(entity);
     }

@@ -46,6 +46,7 @@ use crate::schedule::NprSystems;
 /// The mask's slot of an `EntityOutline::Hidden` mesh; slot 0 is "no marked mesh", the
 /// line styles take `1..=MAX_STYLES`.
 pub(crate) const HIDDEN_SLOT: u8 = 255;
+
 pub(super) struct EntityMaskPlugin;
 
 impl Plugin for EntityMaskPlugin {
