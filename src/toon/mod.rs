@@ -324,14 +324,17 @@ impl MaterialExtension for ToonShading {
                 ]),
             }
             if key.bind_group_data.hard_shadows {
-                // Bevy's shadow lookups with its cheapest filter, whatever the view's:
-                // the same textures and comparison sampler, one sample.
+                // One hardware 2x2 read a light, whatever the view's filter: Bevy's
+                // textures and comparison sampler, with `hard_shadows.wgsl`'s lookups
+                // (Bevy's without their soft-shadow path). Bevy's own stay compiled
+                // with their cheapest filter, as `shadows.wgsl` is imported either way.
                 fragment.shader_defs.retain(|def| {
                     !matches!(def, ShaderDefVal::Bool(name, _) if name.starts_with("SHADOW_FILTER_METHOD_"))
                 });
-                fragment
-                    .shader_defs
-                    .push("SHADOW_FILTER_METHOD_HARDWARE_2X2".into());
+                fragment.shader_defs.extend([
+                    "SHADOW_FILTER_METHOD_HARDWARE_2X2".into(),
+                    "TOON_HARD_SHADOWS".into(),
+                ]);
             }
         }
         Ok(())
@@ -344,6 +347,7 @@ impl Plugin for ToonPlugin {
     fn build(&self, app: &mut App) {
         bevy::shader::load_shader_library!(app, "lab.wgsl");
         bevy::shader::load_shader_library!(app, "bindings.wgsl");
+        bevy::shader::load_shader_library!(app, "hard_shadows.wgsl");
         embedded_asset!(app, "toon.wgsl");
         embedded_asset!(app, "prepass.wgsl");
         app.add_plugins((

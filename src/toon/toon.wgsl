@@ -23,6 +23,9 @@
 }
 #endif
 #import bevy_npr_ssao::lab::quantize_linear
+#ifdef TOON_HARD_SHADOWS
+#import bevy_npr_ssao::toon_hard_shadows
+#endif
 #import bevy_render::maths::PI
 #import bevy_npr_ssao::toon_bindings::toon
 
@@ -306,6 +309,33 @@ struct Lit {
     specular: vec3<f32>,
 }
 
+// The shadow each kind of light casts on a fragment: with the material's
+// `ToonShadowFilter::Hard`, one read (`hard_shadows.wgsl`); with `Camera`, Bevy's
+// lookups as the view's filter makes them.
+fn directional_shadow(light_id: u32, s: Surface) -> f32 {
+#ifdef TOON_HARD_SHADOWS
+    return toon_hard_shadows::directional_shadow(light_id, s.position, s.world_normal, s.view_z);
+#else
+    return shadows::fetch_directional_shadow(light_id, s.position, s.world_normal, s.view_z, s.frag);
+#endif
+}
+
+fn point_shadow(light_id: u32, s: Surface) -> f32 {
+#ifdef TOON_HARD_SHADOWS
+    return toon_hard_shadows::point_shadow(light_id, s.position, s.world_normal);
+#else
+    return shadows::fetch_point_shadow(light_id, s.position, s.world_normal, s.frag);
+#endif
+}
+
+fn spot_shadow(light_id: u32, s: Surface, direction: vec3<f32>, near_z: f32) -> f32 {
+#ifdef TOON_HARD_SHADOWS
+    return toon_hard_shadows::spot_shadow(light_id, s.position, s.world_normal, direction, near_z);
+#else
+    return shadows::fetch_spot_shadow(light_id, s.position, s.world_normal, near_z, s.frag);
+#endif
+}
+
 // Every directional light, with its cascaded shadow.
 fn directional_lights(s: Surface, sum: ptr<function, LightSum>, occlusion: Occlusion) -> Lit {
     var lit = Lit(vec3(0.0), vec3(0.0));
@@ -313,7 +343,7 @@ fn directional_lights(s: Surface, sum: ptr<function, LightSum>, occlusion: Occlu
         let light = &view_bindings::lights.directional_lights[i];
         var shadow = 1.0;
         if s.receives_shadows && ((*light).flags & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u {
-            shadow = shadows::fetch_directional_shadow(i, s.position, s.world_normal, s.view_z, s.frag);
+            shadow = directional_shadow(i, s);
         }
         let to_light = (*light).direction_to_light;
         lit.diffuse += add_light(sum, (*light).color.rgb, dot(s.n, to_light), shadow, s.normal_change, light_settings(i), occlusion);
@@ -348,10 +378,10 @@ fn clustered_lights(
             let cone = saturate(dot(-spot_direction, to_light) * (*light).light_custom_data.z + (*light).light_custom_data.w);
             attenuation *= cone * cone;
             if s.receives_shadows && casts {
-                shadow = shadows::fetch_spot_shadow(light_id, s.position, s.world_normal, (*light).shadow_map_near_z, s.frag);
+                shadow = spot_shadow(light_id, s, spot_direction, (*light).shadow_map_near_z);
             }
         } else if s.receives_shadows && casts {
-            shadow = shadows::fetch_point_shadow(light_id, s.position, s.world_normal, s.frag);
+            shadow = point_shadow(light_id, s);
         }
         let radiance = (*light).color_inverse_square_range.rgb * attenuation;
         lit.diffuse += add_light(sum, radiance, dot(s.n, to_light), shadow, s.normal_change, light_settings(DIRECTIONAL_SLOTS + light_id), occlusion);

@@ -26,7 +26,7 @@ fn examples_render_under_webgl2_limits() {
 }
 
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
-/// floors, band counts, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
+/// floors, band counts, hard shadows as Bevy's, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
 /// inner corner, temporal accumulation without a trail.
 const PROPERTY_TESTS: &[&str] = &[
     "ssao::crease_is_dark_and_open_floor_is_not",
@@ -34,6 +34,7 @@ const PROPERTY_TESTS: &[&str] = &[
     "blur::blur_lowers_variance_on_the_floor",
     "toon::lit_sphere_shows_one_level_per_band",
     "toon::box_casts_a_shadow_on_a_toon_floor_per_light",
+    "shadows::hard_shadows_are_bevys_hardware_filter",
     "outline::cube_on_floor_edges_are_classified",
     "material_lines::a_hidden_material_gets_no_silhouette",
     "banding::a_three_colour_ramp_gives_those_three_colours_on_a_lit_sphere",
