@@ -32,6 +32,10 @@ struct Args {
     /// No shadow maps (SSAO and outlines stay): to see what the shadows draw.
     #[arg(long)]
     no_shadows: bool,
+    /// No SSAO or outlines (shadows stay): the shadowed toon frame, to measure what the
+    /// NPR stages add to it.
+    #[arg(long, conflicts_with = "effects_off")]
+    npr_off: bool,
     /// Keep the camera still while the scene animates.
     #[arg(long)]
     still_camera: bool,
@@ -277,7 +281,7 @@ fn build_forest(world: &mut World, args: &Args, target: CameraTarget) {
     if !args.still_camera {
         camera.insert(OrbitCamera);
     }
-    if !args.effects_off {
+    if !args.effects_off && !args.npr_off {
         camera.insert((
             Ssao {
                 radius: 0.8,

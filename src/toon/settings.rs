@@ -108,9 +108,13 @@ pub enum ToonShadowFilter {
     /// One hardware 2x2 comparison read per light (Bevy's `Hardware2x2`) whatever the
     /// camera's filter: a crisp edge a shadow-map texel wide, which the bands quantise
     /// anyway. The statue at 768x576 differs from `Camera` on 0.4 % of its pixels, at
-    /// shadow edges, by at most 27/255; its opaque pass at 1024x1024 costs 0.74x
-    /// `StandardMaterial`'s on the software driver, against 1.02x with `Camera` (see
-    /// the README).
+    /// shadow edges, by at most 27/255. The material makes these reads itself: Bevy's
+    /// lookups with its `Hardware2x2` filter (every pixel the same, the sun's cascade
+    /// blend included), without their soft-shadow path, so a light's
+    /// `soft_shadow_size` does not soften a hard shadow. That path costs every pixel
+    /// on a driver that runs both sides of a branch (the software driver does): on
+    /// the 200k-triangle frame of the README at 1024x1024 the toon opaque pass costs
+    /// 0.53x `StandardMaterial`'s (0.80x with Bevy's lookups).
     #[default]
     Hard,
     /// The camera's `ShadowFilteringMethod`, as `StandardMaterial` does (Bevy's default
