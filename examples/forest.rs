@@ -32,8 +32,7 @@ struct Args {
     /// No shadow maps (SSAO and outlines stay): to see what the shadows draw.
     #[arg(long)]
     no_shadows: bool,
-    /// No SSAO or outlines (shadows stay): the shadowed toon frame, to measure what the
-    /// NPR stages add to it.
+    /// No SSAO or outlines (shadows stay): what the NPR stages add to a shadowed frame.
     #[arg(long, conflicts_with = "effects_off")]
     npr_off: bool,
     /// Keep the camera still while the scene animates.

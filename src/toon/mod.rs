@@ -184,6 +184,9 @@ const RAMP_BINDING: u32 = 102;
 /// no camera has toon materials apply their AO) in `toon.wgsl`.
 const MATERIAL_AO_BINDING: u32 = 103;
 
+/// The shader def that has `toon.wgsl` read shadows with `hard_shadows.wgsl`.
+const HARD_SHADOWS_DEF: &str = "TOON_HARD_SHADOWS";
+
 /// By hand rather than derived: the derive binds a shared buffer only as storage,
 /// which WebGL2-class devices lack; the light table is a uniform here.
 impl AsBindGroup for ToonShading {
@@ -333,7 +336,7 @@ impl MaterialExtension for ToonShading {
                 });
                 fragment.shader_defs.extend([
                     "SHADOW_FILTER_METHOD_HARDWARE_2X2".into(),
-                    "TOON_HARD_SHADOWS".into(),
+                    HARD_SHADOWS_DEF.into(),
                 ]);
             }
         }
@@ -387,5 +390,19 @@ fn rebind_material_ao(
         if extracted.added.insert(id) {
             extracted.extracted.push((id, material.clone()));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// A def the shader never tests would leave the hard filter on Bevy's lookups, with
+    /// no pixel to tell (the render test `shadows::` finds them equal): the import and
+    /// each of the three lights' lookups test it.
+    #[test]
+    fn the_toon_shader_tests_the_hard_shadows_def() {
+        let tests = include_str!("toon.wgsl")
+            .matches(&format!("#ifdef {}\n", super::HARD_SHADOWS_DEF))
+            .count();
+        assert_eq!(tests, 4);
     }
 }

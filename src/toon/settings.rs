@@ -108,17 +108,20 @@ pub enum ToonShadowFilter {
     /// One hardware 2x2 comparison read per light (Bevy's `Hardware2x2`) whatever the
     /// camera's filter: a crisp edge a shadow-map texel wide, which the bands quantise
     /// anyway. The statue at 768x576 differs from `Camera` on 0.4 % of its pixels, at
-    /// shadow edges, by at most 27/255. The material makes these reads itself: Bevy's
-    /// lookups with its `Hardware2x2` filter (every pixel the same, the sun's cascade
-    /// blend included), without their soft-shadow path, so a light's
-    /// `soft_shadow_size` does not soften a hard shadow. That path costs every pixel
-    /// on a driver that runs both sides of a branch (the software driver does): on
-    /// the 200k-triangle frame of the README at 1024x1024 the toon opaque pass costs
-    /// 0.53x `StandardMaterial`'s (0.80x with Bevy's lookups).
+    /// shadow edges, by at most 27/255. Two reads where a directional light's cascades
+    /// overlap, which blend. The material makes these reads itself: Bevy's lookups
+    /// with its `Hardware2x2` filter (the same pixels), without their soft-shadow
+    /// path, so percentage-closer soft shadows (Bevy's `experimental_pbr_pcss`
+    /// feature: `DirectionalLight::soft_shadow_size`, `soft_shadows_enabled` on point
+    /// and spot lights) do not soften a hard shadow. That path costs every pixel on a
+    /// driver that runs both sides of a branch (the software driver does): on the
+    /// 200k-triangle frame of the README at 1024x1024 the toon opaque pass costs 0.53x
+    /// `StandardMaterial`'s (0.80x with Bevy's lookups).
     #[default]
     Hard,
     /// The camera's `ShadowFilteringMethod`, as `StandardMaterial` does (Bevy's default
-    /// is `Gaussian`: a wider soft edge from many shadow-map reads).
+    /// is `Gaussian`: a wider soft edge from many shadow-map reads), through Bevy's
+    /// lookups: the filter that honours soft shadows.
     Camera,
 }
 

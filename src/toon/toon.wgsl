@@ -312,7 +312,7 @@ struct Lit {
 // The shadow each kind of light casts on a fragment: with the material's
 // `ToonShadowFilter::Hard`, one read (`hard_shadows.wgsl`); with `Camera`, Bevy's
 // lookups as the view's filter makes them.
-fn directional_shadow(light_id: u32, s: Surface) -> f32 {
+fn receive_directional_shadow(light_id: u32, s: Surface) -> f32 {
 #ifdef TOON_HARD_SHADOWS
     return toon_hard_shadows::directional_shadow(light_id, s.position, s.world_normal, s.view_z);
 #else
@@ -320,7 +320,7 @@ fn directional_shadow(light_id: u32, s: Surface) -> f32 {
 #endif
 }
 
-fn point_shadow(light_id: u32, s: Surface) -> f32 {
+fn receive_point_shadow(light_id: u32, s: Surface) -> f32 {
 #ifdef TOON_HARD_SHADOWS
     return toon_hard_shadows::point_shadow(light_id, s.position, s.world_normal);
 #else
@@ -328,7 +328,7 @@ fn point_shadow(light_id: u32, s: Surface) -> f32 {
 #endif
 }
 
-fn spot_shadow(light_id: u32, s: Surface, direction: vec3<f32>, near_z: f32) -> f32 {
+fn receive_spot_shadow(light_id: u32, s: Surface, direction: vec3<f32>, near_z: f32) -> f32 {
 #ifdef TOON_HARD_SHADOWS
     return toon_hard_shadows::spot_shadow(light_id, s.position, s.world_normal, direction, near_z);
 #else
@@ -343,7 +343,7 @@ fn directional_lights(s: Surface, sum: ptr<function, LightSum>, occlusion: Occlu
         let light = &view_bindings::lights.directional_lights[i];
         var shadow = 1.0;
         if s.receives_shadows && ((*light).flags & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u {
-            shadow = directional_shadow(i, s);
+            shadow = receive_directional_shadow(i, s);
         }
         let to_light = (*light).direction_to_light;
         lit.diffuse += add_light(sum, (*light).color.rgb, dot(s.n, to_light), shadow, s.normal_change, light_settings(i), occlusion);
@@ -378,10 +378,10 @@ fn clustered_lights(
             let cone = saturate(dot(-spot_direction, to_light) * (*light).light_custom_data.z + (*light).light_custom_data.w);
             attenuation *= cone * cone;
             if s.receives_shadows && casts {
-                shadow = spot_shadow(light_id, s, spot_direction, (*light).shadow_map_near_z);
+                shadow = receive_spot_shadow(light_id, s, spot_direction, (*light).shadow_map_near_z);
             }
         } else if s.receives_shadows && casts {
-            shadow = point_shadow(light_id, s);
+            shadow = receive_point_shadow(light_id, s);
         }
         let radiance = (*light).color_inverse_square_range.rgb * attenuation;
         lit.diffuse += add_light(sum, radiance, dot(s.n, to_light), shadow, s.normal_change, light_settings(DIRECTIONAL_SLOTS + light_id), occlusion);
