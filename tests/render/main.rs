@@ -1,7 +1,8 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `ao_apply` (how the AO meets toon bands),
 //! `blur`, `outline` and `material_lines` (per-material lines), `toon` and `banding`
-//! (ramps, summed lights), `shadows` (the toon material's hard shadow lookups), `depth` for the shared depth math), and across stages:
+//! (ramps, summed lights), `shadows` (the toon material's hard shadow lookups),
+//! `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
 //! `first_frame` (right from the first frame after a change), `lifecycle` (hundreds
 //! of spawn/toggle/despawn cycles leave nothing behind), `sweep` (a table of extreme

@@ -26,8 +26,9 @@ fn examples_render_under_webgl2_limits() {
 }
 
 /// The tests re-run in a child under WebGL2 limits: AO in creases and not on open
-/// floors, band counts, hard shadows as Bevy's, ramps and summed bands, edge classes, per-material lines, MSAA, the depth twin, the horizon method's
-/// inner corner, temporal accumulation without a trail.
+/// floors, band counts, hard shadows as Bevy's, ramps and summed bands, edge classes,
+/// per-material lines, MSAA, the depth twin, the horizon method's inner corner,
+/// temporal accumulation without a trail.
 const PROPERTY_TESTS: &[&str] = &[
     "ssao::crease_is_dark_and_open_floor_is_not",
     "ssao::half_resolution_still_finds_the_crease",
