@@ -1,6 +1,8 @@
 //! Shared between the AO chain (which writes it, `ao/apply.rs`) and toon materials
-//! (which read it): the material AO texture, through which a camera whose
-//! `Ssao::apply` is not `Multiply` has its toon materials apply its AO themselves.
+//! (which read it): the material AO texture, through which a camera has its toon
+//! materials apply its AO themselves: as `Ssao::apply` says, and also under
+//! `Multiply` when every opaque mesh it sees is toon (so that no composite pass
+//! runs); and beside it one texel saying how (the tint and the mode).
 //!
 //! Why one texture for every camera: a material's bind group belongs to the material,
 //! not to a camera, and Bevy 0.19 gives materials no per-view binding of ours (its own
@@ -30,12 +32,40 @@ use bevy::{
     },
 };
 
-/// The material AO texture: rgb darkens ambient light (`AoApply::AmbientOnly`), alpha
-/// is the AO that lowers bands (`AoApply::BandShift`); white is "no occlusion".
-pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// The material AO texture: the AO's visibility, 1 (white) for "no occlusion".
+pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 
-/// Render world: the material AO texture every toon material binds. One white texel
-/// while no active camera has toon materials apply its AO; otherwise the largest such
+/// The texel saying how toon materials apply the visibility: rgb the camera's tint
+/// (linear), alpha a [`MaterialAoMode`] halved (0, 0.5 or 1). Eight bits a channel,
+/// as the darkening was when the texture held it.
+const MATERIAL_AO_USE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+
+/// How a camera's toon materials apply its AO; twice what `toon.wgsl` reads in the
+/// alpha of the use texel.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub(crate) enum MaterialAoMode {
+    /// The lit colour times the AO towards the tint, as the composite would (what
+    /// `AoApply::Multiply` asks for, drawn by the material when nothing else needs the
+    /// composite).
+    Multiply = 0,
+    /// The ambient light darkened towards the tint (`AoApply::AmbientOnly`).
+    Ambient = 1,
+    /// Bands lowered by the occlusion (`AoApply::BandShift`).
+    Bands = 2,
+}
+
+impl MaterialAoMode {
+    /// The use texel of a camera with this mode and `tint` (linear).
+    pub(crate) fn texel(self, tint: LinearRgba) -> LinearRgba {
+        LinearRgba {
+            alpha: self as u8 as f32 * 0.5,
+            ..tint
+        }
+    }
+}
+
+/// Render world: the material AO texture every toon material binds, and its use texel.
+/// One white texel while no active camera has toon materials apply its AO; otherwise the largest such
 /// camera's target, never shrinking while one needs it (so a resize does not
 /// reallocate it twice). The AO chain resizes it in the extract schedule
 /// (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups are rebuilt
@@ -48,6 +78,10 @@ pub struct MaterialAo {
     /// Whether the texture holds white (cleared by a camera without material AO),
     /// so that the next such camera need not clear it again. A new texture is zeros.
     pub(crate) white: AtomicBool,
+    /// One texel: how the visibility is applied (a [`MaterialAoMode`] and the tint),
+    /// cleared to the drawing camera's before its toon materials read it.
+    use_texture: Texture,
+    pub(crate) use_view: TextureView,
 }
 
 impl FromWorld for MaterialAo {
@@ -60,22 +94,15 @@ impl MaterialAo {
     /// One white texel: no occlusion, wherever a toon mesh reads it (the shader clamps
     /// its coordinates to the texture).
     fn white_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
-        let texture = new_texture(device, UVec2::ONE);
-        queue.write_texture(
-            texture.as_image_copy(),
-            &[u8::MAX; 4],
-            TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4),
-                rows_per_image: None,
-            },
-            Extent3d::default(),
-        );
+        let texture = visibility_texture(device, queue, UVec2::ONE);
+        let use_texture = new_texture(device, UVec2::ONE, MATERIAL_AO_USE_FORMAT);
         Self {
             view: texture.create_view(&default()),
             texture,
             size: UVec2::ONE,
             white: AtomicBool::new(true),
+            use_view: use_texture.create_view(&default()),
+            use_texture,
         }
     }
 
@@ -88,25 +115,39 @@ impl MaterialAo {
     }
 
     /// Reallocates the texture at `size`: one white texel, or a texture that reads as
-    /// zeros until a camera draws or clears it.
+    /// zeros until a camera draws or clears it. The use texel stays.
     pub(crate) fn reallocate(&mut self, device: &RenderDevice, queue: &RenderQueue, size: UVec2) {
-        *self = if size == UVec2::ONE {
-            Self::white_texel(device, queue)
-        } else {
-            let texture = new_texture(device, size);
-            Self {
-                view: texture.create_view(&default()),
-                texture,
-                size,
-                white: AtomicBool::new(false),
-            }
-        };
+        self.texture = visibility_texture(device, queue, size);
+        self.view = self.texture.create_view(&default());
+        self.size = size;
+        self.white = AtomicBool::new(size == UVec2::ONE);
     }
+}
+
+/// The visibility texture at `size`, white if it is one texel.
+fn visibility_texture(device: &RenderDevice, queue: &RenderQueue, size: UVec2) -> Texture {
+    let texture = new_texture(device, size, MATERIAL_AO_FORMAT);
+    if size == UVec2::ONE {
+        queue.write_texture(
+            texture.as_image_copy(),
+            &[u8::MAX],
+            TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(1),
+                rows_per_image: None,
+            },
+            Extent3d::default(),
+        );
+    }
+    texture
 }
 
 impl StageTextures for MaterialAo {
     fn textures(&self) -> Vec<NprTexture> {
-        vec![NprTexture::of("npr_material_ao", &self.texture)]
+        vec![
+            NprTexture::of("npr_material_ao", &self.texture),
+            NprTexture::of("npr_material_ao_use", &self.use_texture),
+        ]
     }
 }
 
@@ -126,14 +167,18 @@ impl Plugin for MaterialAoPlugin {
     }
 }
 
-fn new_texture(device: &RenderDevice, size: UVec2) -> Texture {
+fn new_texture(device: &RenderDevice, size: UVec2, format: TextureFormat) -> Texture {
     device.create_texture(&TextureDescriptor {
-        label: Some("npr_material_ao"),
+        label: Some(if format == MATERIAL_AO_FORMAT {
+            "npr_material_ao"
+        } else {
+            "npr_material_ao_use"
+        }),
         size: size.to_extents(),
         mip_level_count: 1,
         sample_count: 1,
         dimension: TextureDimension::D2,
-        format: MATERIAL_AO_FORMAT,
+        format,
         usage: TextureUsages::RENDER_ATTACHMENT
             | TextureUsages::TEXTURE_BINDING
             | TextureUsages::COPY_DST,

@@ -1,15 +1,24 @@
-//! Where [`AoApply`] has toon materials apply the AO themselves
-//! ([`AoApply::AmbientOnly`], [`AoApply::BandShift`]): the camera's AO is drawn, by the
-//! composite pipeline without its blend, into the material AO texture
-//! (`crate::material_ao`) that `ToonMaterial` reads in the main pass, and the
-//! composite then skips toon pixels. This module sizes the texture and draws (or
-//! clears) it per camera.
+//! Where toon materials apply a camera's AO themselves: the camera's AO is drawn, by
+//! the composite pipeline without its blend, into the material AO texture
+//! (`crate::material_ao`) that `ToonMaterial` reads in the main pass, with the use
+//! texel saying how. [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it;
+//! under [`AoApply::Multiply`] the toon materials multiply the AO in themselves when
+//! every opaque mesh the camera sees is toon, and the composite pass (a fullscreen
+//! blend over the main texture, every sample with MSAA) does not run. This module
+//! decides who applies each camera's AO ([`AoAppliers`]), sizes the texture and draws
+//! (or clears) it per camera.
 
+use std::any::TypeId;
 use std::sync::atomic::Ordering;
 
 use bevy::{
-    camera::Viewport,
+    camera::{
+        Viewport,
+        visibility::{NoCpuCulling, VisibleEntities},
+    },
     core_pipeline::schedule::Core3d,
+    light::cluster::ClusterVisibilityClass,
+    pbr::MeshMaterial3d,
     prelude::*,
     render::{
         Extract, ExtractSchedule, RenderApp,
@@ -17,6 +26,7 @@ use bevy::{
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
+        sync_world::RenderEntity,
         view::ViewUniformOffset,
     },
 };
@@ -25,8 +35,9 @@ use super::composite::MaterialAoPipelineId;
 use super::resources::AoBindGroups;
 use super::settings::{AoApply, Ssao};
 use crate::fullscreen::{cleared_to_white, draw_over_view};
-use crate::material_ao::{MaterialAo, MaterialAoSizing};
+use crate::material_ao::{MaterialAo, MaterialAoMode, MaterialAoSizing};
 use crate::schedule::NprSystems;
+use crate::toon::ToonMaterial;
 
 pub(crate) struct MaterialAoPassPlugin;
 
@@ -36,25 +47,138 @@ impl Plugin for MaterialAoPassPlugin {
             return;
         };
         render_app
-            .add_systems(ExtractSchedule, size_material_ao.in_set(MaterialAoSizing))
+            .add_systems(ExtractSchedule, decide_ao_appliers.in_set(MaterialAoSizing))
             .add_systems(Core3d, material_ao_node.in_set(NprSystems::MaterialAo));
     }
 }
 
-/// Sizes the [`MaterialAo`] texture for the cameras that need it, reallocating it (and
-/// so marking the resource changed) only when its size changes.
-fn size_material_ao(
-    cameras: Extract<Query<(&Camera, &Ssao)>>,
+/// What kinds of opaque surface a camera sees.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+struct SeenSurfaces {
+    /// A mesh with a `ToonMaterial`.
+    toon: bool,
+    /// Anything else the composite would darken: a mesh with another material (a
+    /// `StandardMaterial` only if it is opaque or alpha-masked, any other material
+    /// whatever its alpha), a meshlet mesh, a 2D mesh.
+    other: bool,
+}
+
+impl SeenSurfaces {
+    fn or(self, other: Self) -> Self {
+        Self {
+            toon: self.toon || other.toon,
+            other: self.other || other.other,
+        }
+    }
+}
+
+/// Render world, on a view with `Ssao`: who applies its AO this frame, decided at
+/// extraction from what the camera sees.
+#[derive(Component, Clone, Copy, PartialEq, Eq, Debug)]
+pub struct AoAppliers {
+    /// How its toon materials apply the AO; none: they read white.
+    pub(crate) materials: Option<MaterialAoMode>,
+    /// Whether the composite multiplies the AO into the main texture (skipping toon
+    /// materials' pixels where `materials` is some).
+    pub(crate) composite: bool,
+}
+
+impl AoAppliers {
+    /// Under `Multiply`, toon materials multiply the AO in themselves only if nothing
+    /// else needs the composite: drawing the AO for them and blending it over the rest
+    /// costs more than the composite alone (`README`, the whole frame). Under the other
+    /// modes they always apply it, and the composite runs for what else is seen. With
+    /// no toon mesh in view, the composite alone, whatever the mode.
+    fn decide(apply: AoApply, seen: SeenSurfaces) -> Self {
+        let mode = match apply {
+            AoApply::Multiply => MaterialAoMode::Multiply,
+            AoApply::AmbientOnly => MaterialAoMode::Ambient,
+            AoApply::BandShift => MaterialAoMode::Bands,
+        };
+        let materials = seen.toon && (apply != AoApply::Multiply || !seen.other);
+        Self {
+            materials: materials.then_some(mode),
+            composite: !seen.toon || seen.other,
+        }
+    }
+}
+
+/// What a mesh is drawn with, as far as the composite is concerned.
+type MeshSurface = (
+    Has<MeshMaterial3d<ToonMaterial>>,
+    Option<&'static MeshMaterial3d<StandardMaterial>>,
+);
+
+/// A mesh that opts out of CPU culling, and whether it is visible at all.
+type UnculledMesh = (MeshSurface, &'static InheritedVisibility);
+type UnculledMeshes = (With<Mesh3d>, With<NoCpuCulling>);
+
+/// Whether a mesh drawn with `surface` is a toon surface, or another one the
+/// composite must darken (a blended `StandardMaterial` draws after it: neither).
+fn surface_of(
+    (toon, standard): (bool, Option<&MeshMaterial3d<StandardMaterial>>),
+    standard_materials: &Assets<StandardMaterial>,
+) -> SeenSurfaces {
+    let blended = |material: &MeshMaterial3d<StandardMaterial>| {
+        standard_materials.get(material).is_some_and(|m| {
+            matches!(
+                m.alpha_mode,
+                AlphaMode::Blend | AlphaMode::Premultiplied | AlphaMode::Add | AlphaMode::Multiply
+            )
+        })
+    };
+    SeenSurfaces {
+        toon,
+        other: !toon && !standard.is_some_and(blended),
+    }
+}
+
+/// Decides each active camera's [`AoAppliers`] from what it sees this frame, and sizes
+/// the [`MaterialAo`] texture for the cameras whose toon materials apply their AO,
+/// reallocating it (and so marking the resource changed) only when its size changes.
+#[allow(clippy::too_many_arguments)]
+fn decide_ao_appliers(
+    mut commands: Commands,
+    cameras: Extract<Query<(RenderEntity, &Camera, &Ssao, &VisibleEntities)>>,
+    meshes: Extract<Query<MeshSurface, With<Mesh3d>>>,
+    unculled: Extract<Query<UnculledMesh, UnculledMeshes>>,
+    standard_materials: Extract<Res<Assets<StandardMaterial>>>,
     mut material_ao: ResMut<MaterialAo>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
 ) {
-    let needed = cameras
+    // Meshes that opt out of CPU culling are in no camera's visible list: they count
+    // for every camera while they are visible at all.
+    let everywhere = unculled
         .iter()
-        .filter(|(camera, ssao)| camera.is_active && ssao.apply != AoApply::Multiply)
-        .filter_map(|(camera, _)| camera.physical_target_size())
-        .reduce(UVec2::max);
-    // Read through `Res`-like access first: only a reallocation marks it changed.
+        .filter(|(_, visibility)| visibility.get())
+        .fold(SeenSurfaces::default(), |seen, (surface, _)| {
+            seen.or(surface_of(surface, &standard_materials))
+        });
+    let mut needed: Option<UVec2> = None;
+    for (render_entity, camera, ssao, visible) in &cameras {
+        if !camera.is_active {
+            continue;
+        }
+        let mut seen = everywhere;
+        for (&class, entities) in &visible.entities {
+            if class == TypeId::of::<Mesh3d>() {
+                for surface in meshes.iter_many(entities) {
+                    seen = seen.or(surface_of(surface, &standard_materials));
+                }
+            } else if class != TypeId::of::<ClusterVisibilityClass>() && !entities.is_empty() {
+                // Lights and probes draw nothing; any other kind of thing might.
+                seen.other = true;
+            }
+        }
+        let appliers = AoAppliers::decide(ssao.apply, seen);
+        if appliers.materials.is_some()
+            && let Some(size) = camera.physical_target_size()
+        {
+            needed = Some(needed.map_or(size, |needed| needed.max(size)));
+        }
+        commands.entity(render_entity).insert(appliers);
+    }
     if let Some(size) = material_ao.new_size(needed) {
         material_ao.reallocate(&device, &queue, size);
     }
@@ -68,8 +192,8 @@ type MaterialAoInputs = (
 );
 
 /// A 3D camera whose toon materials apply its AO draws it into the material AO texture
-/// over its viewport (the rest cleared to white); any other clears it to white, unless
-/// it already is.
+/// over its viewport (the rest cleared to white) and clears the use texel to its own;
+/// any other clears the texture to white, unless it already is.
 fn material_ao_node(
     view: ViewQuery<(&ExtractedCamera, Option<MaterialAoInputs>)>,
     material_ao: Res<MaterialAo>,
@@ -80,14 +204,15 @@ fn material_ao_node(
     let attachment = cleared_to_white(&material_ao.view);
     let drawn = inputs.and_then(|(id, bind_groups, view_offset)| {
         Some((
-            pipeline_cache.get_render_pipeline(id.0)?,
+            pipeline_cache.get_render_pipeline(id.id)?,
+            id.use_texel,
             bind_groups,
             view_offset,
         ))
     });
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
-    let Some((pipeline, bind_groups, view_offset)) = drawn else {
+    let Some((pipeline, use_texel, bind_groups, view_offset)) = drawn else {
         // No AO of this camera's for its toon meshes: they read white. Cameras record
         // their passes in the order the GPU runs them, so the flag follows the texture.
         if !material_ao.white.swap(true, Ordering::Relaxed) {
@@ -111,6 +236,19 @@ fn material_ao_node(
         })
     });
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao");
+    ctx.begin_tracked_render_pass(RenderPassDescriptor {
+        label: Some("npr_material_ao_use"),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: &material_ao.use_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations {
+                load: LoadOp::Clear(use_texel.into()),
+                store: StoreOp::Store,
+            },
+        })],
+        ..default()
+    });
     draw_over_view(
         &mut ctx,
         "npr_material_ao",
@@ -124,4 +262,76 @@ fn material_ao_node(
         ],
     );
     span.end(ctx.command_encoder());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every mode and every mix of surfaces in view: the toon materials apply the AO
+    /// unless the composite alone is cheaper (`Multiply` beside other surfaces) or
+    /// there is no toon mesh; the composite runs unless only toon meshes are seen.
+    #[test]
+    fn who_applies_the_ao() {
+        let seen = |toon, other| SeenSurfaces { toon, other };
+        let decided = |apply, toon, other| {
+            let appliers = AoAppliers::decide(apply, seen(toon, other));
+            (appliers.materials, appliers.composite)
+        };
+        use MaterialAoMode::*;
+        for (apply, mode) in [
+            (AoApply::Multiply, Multiply),
+            (AoApply::AmbientOnly, Ambient),
+            (AoApply::BandShift, Bands),
+        ] {
+            assert_eq!(
+                decided(apply, true, false),
+                (Some(mode), false),
+                "{apply:?}"
+            );
+            assert_eq!(decided(apply, false, true), (None, true), "{apply:?}");
+            assert_eq!(decided(apply, false, false), (None, true), "{apply:?}");
+        }
+        assert_eq!(decided(AoApply::Multiply, true, true), (None, true));
+        assert_eq!(
+            decided(AoApply::AmbientOnly, true, true),
+            (Some(Ambient), true)
+        );
+        assert_eq!(decided(AoApply::BandShift, true, true), (Some(Bands), true));
+    }
+
+    /// A blended `StandardMaterial` draws after the composite would: it does not keep
+    /// the composite. An opaque or masked one, or one not loaded yet, does.
+    #[test]
+    fn only_opaque_surfaces_of_other_materials_need_the_composite() {
+        let mut materials = Assets::<StandardMaterial>::default();
+        let mut with_alpha = |alpha_mode| {
+            MeshMaterial3d(materials.add(StandardMaterial {
+                alpha_mode,
+                ..default()
+            }))
+        };
+        let (glass, opaque, masked) = (
+            with_alpha(AlphaMode::Blend),
+            with_alpha(AlphaMode::Opaque),
+            with_alpha(AlphaMode::Mask(0.5)),
+        );
+        let unloaded = MeshMaterial3d(Handle::<StandardMaterial>::default());
+        let other = |material: &MeshMaterial3d<StandardMaterial>| {
+            surface_of((false, Some(material)), &materials).other
+        };
+        assert!(!other(&glass));
+        assert!(other(&opaque) && other(&masked) && other(&unloaded));
+        assert_eq!(
+            surface_of((true, None), &materials),
+            SeenSurfaces {
+                toon: true,
+                other: false
+            }
+        );
+        assert!(
+            surface_of((false, None), &materials).other,
+            "another material"
+        );
+    }
 }

@@ -4,7 +4,8 @@
 //! A multiplicative blend (`colour = destination * ao`) writes straight onto the main
 //! texture: no copy of the colour target, and it works with any opaque material. The
 //! same pipeline, without the blend, draws the AO that toon materials read themselves
-//! (`apply.rs`); a camera that has them do so skips their pixels here.
+//! (`apply.rs`); a camera that has them do so skips their pixels here, or runs no
+//! composite at all where it sees no other surface.
 
 use bevy::{
     asset::embedded_asset,
@@ -20,8 +21,9 @@ use bevy::{
     },
 };
 
+use super::apply::AoAppliers;
 use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
-use super::settings::{AoApply, AoResolution, Ssao};
+use super::settings::{AoResolution, Ssao};
 use crate::fullscreen::fullscreen_pipeline;
 use crate::fullscreen::{draw_over_view, texture_layout};
 use crate::material_ao::MATERIAL_AO_FORMAT;
@@ -70,11 +72,8 @@ enum CompositeOutput {
     Multiply,
     /// As `Multiply`, except on toon materials' pixels (they apply the AO themselves).
     MultiplyOtherMaterials,
-    /// The AO towards the tint in rgb, alpha 1: what [`AoApply::AmbientOnly`] darkens
-    /// ambient light by.
-    MaterialAmbient,
-    /// White in rgb, the AO in alpha: what [`AoApply::BandShift`] lowers bands by.
-    MaterialBands,
+    /// The visibility, into the material AO texture toon materials read.
+    Material,
 }
 
 impl CompositeOutput {
@@ -106,8 +105,7 @@ impl SpecializedRenderPipeline for CompositePipeline {
         match key.output {
             CompositeOutput::Multiply => {}
             CompositeOutput::MultiplyOtherMaterials => defs.push("SKIP_TOON_MATERIALS".into()),
-            CompositeOutput::MaterialAmbient => {}
-            CompositeOutput::MaterialBands => defs.push("AO_IN_ALPHA".into()),
+            CompositeOutput::Material => defs.push("VISIBILITY_ONLY".into()),
         }
         let into_main = key.output.into_main_texture();
         let prepass = PrepassKey {
@@ -133,65 +131,61 @@ impl SpecializedRenderPipeline for CompositePipeline {
     }
 }
 
-/// A view's composite pipeline; for a view whose toon materials apply the AO, also
-/// the plain multiply, drawn instead while the material AO pipeline is not ready (so
-/// that toon pixels are never left without AO while it compiles).
+/// A view's composite pipeline, if it runs one ([`AoAppliers::composite`]); for a view
+/// whose toon materials apply the AO, also the plain multiply, drawn instead while the
+/// material AO pipeline is not ready (so that toon pixels are never left without AO
+/// while it compiles).
 #[derive(Component)]
 pub struct CompositePipelineId {
-    composite: CachedRenderPipelineId,
+    composite: Option<CachedRenderPipelineId>,
     until_material_ao: Option<CachedRenderPipelineId>,
 }
 
-/// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), on
-/// views whose `Ssao::apply` is not `Multiply`.
+/// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), and
+/// the use texel that says how its toon materials apply it, on views whose toon
+/// materials do ([`AoAppliers::materials`]).
 #[derive(Component)]
-pub struct MaterialAoPipelineId(pub CachedRenderPipelineId);
+pub struct MaterialAoPipelineId {
+    pub(crate) id: CachedRenderPipelineId,
+    pub(crate) use_texel: LinearRgba,
+}
 
 fn prepare_composite_pipelines(
     mut commands: Commands,
     pipeline_cache: Res<PipelineCache>,
     mut pipelines: ResMut<SpecializedRenderPipelines<CompositePipeline>>,
     pipeline: Res<CompositePipeline>,
-    views: Query<(Entity, &Ssao, &ViewTarget, Option<&Msaa>)>,
+    views: Query<(Entity, &Ssao, &AoAppliers, &ViewTarget, Option<&Msaa>)>,
 ) {
-    for (entity, ssao, target, msaa) in &views {
-        let key = |format, output| CompositeKey {
-            format,
-            resolution: ssao.resolution,
-            samples: msaa.map_or(1, Msaa::samples),
-            output,
+    for (entity, ssao, appliers, target, msaa) in &views {
+        let mut specialize = |format, output| {
+            let key = CompositeKey {
+                format,
+                resolution: ssao.resolution,
+                samples: msaa.map_or(1, Msaa::samples),
+                output,
+            };
+            pipelines.specialize(&pipeline_cache, &pipeline, key)
         };
-        let (composite, material) = match ssao.apply {
-            AoApply::Multiply => (CompositeOutput::Multiply, None),
-            AoApply::AmbientOnly => (
-                CompositeOutput::MultiplyOtherMaterials,
-                Some(CompositeOutput::MaterialAmbient),
-            ),
-            AoApply::BandShift => (
-                CompositeOutput::MultiplyOtherMaterials,
-                Some(CompositeOutput::MaterialBands),
-            ),
+        let main_format = target.main_texture_format();
+        let composite = appliers.composite.then_some(match appliers.materials {
+            Some(_) => CompositeOutput::MultiplyOtherMaterials,
+            None => CompositeOutput::Multiply,
+        });
+        let ids = CompositePipelineId {
+            composite: composite.map(|output| specialize(main_format, output)),
+            until_material_ao: appliers
+                .materials
+                .map(|_| specialize(main_format, CompositeOutput::Multiply)),
         };
         let mut entity = commands.entity(entity);
-        let mut main = |output| {
-            pipelines.specialize(
-                &pipeline_cache,
-                &pipeline,
-                key(target.main_texture_format(), output),
-            )
-        };
-        entity.insert(CompositePipelineId {
-            composite: main(composite),
-            until_material_ao: material.map(|_| main(CompositeOutput::Multiply)),
-        });
-        match material {
-            Some(output) => {
-                let id = pipelines.specialize(
-                    &pipeline_cache,
-                    &pipeline,
-                    key(MATERIAL_AO_FORMAT, output),
-                );
-                entity.insert(MaterialAoPipelineId(id));
+        entity.insert(ids);
+        match appliers.materials {
+            Some(mode) => {
+                entity.insert(MaterialAoPipelineId {
+                    id: specialize(MATERIAL_AO_FORMAT, CompositeOutput::Material),
+                    use_texel: mode.texel(ssao.tint.to_linear()),
+                });
             }
             None => {
                 entity.remove::<MaterialAoPipelineId>();
@@ -220,12 +214,12 @@ fn composite_node(
     let (camera, target, (ids, material_ao), bind_groups, view_offset) = view.into_inner();
     // The material AO pass (earlier this frame) drew only if its pipeline was ready.
     let material_ao_drawn =
-        material_ao.is_some_and(|id| pipeline_cache.get_render_pipeline(id.0).is_some());
+        material_ao.is_some_and(|id| pipeline_cache.get_render_pipeline(id.id).is_some());
     let id = match ids.until_material_ao {
-        Some(multiply) if !material_ao_drawn => multiply,
+        Some(multiply) if !material_ao_drawn => Some(multiply),
         _ => ids.composite,
     };
-    let Some(pipeline) = pipeline_cache.get_render_pipeline(id) else {
+    let Some(pipeline) = id.and_then(|id| pipeline_cache.get_render_pipeline(id)) else {
         return;
     };
     let diagnostics = ctx.diagnostic_recorder();

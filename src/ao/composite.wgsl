@@ -6,7 +6,8 @@
 #import bevy_npr_ssao::ao_upsample::applied_ao
 
 // Without a blend (`apply.rs`) the same fragment writes the material AO texture that
-// toon materials read: the darkening in rgb, or (AO_IN_ALPHA) the AO in alpha.
+// toon materials read (VISIBILITY_ONLY): the visibility, which they darken towards the
+// tint themselves.
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
@@ -19,8 +20,8 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     }
 #endif
     let visibility = clamp(applied_ao(pixel, position.xy - view.viewport.xy), 0.0, 1.0);
-#ifdef AO_IN_ALPHA
-    return vec4(1.0, 1.0, 1.0, visibility);
+#ifdef VISIBILITY_ONLY
+    return vec4(visibility);
 #else
     // Darkening towards the tint: black gives the plain multiply.
     return vec4(mix(ao.tint.rgb, vec3(1.0), visibility), 1.0);

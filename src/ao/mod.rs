@@ -41,6 +41,7 @@ impl SyncComponent for Ssao {
         blur::BlurPipelineIds,
         composite::CompositePipelineId,
         composite::MaterialAoPipelineId,
+        apply::AoAppliers,
     );
 }
 

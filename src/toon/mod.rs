@@ -183,6 +183,8 @@ const RAMP_BINDING: u32 = 102;
 /// Binding of the material AO texture (`crate::material_ao`; a white 1x1 fallback while
 /// no camera has toon materials apply their AO) in `toon.wgsl`.
 const MATERIAL_AO_BINDING: u32 = 103;
+/// Binding of the material AO's use texel (how the camera applies it) in `toon.wgsl`.
+const MATERIAL_AO_USE_BINDING: u32 = 104;
 
 /// The shader def that has `toon.wgsl` read shadows with `hard_shadows.wgsl`.
 const HARD_SHADOWS_DEF: &str = "TOON_HARD_SHADOWS";
@@ -233,7 +235,8 @@ impl AsBindGroup for ToonShading {
             },
             None => fallback.d2.texture_view.clone(),
         };
-        let material_ao = material_ao.view.clone();
+        let (material_ao, material_ao_use) =
+            (material_ao.view.clone(), material_ao.use_view.clone());
         let mut shading = encase::UniformBuffer::new(Vec::new());
         shading
             .write(&uniform)
@@ -258,6 +261,10 @@ impl AsBindGroup for ToonShading {
                     MATERIAL_AO_BINDING,
                     OwnedBindingResource::TextureView(TextureViewDimension::D2, material_ao),
                 ),
+                (
+                    MATERIAL_AO_USE_BINDING,
+                    OwnedBindingResource::TextureView(TextureViewDimension::D2, material_ao_use),
+                ),
             ]),
         })
     }
@@ -274,6 +281,8 @@ impl AsBindGroup for ToonShading {
                 .build(RAMP_BINDING, visibility),
             texture_2d(TextureSampleType::Float { filterable: false })
                 .build(MATERIAL_AO_BINDING, ShaderStages::FRAGMENT),
+            texture_2d(TextureSampleType::Float { filterable: false })
+                .build(MATERIAL_AO_USE_BINDING, ShaderStages::FRAGMENT),
         ]
     }
 }

@@ -1,9 +1,9 @@
 // Stage 5: toon lighting over Bevy's StandardMaterial inputs. Every light's diffuse
 // term N.L (or with Summed banding, the lights' sum) is quantised into bands or a
 // ramp's texels (anti-aliased with fwidth), received shadows drop it to the lowest lit
-// band, and the base colour can be quantised on L* (hue kept). Where the camera's
-// `Ssao::apply` says so, the AO darkens the ambient and the lowest band, or lowers
-// bands.
+// band, and the base colour can be quantised on L* (hue kept). Where the camera has
+// its toon materials apply its AO (`ao/apply.rs`), the AO darkens the ambient and the
+// lowest band, lowers bands, or multiplies the colour as the composite would.
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::alpha_discard,
@@ -53,20 +53,43 @@ struct ToonLights {
 // The ramp replacing uniform bands (a 1x1 fallback when `ramp_width` is 0).
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var ramp: texture_2d<f32>;
 
-// The AO of the camera drawing, for toon materials that apply it themselves
-// (`ao/apply.rs`): rgb darkens ambient light (AoApply::AmbientOnly), alpha is the AO
-// that lowers bands (AoApply::BandShift); white where the camera multiplies its AO
-// after the main pass, or has none.
+// The AO visibility of the camera drawing, for toon materials that apply it
+// themselves (`ao/apply.rs`); white where the camera's composite multiplies it after
+// the main pass, or it has none.
 @group(#{MATERIAL_BIND_GROUP}) @binding(103) var material_ao: texture_2d<f32>;
+// How that camera's toon materials apply it: rgb its tint, alpha its mode halved
+// (`MaterialAoMode` in `material_ao.rs`).
+@group(#{MATERIAL_BIND_GROUP}) @binding(104) var material_ao_use: texture_2d<f32>;
 
-// The material AO at a fragment. Not read (TOON_WITHOUT_AO) by blended meshes, which
-// draw after the AO and over what the AO texture describes, nor while no camera has
-// toon materials apply its AO.
-fn read_material_ao(position: vec2<f32>) -> vec4<f32> {
+// The material AO visibility at a fragment. Not read (TOON_WITHOUT_AO) by blended
+// meshes, which draw after the AO and over what the AO texture describes.
+fn read_material_ao(position: vec2<f32>) -> f32 {
     // Clamped: a camera whose target is larger than the texture has none of its AO in
     // it, and the cleared texture reads white anywhere.
     let last = vec2<i32>(textureDimensions(material_ao)) - 1;
-    return textureLoad(material_ao, clamp(vec2<i32>(floor(position)), vec2(0), last), 0);
+    return textureLoad(material_ao, clamp(vec2<i32>(floor(position)), vec2(0), last), 0).r;
+}
+
+// What the AO does to a fragment, as its camera's mode says: one of the three, the
+// others left at "no occlusion" (chosen by select: no branch, uniform control flow for
+// the derivative of the occlusion).
+struct MaterialAoEffect {
+    // The darkening (towards the tint) of the whole colour: AoApply::Multiply.
+    colour: vec3<f32>,
+    // What the lights and the ambient see: AoApply::AmbientOnly, AoApply::BandShift.
+    occlusion: Occlusion,
+}
+
+fn material_ao_effect(position: vec2<f32>) -> MaterialAoEffect {
+    let visibility = read_material_ao(position);
+    let use_texel = textureLoad(material_ao_use, vec2(0), 0);
+    let mode = round(use_texel.a * 2.0);
+    let darkening = mix(use_texel.rgb, vec3(1.0), visibility);
+    let band_occlusion = select(0.0, 1.0 - visibility, mode == 2.0);
+    return MaterialAoEffect(
+        select(vec3(1.0), darkening, mode == 0.0),
+        Occlusion(select(vec3(1.0), darkening, mode == 1.0), band_occlusion, fwidth(band_occlusion)),
+    );
 }
 
 // How the AO meets a pixel's light: `ambient` darkens the ambient where direct light
@@ -412,11 +435,11 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     let v = pbr_input.V;
     let normal_change = length(fwidth(n));
 #ifdef TOON_WITHOUT_AO
-    let occlusion = Occlusion(vec3(1.0), 0.0, 0.0);
+    let ao = MaterialAoEffect(vec3(1.0), Occlusion(vec3(1.0), 0.0, 0.0));
 #else
-    let material_ao = read_material_ao(in.position.xy);
-    let occlusion = Occlusion(material_ao.rgb, 1.0 - material_ao.a, fwidth(material_ao.a));
+    let ao = material_ao_effect(in.position.xy);
 #endif
+    let occlusion = ao.occlusion;
     let rim_x = 1.0 - saturate(dot(n, v));
     let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
     let position = pbr_input.world_position;
@@ -460,6 +483,9 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 
     var out: FragmentOutput;
     out.color = main_pass_post_lighting_processing(pbr_input, vec4(colour, pbr_input.material.base_color.a));
+    // After fog and any tonemapping in the shader, as the composite multiplies what
+    // the main pass wrote.
+    out.color = vec4(out.color.rgb * ao.colour, out.color.a);
 #endif
     return out;
 }

@@ -3,7 +3,7 @@
 //! materials multiplied whatever the mode; and a camera that does not ask for it
 //! after one that does; switching modes, and two apps at once.
 
-use bevy::{prelude::*, render::view::Msaa};
+use bevy::{camera::Hdr, prelude::*, render::view::Msaa};
 use bevy_npr_ssao::{
     headless::{Frame, HeadlessRenderer},
     prelude::*,
@@ -560,4 +560,224 @@ fn two_apps_at_once_render_as_each_alone() {
             "{name}: {difference}/255 from the same app rendering alone"
         );
     }
+}
+
+/// Where the `StandardMaterial` ball that makes a camera run the composite rests: on
+/// the crease scene's floor, far from the box (its own AO does not reach the creases).
+const BALL: Vec3 = Vec3::new(0.6, 0.2, 2.2);
+
+/// The crease scene under `Multiply`, seen by a camera with `camera_extra`; with
+/// `ball`, a small `StandardMaterial` ball beside the box, so that the camera runs the
+/// composite over every pixel instead of having its toon materials multiply the AO in
+/// (`cost::` shows which passes each runs).
+fn multiplied_creases(
+    ball: bool,
+    floats: bool,
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    let scene = move |world: &mut World| {
+        spawn_toon_box_on_floor(world, ToonShading::default());
+        sun(world);
+        if ball {
+            spawn_ball(world);
+        }
+    };
+    let camera = |camera: &mut EntityWorldMut| {
+        camera.insert((
+            Ssao::default(),
+            Camera {
+                clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+                ..default()
+            },
+        ));
+        camera_extra(camera);
+    };
+    if floats {
+        render_floats(SIZE, crease_view(), scene, camera)
+    } else {
+        render_scene(SIZE, crease_view(), true, scene, camera)
+    }
+}
+
+fn spawn_ball(world: &mut World) {
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Sphere::new(0.2).mesh().ico(3).unwrap());
+    let material = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial::from_color(Color::srgb(0.9, 0.3, 0.2)));
+    world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        Transform::from_translation(BALL),
+    ));
+}
+
+/// Whether a pixel lies within `margin` pixels of the ball's centre on screen.
+fn near_ball(x: u32, y: u32, margin: f32) -> bool {
+    let centre = crease_view().project(BALL, SIZE).as_vec2();
+    Vec2::new(x as f32, y as f32).distance(centre) <= margin
+}
+
+/// The largest difference of any channel between two frames, in bytes, and how many
+/// pixels differ at all, away from the ball.
+fn differences_away_from_ball(a: &Frame, b: &Frame) -> (u8, usize) {
+    let (mut largest, mut count) = (0, 0);
+    for y in 0..SIZE.y {
+        for x in 0..SIZE.x {
+            if near_ball(x, y, 70.0) {
+                continue;
+            }
+            let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+            let difference = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap();
+            largest = largest.max(difference);
+            count += usize::from(difference > 0);
+        }
+    }
+    (largest, count)
+}
+
+/// Under `Multiply`, a camera that sees only toon meshes has them multiply its AO in
+/// (no composite pass): the same image as the composite draws over them, with the
+/// default tonemapping in the shader (the multiply comes after it, as the composite's
+/// does), with MSAA, and in floats on an HDR camera (tonemapped after both), each within
+/// the rounding of an 8-bit visibility. Its oracle
+/// is the composite itself, drawn when a `StandardMaterial` ball is in view; the frames
+/// are compared away from the ball. That the AO is there at all: the sun-lit crease is
+/// darker than without AO.
+#[test]
+fn toon_materials_multiply_the_ao_as_the_composite_does() {
+    for (msaa, name) in [(Msaa::Off, "off"), (Msaa::Sample4, "msaa4")] {
+        let own = multiplied_creases(false, false, |c| {
+            c.insert(msaa);
+        });
+        let composite = multiplied_creases(true, false, |c| {
+            c.insert(msaa);
+        });
+        own.save_png(out_path(&format!("ao_apply_multiply_in_material_{name}")))
+            .unwrap();
+        composite
+            .save_png(out_path(&format!("ao_apply_multiply_composite_{name}")))
+            .unwrap();
+        let (largest, count) = differences_away_from_ball(&own, &composite);
+        println!("{name}: {count} pixels differ away from the ball, by at most {largest}/255");
+        assert!(
+            largest <= 1,
+            "{name}: the toon materials' multiply differs from the composite's by {largest}/255 \
+             ({count} pixels)"
+        );
+        // The ball is in view (red), where the first frame shows the floor.
+        let ball = crease_view().project(BALL, SIZE);
+        let ([r, g, _, _], [floor_r, floor_g, _, _]) =
+            (composite.pixel(ball.x, ball.y), own.pixel(ball.x, ball.y));
+        assert!(
+            r > g + 60 && floor_r.abs_diff(floor_g) < 30,
+            "{name}: the ball's pixel {r}/{g}, the floor's {floor_r}/{floor_g}"
+        );
+    }
+    let without = render_creases(|_| {}, |_| {});
+    let own = multiplied_creases(false, false, |_| {});
+    let (lit_without, lit_own) = (
+        bytes_at(&without, SUNLIT_CREASE),
+        bytes_at(&own, SUNLIT_CREASE),
+    );
+    assert!(
+        lit_own.element_sum() + 3.0 * 8.0 < lit_without.element_sum(),
+        "the toon materials' multiply does not darken the sun-lit crease: {lit_without} -> \
+         {lit_own}"
+    );
+
+    let hdr = |c: &mut EntityWorldMut| {
+        c.insert((Hdr, Msaa::Off));
+    };
+    let (own, composite) = (
+        multiplied_creases(false, true, hdr),
+        multiplied_creases(true, true, hdr),
+    );
+    let (own_floats, composite_floats) = (own.floats.unwrap(), composite.floats.unwrap());
+    let (mut largest, mut at) = (0.0f32, (0, 0));
+    for y in 0..SIZE.y {
+        for x in 0..SIZE.x {
+            if near_ball(x, y, 70.0) {
+                continue;
+            }
+            let i = (y * SIZE.x + x) as usize;
+            let (p, q) = (own_floats[i], composite_floats[i]);
+            assert!(p.is_finite(), "({x}, {y}): {p}");
+            let difference = ((p - q).abs() / q.abs().max(Vec4::splat(0.05))).max_element();
+            if difference > largest {
+                (largest, at) = (difference, (x, y));
+            }
+        }
+    }
+    let i = (at.1 * SIZE.x + at.0) as usize;
+    println!(
+        "HDR: largest relative difference away from the ball {largest} at {at:?}: {} vs {}",
+        own_floats[i], composite_floats[i]
+    );
+    // The material reads the visibility in 8 bits (the AO chain's own textures are
+    // 8-bit), the composite its upsampled value: up to half of 1/255 of the colour; and
+    // the composite rounds the colour to 16-bit floats before its multiply (2^-11 of
+    // it), both through the tonemapping's curve.
+    assert!(
+        largest < 6e-3,
+        "HDR: the multiplies differ by {largest} (relative)"
+    );
+}
+
+/// Who applies the AO is decided every frame from what the camera sees: a
+/// `StandardMaterial` ball spawned into a running app brings the composite back (the
+/// frame is the one a fresh app with the ball draws, AO on the ball included), and
+/// despawning it has the toon materials multiply the AO in again.
+#[test]
+fn a_mesh_of_another_material_in_view_brings_the_composite_back() {
+    let fresh_toon = multiplied_creases(false, false, |_| {});
+    let fresh_ball = multiplied_creases(true, false, |_| {});
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    spawn_view(
+        &mut renderer,
+        true,
+        crease_view(),
+        |world| {
+            spawn_toon_box_on_floor(world, ToonShading::default());
+            sun(world);
+        },
+        |camera| {
+            camera.insert((
+                Ssao::default(),
+                Camera {
+                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+                    ..default()
+                },
+            ));
+        },
+    );
+    let before = render_or_panic(&mut renderer);
+    spawn_ball(renderer.app_mut().world_mut());
+    let with_ball = render_or_panic(&mut renderer);
+    let world = renderer.app_mut().world_mut();
+    let ball = world
+        .query_filtered::<Entity, With<MeshMaterial3d<StandardMaterial>>>()
+        .single(world)
+        .unwrap();
+    world.despawn(ball);
+    let after = render_or_panic(&mut renderer);
+    with_ball
+        .save_png(out_path("ao_apply_ball_spawned"))
+        .unwrap();
+    for (name, frame, expected) in [
+        ("before the ball", &before, &fresh_toon),
+        ("with the ball", &with_ball, &fresh_ball),
+        ("after the ball", &after, &fresh_toon),
+    ] {
+        let difference = max_difference(frame, expected);
+        assert!(
+            difference <= 1,
+            "{name}: {difference}/255 from a fresh app with the same scene"
+        );
+    }
+    // The two scenes differ (the ball and its AO), so a frame that kept the other
+    // path is told apart.
+    assert!(max_difference(&fresh_toon, &fresh_ball) > 8);
 }

@@ -1,14 +1,27 @@
 //! What a camera leaves off costs nothing: its passes never run (no time span is
-//! recorded for them), and a camera without `Ssao` records no NPR pass at all.
+//! recorded for them), and a camera without `Ssao` records no NPR pass at all. A
+//! camera that sees only toon meshes has them apply its AO and runs no composite.
 
 use bevy::{camera::RenderTarget, prelude::*, render::diagnostic::RenderDiagnosticsPlugin};
 use bevy_npr_ssao::prelude::*;
 
 use crate::common::*;
+use crate::toon::{spawn_toon_box_on_floor, toon};
 
-/// Names of the `npr/*` time spans recorded while rendering a box-on-plane scene with
-/// `camera` components.
-fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
+/// What the cameras below see.
+#[derive(Clone, Copy, PartialEq)]
+enum Surfaces {
+    /// The `StandardMaterial` box on its plane.
+    Standard,
+    /// The toon box on its toon floor.
+    Toon,
+    /// The `StandardMaterial` box on its plane, and a toon box beside it.
+    Both,
+}
+
+/// Names of the `npr/*` time spans recorded while rendering a box-on-plane scene of
+/// `surfaces` with `camera` components.
+fn npr_spans(surfaces: Surfaces, camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
     let _gpu = gpu_lock();
     let mut renderer = renderer(UVec2::new(64, 64));
     renderer
@@ -16,7 +29,18 @@ fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
         .add_plugins((NprPlugin, RenderDiagnosticsPlugin));
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
-    spawn_box_on_plane(world, 1.0, true);
+    if surfaces == Surfaces::Toon {
+        spawn_toon_box_on_floor(world, ToonShading::default());
+    } else {
+        spawn_box_on_plane(world, 1.0, true);
+    }
+    if surfaces == Surfaces::Both {
+        let cube = world
+            .resource_mut::<Assets<Mesh>>()
+            .add(Cuboid::from_length(0.5));
+        let material = toon(world, Color::WHITE, ToonShading::default());
+        world.spawn((Mesh3d(cube), material, Transform::from_xyz(-1.0, 0.25, 0.8)));
+    }
     let mut camera = world.spawn((
         Camera3d::default(),
         RenderTarget::Image(target.into()),
@@ -44,19 +68,20 @@ fn npr_spans(camera_extra: impl FnOnce(&mut EntityWorldMut)) -> Vec<String> {
 
 #[test]
 fn passes_run_only_when_asked_for() {
+    use Surfaces::*;
     assert_eq!(
-        npr_spans(|_| {}),
+        npr_spans(Standard, |_| {}),
         Vec::<String>::new(),
         "no Ssao: no NPR pass"
     );
     assert_eq!(
-        npr_spans(|c| {
+        npr_spans(Standard, |c| {
             c.insert(Ssao::high());
         }),
         ["npr/blur", "npr/composite", "npr/gbuffer", "npr/ssao"]
     );
     assert_eq!(
-        npr_spans(|c| {
+        npr_spans(Standard, |c| {
             c.insert(Ssao {
                 blur: AoBlur::None,
                 ..Ssao::high()
@@ -66,18 +91,33 @@ fn passes_run_only_when_asked_for() {
         "AoBlur::None runs no blur pass"
     );
     assert_eq!(
-        npr_spans(|c| {
+        npr_spans(Standard, |c| {
             c.insert(Outlines::default());
         }),
         ["npr/outline"],
         "Outlines alone run no AO pass"
     );
     assert_eq!(
-        npr_spans(|c| {
-            c.insert(Ssao {
-                apply: AoApply::BandShift,
-                ..Ssao::high()
-            });
+        npr_spans(Toon, |c| {
+            c.insert(Ssao::high());
+        }),
+        ["npr/blur", "npr/gbuffer", "npr/material_ao", "npr/ssao"],
+        "only toon meshes in view: they multiply the AO in, no composite"
+    );
+    assert_eq!(
+        npr_spans(Both, |c| {
+            c.insert(Ssao::high());
+        }),
+        ["npr/blur", "npr/composite", "npr/gbuffer", "npr/ssao"],
+        "toon and other meshes under Multiply: the composite alone"
+    );
+    let band_shift = || Ssao {
+        apply: AoApply::BandShift,
+        ..Ssao::high()
+    };
+    assert_eq!(
+        npr_spans(Both, |c| {
+            c.insert(band_shift());
         }),
         [
             "npr/blur",
@@ -86,18 +126,37 @@ fn passes_run_only_when_asked_for() {
             "npr/material_ao",
             "npr/ssao"
         ],
-        "toon materials applying the AO: one more pass (Multiply, above, runs none)"
+        "toon materials applying the AO beside other meshes: both passes"
+    );
+    assert_eq!(
+        npr_spans(Toon, |c| {
+            c.insert(band_shift());
+        }),
+        ["npr/blur", "npr/gbuffer", "npr/material_ao", "npr/ssao"],
+        "toon materials applying the AO with nothing else in view: no composite"
+    );
+    assert_eq!(
+        npr_spans(Standard, |c| {
+            c.insert(band_shift());
+        }),
+        ["npr/blur", "npr/composite", "npr/gbuffer", "npr/ssao"],
+        "BandShift with no toon mesh in view: no material AO"
     );
     // A camera without AO after one with material AO clears the shared texture (every
     // frame: the other draws into it every frame).
     assert_eq!(
-        npr_spans(|c| {
+        npr_spans(Both, |c| {
+            // Where the camera after it looks from: it sees the toon box too.
+            let transform = *c.get::<Transform>().unwrap();
             spawn_camera_before(
                 c,
-                Ssao {
-                    apply: AoApply::AmbientOnly,
-                    ..Ssao::high()
-                },
+                (
+                    Ssao {
+                        apply: AoApply::AmbientOnly,
+                        ..Ssao::high()
+                    },
+                    transform,
+                ),
             );
         }),
         [

@@ -10,6 +10,7 @@ use bevy_npr_ssao::{
 };
 
 use crate::common::*;
+use crate::toon::spawn_toon_box_on_floor;
 
 const SIZE: UVec2 = UVec2::new(96, 64);
 /// The AO textures' size at half resolution.
@@ -40,15 +41,22 @@ fn sorted(mut expected: Vec<Expected>) -> Vec<Expected> {
     expected
 }
 
-/// The box on its floor and a camera with `components`, rendered until it settles.
-fn settled_camera(components: impl Bundle) -> (HeadlessRenderer, Entity) {
+/// The box on its floor (`StandardMaterial`, or with `toon` a `ToonMaterial`) and a
+/// camera with `components`, rendered until it settles.
+fn settled_camera(components: impl Bundle, toon: bool) -> (HeadlessRenderer, Entity) {
     let mut renderer = renderer(SIZE);
     let mut camera = None;
     spawn_view(
         &mut renderer,
         true,
         View::new(Vec3::new(2.0, 1.6, 2.4), Vec3::new(0.0, 0.3, 0.0)),
-        |world| spawn_box_on_plane(world, 1.0, true),
+        |world| {
+            if toon {
+                spawn_toon_box_on_floor(world, ToonShading::default());
+            } else {
+                spawn_box_on_plane(world, 1.0, true);
+            }
+        },
         |entity| {
             entity.insert(components);
             camera = Some(entity.id());
@@ -63,10 +71,11 @@ fn report_of(renderer: &mut HeadlessRenderer) -> MemoryReport {
     renderer.app_mut().world().resource::<NprMemory>().report()
 }
 
-/// The camera's report once the frame settles, with `components` on it.
-fn report(components: impl Bundle) -> (MemoryReport, Entity) {
+/// The camera's report once the frame settles, with `components` on it, over the
+/// `StandardMaterial` box (`toon`: the toon box).
+fn report(components: impl Bundle, toon: bool) -> (MemoryReport, Entity) {
     let _gpu = gpu_lock();
-    let (mut renderer, camera) = settled_camera(components);
+    let (mut renderer, camera) = settled_camera(components, toon);
     (report_of(&mut renderer), camera)
 }
 
@@ -75,7 +84,10 @@ fn report(components: impl Bundle) -> (MemoryReport, Entity) {
 /// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags
 /// (`Rgba8Unorm`) at the target's size (its lines are narrow enough for the direct
 /// pass: no distance texture). Nothing is shared while no camera applies its AO in
-/// toon materials (one white texel).
+/// toon materials (one white `R8Unorm` texel and the `Rgba8Unorm` use texel), even
+/// under `AmbientOnly` while the camera sees no toon mesh; a camera that sees only
+/// toon meshes has them apply it, under `Multiply` too: the visibility (`R8Unorm`) at
+/// its size.
 #[test]
 fn reported_textures_are_the_documented_ones() {
     let ao = vec![
@@ -83,15 +95,38 @@ fn reported_textures_are_the_documented_ones() {
         ("npr_raw_ao", 1, HALF),
         ("npr_blurred_ao", 1, HALF),
     ];
-    let (high, camera) = report(Ssao::high());
+    let (high, camera) = report(Ssao::high(), false);
     assert_eq!(described(&high.cameras[&camera]), sorted(ao.clone()));
     assert_eq!(
         high.camera_bytes(camera),
         8 * texels(HALF) + 2 * texels(HALF)
     );
-    assert_eq!(high.shared_bytes(), 4, "the material AO's white texel");
+    let unused = [
+        ("npr_material_ao", 1, UVec2::ONE),
+        ("npr_material_ao_use", 4, UVec2::ONE),
+    ];
+    assert_eq!(
+        described(&high.shared),
+        unused,
+        "the material AO's white texel"
+    );
+    let (ambient, _) = report(
+        Ssao {
+            apply: AoApply::AmbientOnly,
+            ..Ssao::high()
+        },
+        false,
+    );
+    assert_eq!(
+        described(&ambient.shared),
+        unused,
+        "AmbientOnly with no toon mesh in view"
+    );
 
-    let (all, camera) = report((Ssao::high(), TemporalAo::default(), Outlines::default()));
+    let (all, camera) = report(
+        (Ssao::high(), TemporalAo::default(), Outlines::default()),
+        false,
+    );
     let mut everything = ao;
     everything.extend([
         ("npr_temporal_ao", 1, HALF),
@@ -104,11 +139,20 @@ fn reported_textures_are_the_documented_ones() {
     println!("high() + TemporalAo + Outlines::default(): {per_pixel:.2} bytes a pixel");
 
     // A camera whose toon materials apply its AO: the shared texture at its size.
-    let (ambient, _) = report(Ssao {
-        apply: AoApply::AmbientOnly,
-        ..Ssao::high()
-    });
-    assert_eq!(described(&ambient.shared), [("npr_material_ao", 4, SIZE)]);
+    let drawn = [
+        ("npr_material_ao", 1, SIZE),
+        ("npr_material_ao_use", 4, UVec2::ONE),
+    ];
+    for apply in [AoApply::Multiply, AoApply::AmbientOnly, AoApply::BandShift] {
+        let (toon, _) = report(
+            Ssao {
+                apply,
+                ..Ssao::high()
+            },
+            true,
+        );
+        assert_eq!(described(&toon.shared), drawn, "{apply:?}");
+    }
 }
 
 /// Removing the components frees their textures: the camera reports none (that the
@@ -116,8 +160,10 @@ fn reported_textures_are_the_documented_ones() {
 #[test]
 fn removed_components_leave_no_textures() {
     let _gpu = gpu_lock();
-    let (mut renderer, camera) =
-        settled_camera((Ssao::high(), TemporalAo::default(), Outlines::default()));
+    let (mut renderer, camera) = settled_camera(
+        (Ssao::high(), TemporalAo::default(), Outlines::default()),
+        false,
+    );
     assert!(report_of(&mut renderer).camera_bytes(camera) > 0);
     renderer
         .app_mut()
