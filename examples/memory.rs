@@ -95,9 +95,11 @@ fn measure(config: &Config, size: UVec2) -> (Vec<NprTexture>, Vec<NprTexture>) {
     let floor = world
         .resource_mut::<Assets<Mesh>>()
         .add(Plane3d::default().mesh().size(20.0, 20.0));
+    // Toon, as a game with this plugin draws: a camera that sees only toon meshes has
+    // them apply its AO (the shared material AO texture, at the target's size).
     let material = world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial::default());
+        .resource_mut::<Assets<ToonMaterial>>()
+        .add(ToonMaterial::default());
     world.spawn((Mesh3d(floor), MeshMaterial3d(material.clone())));
     let mut cube = world.spawn((
         Mesh3d(cube),

@@ -36,10 +36,10 @@ pub enum NprSystems {
     /// The raw AO smoothed.
     Blur,
     /// The AO drawn for toon materials that apply it themselves (`Ssao::apply` not
-    /// `Multiply`), before Bevy's main pass.
+    /// `Multiply`, or a camera that sees only toon meshes), before Bevy's main pass.
     MaterialAo,
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
-    /// its transparent pass).
+    /// its transparent pass), on a camera that sees meshes of other materials than toon.
     Composite,
     /// The meshes with an [`EntityOutline`](crate::outline::EntityOutline) drawn into their
     /// mask (every 3D camera that sees one).

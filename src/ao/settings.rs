@@ -85,16 +85,26 @@ pub struct Ssao {
 /// `ToonMaterial`) is taken for a toon one by the composite and gets no AO in the two
 /// other modes: Bevy's prepass writes 1.
 ///
-/// # Cost
+/// # Who applies it, and the cost
+/// Each frame, from the meshes the camera sees (`VisibleEntities`, and meshes with
+/// `NoCpuCulling`):
+/// - only toon meshes (a blended `StandardMaterial` does not count: it draws after
+///   the AO): the toon materials apply the AO in every mode, [`Multiply`](Self::Multiply)
+///   included, and no composite pass runs. The AO is drawn once into a shared
+///   `R8Unorm` texture the size of the largest such camera's target, which toon
+///   materials read; that costs less than the composite's blend over the main texture
+///   (every sample with MSAA): the README's frame table;
+/// - toon meshes and others: under `Multiply` the composite alone (drawing the AO for
+///   the toon materials as well costs more); under the two others both, the composite
+///   testing each pixel's mark to skip toon pixels;
+/// - no toon mesh: the composite alone, whatever the mode.
+///
 /// Opaque toon materials always read one texel of the material AO texture per pixel
-/// (one white texel while no camera uses the two other modes; measured in the forest,
-/// the main pass within noise of not reading it), so [`Multiply`](Self::Multiply)
-/// costs nothing more. The other two draw the AO once more, into an `Rgba8Unorm`
-/// texture the size of the largest such camera's target, and the composite tests each
-/// pixel's mark. While that texture is larger than a texel, a 3D camera without them
-/// clears it (once, until a camera draws into it again), so that its toon meshes read
-/// "no occlusion". Switching the first camera to them (or the last away), or growing
-/// such a camera's target, rebuilds every toon material's bind group once, in the
+/// (one white texel while no camera has them apply its AO). While that texture is
+/// larger than a texel, a 3D camera whose toon materials do not apply its AO clears
+/// it (once, until a camera draws into it again), so that its toon meshes read "no
+/// occlusion". The first camera to need the texture (or the last to stop), or a
+/// target growing past it, rebuilds every toon material's bind group once, in the
 /// render world (no asset event, no new pipelines).
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]

@@ -454,8 +454,9 @@ fn count_modified(
         .count();
 }
 
-/// The crease scene's renderer with `ssao` on its camera, not yet run.
-fn crease_renderer(ssao: Ssao) -> HeadlessRenderer {
+/// The crease scene's renderer with `ssao` on its camera, not yet run; with `ball`,
+/// the `StandardMaterial` ball beside the box.
+fn crease_renderer(ssao: Ssao, ball: bool) -> HeadlessRenderer {
     let mut renderer = renderer(SIZE);
     spawn_view(
         &mut renderer,
@@ -464,6 +465,9 @@ fn crease_renderer(ssao: Ssao) -> HeadlessRenderer {
         |world| {
             spawn_toon_box_on_floor(world, ToonShading::default());
             sun(world);
+            if ball {
+                spawn_ball(world);
+            }
         },
         |camera| {
             test_camera(camera);
@@ -479,20 +483,26 @@ fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
         .unwrap_or_else(|e| panic!("headless render failed: {e}"))
 }
 
-/// A camera switching its `AoApply` reallocates the material AO texture (a white texel
-/// under `Multiply`, the target's size otherwise), and the toon materials bind the new
-/// one in the render world: each frame is the one a fresh app with that mode draws,
-/// and the game's world sees no `AssetEvent::Modified` for materials it never changed.
+/// A camera that sees a `StandardMaterial` ball beside its toon meshes, switching its
+/// `AoApply`, reallocates the material AO texture (a white texel under `Multiply`,
+/// where the composite alone applies the AO; the target's size otherwise), and the toon
+/// materials bind the new one in the render world: each frame is the one a fresh app
+/// with that mode draws, and the game's world sees no `AssetEvent::Modified` for
+/// materials it never changed.
 #[test]
 fn switching_apply_rebinds_toon_materials_without_asset_events() {
-    let multiplied = toon_creases(Some(Ssao::default()), Msaa::Off);
-    let ambient = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
+    let fresh = |ssao: Ssao| {
+        let _gpu = gpu_lock();
+        render_or_panic(&mut crease_renderer(ssao, true))
+    };
+    let multiplied = fresh(Ssao::default());
+    let ambient = fresh(ambient_only(Color::BLACK));
     // The two modes draw the shadowed crease differently, so a frame that kept the old
     // texture (or none) is told apart below.
     assert!(max_difference(&multiplied, &ambient) > 8);
 
     let _gpu = gpu_lock();
-    let mut renderer = crease_renderer(Ssao::default());
+    let mut renderer = crease_renderer(Ssao::default(), true);
     renderer
         .app_mut()
         .init_resource::<ModifiedToonMaterials>()
@@ -537,17 +547,19 @@ fn switching_apply_rebinds_toon_materials_without_asset_events() {
 }
 
 /// Two apps rendering at once in one process, one with ambient-only AO and one with the
-/// multiply (whose toon materials read a white texel), each draw what they draw alone:
-/// no state of one reaches the other's materials.
+/// multiply (both drawn by the toon materials, each app with its own material AO
+/// texture), each draw what they draw alone: no state of one reaches the other's
+/// materials.
 #[test]
 fn two_apps_at_once_render_as_each_alone() {
     let alone_ambient = toon_creases(Some(ambient_only(Color::BLACK)), Msaa::Off);
     let alone_multiplied = toon_creases(Some(Ssao::default()), Msaa::Off);
     let _gpu = gpu_lock();
     let (ambient, multiplied) = std::thread::scope(|scope| {
-        let ambient =
-            scope.spawn(|| render_or_panic(&mut crease_renderer(ambient_only(Color::BLACK))));
-        let multiplied = scope.spawn(|| render_or_panic(&mut crease_renderer(Ssao::default())));
+        let ambient = scope
+            .spawn(|| render_or_panic(&mut crease_renderer(ambient_only(Color::BLACK), false)));
+        let multiplied =
+            scope.spawn(|| render_or_panic(&mut crease_renderer(Ssao::default(), false)));
         (ambient.join().unwrap(), multiplied.join().unwrap())
     });
     for (name, frame, alone) in [

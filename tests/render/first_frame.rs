@@ -123,9 +123,11 @@ fn resolution_switched_both_ways() {
     }
 }
 
-/// `Ssao::apply` switched from the multiply to toon materials applying the AO and back:
-/// the material AO texture is allocated (dropped) and every toon material rebinds in
-/// the frame of the switch.
+/// `Ssao::apply` switched between its modes and back: the camera sees only toon meshes,
+/// so they apply its AO in every mode, and the use texel says the new mode in the frame
+/// of the switch. (The material AO texture allocated and dropped, with every toon
+/// material rebinding, in the frame a mesh of another material enters or leaves the
+/// view: `ao_apply::a_mesh_of_another_material_in_view_brings_the_composite_back`.)
 #[test]
 fn ao_apply_switched_both_ways() {
     let _gpu = gpu_lock();
