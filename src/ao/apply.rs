@@ -31,7 +31,6 @@ use bevy::{
     },
 };
 
-use super::composite::MaterialAoPipelineId;
 use super::resources::AoBindGroups;
 use super::settings::{AoApply, Ssao};
 use crate::fullscreen::{cleared_to_white, draw_over_view};
@@ -182,6 +181,16 @@ fn decide_ao_appliers(
     if let Some(size) = material_ao.new_size(needed) {
         material_ao.reallocate(&device, &queue, size);
     }
+}
+
+/// The pipeline that draws a view's AO into the material AO texture (the composite's,
+/// specialized in `composite.rs`), and
+/// the use texel that says how its toon materials apply it, on views whose toon
+/// materials do ([`AoAppliers::materials`]).
+#[derive(Component)]
+pub struct MaterialAoPipelineId {
+    pub(crate) id: CachedRenderPipelineId,
+    pub(crate) use_texel: LinearRgba,
 }
 
 /// What a view that draws its AO for its toon materials has.

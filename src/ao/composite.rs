@@ -21,7 +21,7 @@ use bevy::{
     },
 };
 
-use super::apply::AoAppliers;
+use super::apply::{AoAppliers, MaterialAoPipelineId};
 use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
 use super::settings::{AoResolution, Ssao};
 use crate::fullscreen::fullscreen_pipeline;
@@ -139,15 +139,6 @@ impl SpecializedRenderPipeline for CompositePipeline {
 pub struct CompositePipelineId {
     composite: Option<CachedRenderPipelineId>,
     until_material_ao: Option<CachedRenderPipelineId>,
-}
-
-/// The pipeline that draws a view's AO into the material AO texture (`apply.rs`), and
-/// the use texel that says how its toon materials apply it, on views whose toon
-/// materials do ([`AoAppliers::materials`]).
-#[derive(Component)]
-pub struct MaterialAoPipelineId {
-    pub(crate) id: CachedRenderPipelineId,
-    pub(crate) use_texel: LinearRgba,
 }
 
 fn prepare_composite_pipelines(
