@@ -36,9 +36,10 @@ use bevy::{
 pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
 
 /// The texel saying how toon materials apply the visibility: rgb the camera's tint
-/// (linear), alpha a [`MaterialAoMode`] halved (0, 0.5 or 1). Eight bits a channel,
-/// as the darkening was when the texture held it.
-const MATERIAL_AO_USE_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// (stored sRGB-encoded, so that a dark tint keeps the precision the eye sees; read
+/// back linear), alpha a [`MaterialAoMode`] halved (0, 0.5 or 1; alpha is stored
+/// linear).
+const MATERIAL_AO_USE_FORMAT: TextureFormat = TextureFormat::Rgba8UnormSrgb;
 
 /// How a camera's toon materials apply its AO; twice what `toon.wgsl` reads in the
 /// alpha of the use texel.
@@ -65,9 +66,9 @@ impl MaterialAoMode {
 }
 
 /// Render world: the material AO texture every toon material binds, and its use texel.
-/// One white texel while no active camera has toon materials apply its AO; otherwise the largest such
-/// camera's target, never shrinking while one needs it (so a resize does not
-/// reallocate it twice). The AO chain resizes it in the extract schedule
+/// One white texel while no active camera with `Ssao` sees toon meshes; otherwise the
+/// largest such camera's target, never shrinking while one needs it (so a resize does
+/// not reallocate it twice). The AO chain resizes it in the extract schedule
 /// (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups are rebuilt
 /// in the render world (`toon/mod.rs`), with no asset event in the game's world.
 #[derive(Resource)]
@@ -81,6 +82,7 @@ pub struct MaterialAo {
     /// One texel: how the visibility is applied (a [`MaterialAoMode`] and the tint),
     /// cleared to the drawing camera's before its toon materials read it.
     use_texture: Texture,
+    /// The use texel's view, which toon materials bind and cameras clear.
     pub(crate) use_view: TextureView,
 }
 
@@ -95,7 +97,12 @@ impl MaterialAo {
     /// its coordinates to the texture).
     fn white_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
         let texture = visibility_texture(device, queue, UVec2::ONE);
-        let use_texture = new_texture(device, UVec2::ONE, MATERIAL_AO_USE_FORMAT);
+        let use_texture = new_texture(
+            device,
+            "npr_material_ao_use",
+            UVec2::ONE,
+            MATERIAL_AO_USE_FORMAT,
+        );
         Self {
             view: texture.create_view(&default()),
             texture,
@@ -126,7 +133,7 @@ impl MaterialAo {
 
 /// The visibility texture at `size`, white if it is one texel.
 fn visibility_texture(device: &RenderDevice, queue: &RenderQueue, size: UVec2) -> Texture {
-    let texture = new_texture(device, size, MATERIAL_AO_FORMAT);
+    let texture = new_texture(device, "npr_material_ao", size, MATERIAL_AO_FORMAT);
     if size == UVec2::ONE {
         queue.write_texture(
             texture.as_image_copy(),
@@ -167,13 +174,14 @@ impl Plugin for MaterialAoPlugin {
     }
 }
 
-fn new_texture(device: &RenderDevice, size: UVec2, format: TextureFormat) -> Texture {
+fn new_texture(
+    device: &RenderDevice,
+    label: &'static str,
+    size: UVec2,
+    format: TextureFormat,
+) -> Texture {
     device.create_texture(&TextureDescriptor {
-        label: Some(if format == MATERIAL_AO_FORMAT {
-            "npr_material_ao"
-        } else {
-            "npr_material_ao_use"
-        }),
+        label: Some(label),
         size: size.to_extents(),
         mip_level_count: 1,
         sample_count: 1,

@@ -35,8 +35,9 @@ pub enum NprSystems {
     Temporal,
     /// The raw AO smoothed.
     Blur,
-    /// The AO drawn for toon materials that apply it themselves (`Ssao::apply` not
-    /// `Multiply`, or a camera that sees only toon meshes), before Bevy's main pass.
+    /// The AO drawn for toon materials that apply it themselves (a camera with toon
+    /// meshes in view: all it sees, or beside others with `Ssao::apply` not
+    /// `Multiply`), before Bevy's main pass.
     MaterialAo,
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
     /// its transparent pass), on a camera that sees meshes of other materials than toon.

@@ -11,6 +11,7 @@
 use std::any::TypeId;
 use std::sync::atomic::Ordering;
 
+use bevy::camera::visibility::RenderLayers;
 use bevy::{
     camera::{
         Viewport,
@@ -58,7 +59,8 @@ struct SeenSurfaces {
     toon: bool,
     /// Anything else the composite would darken: a mesh with another material (a
     /// `StandardMaterial` only if it is opaque or alpha-masked, any other material
-    /// whatever its alpha), a meshlet mesh, a 2D mesh.
+    /// whatever its alpha), a meshlet mesh, anything of a kind not known to draw
+    /// nothing in a 3D camera's opaque pass.
     other: bool,
 }
 
@@ -69,6 +71,11 @@ impl SeenSurfaces {
             other: self.other || other.other,
         }
     }
+
+    /// Both kinds seen: nothing more to learn.
+    fn both(self) -> bool {
+        self.toon && self.other
+    }
 }
 
 /// Render world, on a view with `Ssao`: who applies its AO this frame, decided at
@@ -76,9 +83,9 @@ impl SeenSurfaces {
 #[derive(Component, Clone, Copy, PartialEq, Eq, Debug)]
 pub struct AoAppliers {
     /// How its toon materials apply the AO; none: they read white.
-    pub(crate) materials: Option<MaterialAoMode>,
+    pub(crate) material_mode: Option<MaterialAoMode>,
     /// Whether the composite multiplies the AO into the main texture (skipping toon
-    /// materials' pixels where `materials` is some).
+    /// materials' pixels where `material_mode` is some).
     pub(crate) composite: bool,
 }
 
@@ -89,15 +96,20 @@ impl AoAppliers {
     /// modes they always apply it, and the composite runs for what else is seen. With
     /// no toon mesh in view, the composite alone, whatever the mode.
     fn decide(apply: AoApply, seen: SeenSurfaces) -> Self {
-        let mode = match apply {
-            AoApply::Multiply => MaterialAoMode::Multiply,
-            AoApply::AmbientOnly => MaterialAoMode::Ambient,
-            AoApply::BandShift => MaterialAoMode::Bands,
-        };
         let materials = seen.toon && (apply != AoApply::Multiply || !seen.other);
         Self {
-            materials: materials.then_some(mode),
+            material_mode: materials.then_some(MaterialAoMode::from(apply)),
             composite: !seen.toon || seen.other,
+        }
+    }
+}
+
+impl From<AoApply> for MaterialAoMode {
+    fn from(apply: AoApply) -> Self {
+        match apply {
+            AoApply::Multiply => Self::Multiply,
+            AoApply::AmbientOnly => Self::Ambient,
+            AoApply::BandShift => Self::Bands,
         }
     }
 }
@@ -108,8 +120,14 @@ type MeshSurface = (
     Option<&'static MeshMaterial3d<StandardMaterial>>,
 );
 
-/// A mesh that opts out of CPU culling, and whether it is visible at all.
-type UnculledMesh = (MeshSurface, &'static InheritedVisibility);
+/// A mesh that opts out of CPU culling: what it is drawn with, whether it is visible at
+/// all, and its render layers.
+type UnculledMesh = (
+    MeshSurface,
+    &'static InheritedVisibility,
+    Option<&'static RenderLayers>,
+);
+/// Meshes that opt out of CPU culling, which no camera's `VisibleEntities` lists.
 type UnculledMeshes = (With<Mesh3d>, With<NoCpuCulling>);
 
 /// Whether a mesh drawn with `surface` is a toon surface, or another one the
@@ -132,13 +150,25 @@ fn surface_of(
     }
 }
 
+/// A camera with `Ssao`, as `decide_ao_appliers` reads it.
+type AoCamera = (
+    RenderEntity,
+    &'static Camera,
+    &'static Ssao,
+    &'static VisibleEntities,
+    Option<&'static RenderLayers>,
+);
+
 /// Decides each active camera's [`AoAppliers`] from what it sees this frame, and sizes
-/// the [`MaterialAo`] texture for the cameras whose toon materials apply their AO,
-/// reallocating it (and so marking the resource changed) only when its size changes.
+/// the [`MaterialAo`] texture for the cameras that see toon meshes, reallocating it (and
+/// so marking the resource changed, which rebinds every toon material) only when its
+/// size changes. Sized by what the cameras see rather than by who applies the AO, so
+/// that a mesh of another material moving in and out of view (which switches a
+/// `Multiply` camera between the toon materials and the composite) reallocates nothing.
 #[allow(clippy::too_many_arguments)]
 fn decide_ao_appliers(
     mut commands: Commands,
-    cameras: Extract<Query<(RenderEntity, &Camera, &Ssao, &VisibleEntities)>>,
+    cameras: Extract<Query<AoCamera>>,
     meshes: Extract<Query<MeshSurface, With<Mesh3d>>>,
     unculled: Extract<Query<UnculledMesh, UnculledMeshes>>,
     standard_materials: Extract<Res<Assets<StandardMaterial>>>,
@@ -146,56 +176,70 @@ fn decide_ao_appliers(
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
 ) {
-    // Meshes that opt out of CPU culling are in no camera's visible list: they count
-    // for every camera while they are visible at all.
-    let everywhere = unculled
-        .iter()
-        .filter(|(_, visibility)| visibility.get())
-        .fold(SeenSurfaces::default(), |seen, (surface, _)| {
-            seen.or(surface_of(surface, &standard_materials))
-        });
     let mut needed: Option<UVec2> = None;
-    for (render_entity, camera, ssao, visible) in &cameras {
+    for (render_entity, camera, ssao, visible, layers) in &cameras {
         if !camera.is_active {
             continue;
         }
-        let mut seen = everywhere;
+        // Meshes that opt out of CPU culling are in no camera's visible list: they
+        // count for every camera that shares a render layer with them while they are
+        // visible at all.
+        let layers = layers.unwrap_or_default();
+        let mut seen = unculled
+            .iter()
+            .filter(|(_, visibility, mesh_layers)| {
+                visibility.get() && layers.intersects(mesh_layers.unwrap_or_default())
+            })
+            .fold(SeenSurfaces::default(), |seen, (surface, ..)| {
+                seen.or(surface_of(surface, &standard_materials))
+            });
         for (&class, entities) in &visible.entities {
             if class == TypeId::of::<Mesh3d>() {
                 for surface in meshes.iter_many(entities) {
+                    if seen.both() {
+                        break;
+                    }
                     seen = seen.or(surface_of(surface, &standard_materials));
                 }
-            } else if class != TypeId::of::<ClusterVisibilityClass>() && !entities.is_empty() {
-                // Lights and probes draw nothing; any other kind of thing might.
+            } else if ![
+                TypeId::of::<ClusterVisibilityClass>(),
+                TypeId::of::<Mesh2d>(),
+            ]
+            .contains(&class)
+                && !entities.is_empty()
+            {
+                // Lights and probes draw nothing, nor do 2D meshes in a 3D camera; any
+                // other kind of thing might.
                 seen.other = true;
             }
         }
-        let appliers = AoAppliers::decide(ssao.apply, seen);
-        if appliers.materials.is_some()
+        if seen.toon
             && let Some(size) = camera.physical_target_size()
         {
             needed = Some(needed.map_or(size, |needed| needed.max(size)));
         }
-        commands.entity(render_entity).insert(appliers);
+        commands
+            .entity(render_entity)
+            .insert(AoAppliers::decide(ssao.apply, seen));
     }
     if let Some(size) = material_ao.new_size(needed) {
         material_ao.reallocate(&device, &queue, size);
     }
 }
 
-/// The pipeline that draws a view's AO into the material AO texture (the composite's,
-/// specialized in `composite.rs`), and
-/// the use texel that says how its toon materials apply it, on views whose toon
-/// materials do ([`AoAppliers::materials`]).
+/// How a view whose toon materials apply its AO ([`AoAppliers::material_mode`]) draws
+/// it for them: the pipeline that draws the AO into the material AO texture (the
+/// composite's, specialized in `composite.rs`), and the use texel that says how they
+/// apply it.
 #[derive(Component)]
-pub struct MaterialAoPipelineId {
+pub struct MaterialAoDraw {
     pub(crate) id: CachedRenderPipelineId,
     pub(crate) use_texel: LinearRgba,
 }
 
 /// What a view that draws its AO for its toon materials has.
 type MaterialAoInputs = (
-    &'static MaterialAoPipelineId,
+    &'static MaterialAoDraw,
     &'static AoBindGroups,
     &'static ViewUniformOffset,
 );
@@ -285,7 +329,7 @@ mod tests {
         let seen = |toon, other| SeenSurfaces { toon, other };
         let decided = |apply, toon, other| {
             let appliers = AoAppliers::decide(apply, seen(toon, other));
-            (appliers.materials, appliers.composite)
+            (appliers.material_mode, appliers.composite)
         };
         use MaterialAoMode::*;
         for (apply, mode) in [

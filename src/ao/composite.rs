@@ -21,7 +21,7 @@ use bevy::{
     },
 };
 
-use super::apply::{AoAppliers, MaterialAoPipelineId};
+use super::apply::{AoAppliers, MaterialAoDraw};
 use super::resources::{AoBindGroups, ao_shader_defs, ao_view_layout, gbuffer_layout};
 use super::settings::{AoResolution, Ssao};
 use crate::fullscreen::fullscreen_pipeline;
@@ -159,27 +159,32 @@ fn prepare_composite_pipelines(
             pipelines.specialize(&pipeline_cache, &pipeline, key)
         };
         let main_format = target.main_texture_format();
-        let composite = appliers.composite.then_some(match appliers.materials {
-            Some(_) => CompositeOutput::MultiplyOtherMaterials,
-            None => CompositeOutput::Multiply,
-        });
+        // With material AO, the composite that skips toon pixels is specialized even on
+        // a frame that does not draw it, so that it is ready when a mesh of another
+        // material comes into view; and the plain multiply, drawn while the material
+        // AO pipeline compiles.
+        let skipping_toon = appliers
+            .material_mode
+            .map(|_| specialize(main_format, CompositeOutput::MultiplyOtherMaterials));
         let ids = CompositePipelineId {
-            composite: composite.map(|output| specialize(main_format, output)),
+            composite: appliers.composite.then(|| {
+                skipping_toon.unwrap_or_else(|| specialize(main_format, CompositeOutput::Multiply))
+            }),
             until_material_ao: appliers
-                .materials
+                .material_mode
                 .map(|_| specialize(main_format, CompositeOutput::Multiply)),
         };
         let mut entity = commands.entity(entity);
         entity.insert(ids);
-        match appliers.materials {
+        match appliers.material_mode {
             Some(mode) => {
-                entity.insert(MaterialAoPipelineId {
+                entity.insert(MaterialAoDraw {
                     id: specialize(MATERIAL_AO_FORMAT, CompositeOutput::Material),
                     use_texel: mode.texel(ssao.tint.to_linear()),
                 });
             }
             None => {
-                entity.remove::<MaterialAoPipelineId>();
+                entity.remove::<MaterialAoDraw>();
             }
         }
     }
@@ -188,7 +193,7 @@ fn prepare_composite_pipelines(
 /// A view's composite pipelines, and whether it draws material AO.
 type CompositeIds = (
     &'static CompositePipelineId,
-    Option<&'static MaterialAoPipelineId>,
+    Option<&'static MaterialAoDraw>,
 );
 
 fn composite_node(

@@ -40,7 +40,7 @@ impl SyncComponent for Ssao {
         ssao::SsaoPipelineId,
         blur::BlurPipelineIds,
         composite::CompositePipelineId,
-        apply::MaterialAoPipelineId,
+        apply::MaterialAoDraw,
         apply::AoAppliers,
     );
 }

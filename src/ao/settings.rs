@@ -100,17 +100,20 @@ pub struct Ssao {
 /// - no toon mesh: the composite alone, whatever the mode.
 ///
 /// Opaque toon materials always read one texel of the material AO texture per pixel
-/// (one white texel while no camera has them apply its AO). While that texture is
-/// larger than a texel, a 3D camera whose toon materials do not apply its AO clears
-/// it (once, until a camera draws into it again), so that its toon meshes read "no
-/// occlusion". The first camera to need the texture (or the last to stop), or a
-/// target growing past it, rebuilds every toon material's bind group once, in the
-/// render world (no asset event, no new pipelines).
+/// and its use texel (one white texel while no camera with `Ssao` sees toon meshes).
+/// The texture is held at the largest target of the cameras with `Ssao` that see toon
+/// meshes, whoever applies their AO, so that a mesh moving in and out of view
+/// reallocates nothing. While it is larger than a texel, a 3D camera whose toon
+/// materials do not apply its AO clears it (once, until a camera draws into it again),
+/// so that its toon meshes read "no occlusion". The first such camera (or the last to
+/// go), or a target growing past the texture, rebuilds every toon material's bind group
+/// once, in the render world (no asset event, no new pipelines).
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]
 pub enum AoApply {
-    /// The paper: the lit colour times the AO (towards [`Ssao::tint`]), after the
-    /// opaque pass.
+    /// The paper: the lit colour times the AO (towards [`Ssao::tint`]): by the
+    /// composite after the opaque pass, or by the toon materials themselves where they
+    /// are all the camera sees (below).
     #[default]
     Multiply,
     /// The AO darkens only light that is not direct: the material's ambient

@@ -3,9 +3,15 @@
 //! materials multiplied whatever the mode; and a camera that does not ask for it
 //! after one that does; switching modes, and two apps at once.
 
-use bevy::{camera::Hdr, prelude::*, render::view::Msaa};
+use bevy::{
+    camera::Hdr,
+    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    prelude::*,
+    render::{diagnostic::RenderDiagnosticsPlugin, view::Msaa},
+};
 use bevy_npr_ssao::{
     headless::{Frame, HeadlessRenderer},
+    memory::NprMemory,
     prelude::*,
 };
 
@@ -454,10 +460,19 @@ fn count_modified(
         .count();
 }
 
-/// The crease scene's renderer with `ssao` on its camera, not yet run; with `ball`,
-/// the `StandardMaterial` ball beside the box.
-fn crease_renderer(ssao: Ssao, ball: bool) -> HeadlessRenderer {
+/// The crease scene's renderer (with GPU time spans), not yet run: with `ball`, the
+/// `StandardMaterial` ball beside the box; with `floats`, on an `Rgba32Float` target;
+/// its camera with `camera_extra`.
+fn crease_renderer(
+    ball: bool,
+    floats: bool,
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> HeadlessRenderer {
     let mut renderer = renderer(SIZE);
+    if floats {
+        renderer = renderer.with_float_target();
+    }
+    renderer.app_mut().add_plugins(RenderDiagnosticsPlugin);
     spawn_view(
         &mut renderer,
         true,
@@ -469,12 +484,19 @@ fn crease_renderer(ssao: Ssao, ball: bool) -> HeadlessRenderer {
                 spawn_ball(world);
             }
         },
-        |camera| {
-            test_camera(camera);
-            camera.insert(ssao);
-        },
+        camera_extra,
     );
     renderer
+}
+
+/// The crease scene's renderer as the test camera (`test_camera`) with `ssao` sees it.
+fn test_crease_renderer(ssao: Option<Ssao>) -> HeadlessRenderer {
+    crease_renderer(false, false, move |camera| {
+        test_camera(camera);
+        if let Some(ssao) = ssao {
+            camera.insert(ssao);
+        }
+    })
 }
 
 fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
@@ -483,47 +505,99 @@ fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
         .unwrap_or_else(|e| panic!("headless render failed: {e}"))
 }
 
-/// A camera that sees a `StandardMaterial` ball beside its toon meshes, switching its
-/// `AoApply`, reallocates the material AO texture (a white texel under `Multiply`,
-/// where the composite alone applies the AO; the target's size otherwise), and the toon
-/// materials bind the new one in the render world: each frame is the one a fresh app
-/// with that mode draws, and the game's world sees no `AssetEvent::Modified` for
-/// materials it never changed.
+/// Whether the renderer's next frame runs the composite pass (its GPU time span).
+fn composite_runs(renderer: &mut HeadlessRenderer) -> bool {
+    renderer.clear_timings();
+    renderer
+        .render_after(1)
+        .unwrap_or_else(|e| panic!("headless render failed: {e}"));
+    let spans: Vec<String> = renderer.gpu_timings().into_iter().map(|(s, _)| s).collect();
+    assert!(
+        spans.iter().any(|s| s == "main_opaque_pass_3d"),
+        "the adapter records GPU time spans: {spans:?}"
+    );
+    spans.iter().any(|s| s == "npr/composite")
+}
+
+/// The size of the shared material AO texture the renderer's last frame held.
+fn material_ao_size(renderer: &mut HeadlessRenderer) -> UVec2 {
+    let report = renderer.app_mut().world().resource::<NprMemory>().report();
+    report
+        .shared
+        .iter()
+        .find(|t| t.label == "npr_material_ao")
+        .expect("the material AO texture is reported")
+        .size
+}
+
+/// The material AO texture is allocated at the target's size while a camera with `Ssao`
+/// sees toon meshes, whatever its `AoApply` (switching between modes reallocates
+/// nothing: the use texel says the mode), and dropped to a white texel while none does.
+/// On each reallocation the toon materials bind the new one in the render world: each
+/// frame is the one a fresh app with that camera draws, and the game's world sees no
+/// `AssetEvent::Modified` for materials it never changed.
 #[test]
-fn switching_apply_rebinds_toon_materials_without_asset_events() {
-    let fresh = |ssao: Ssao| {
-        let _gpu = gpu_lock();
-        render_or_panic(&mut crease_renderer(ssao, true))
-    };
-    let multiplied = fresh(Ssao::default());
-    let ambient = fresh(ambient_only(Color::BLACK));
-    // The two modes draw the shadowed crease differently, so a frame that kept the old
-    // texture (or none) is told apart below.
-    assert!(max_difference(&multiplied, &ambient) > 8);
+fn material_ao_reallocation_rebinds_toon_materials_without_asset_events() {
+    let ambient = ambient_only(Color::BLACK);
+    let steps = [
+        ("multiply", Some(Ssao::default()), SIZE),
+        ("ambient-only", Some(ambient), SIZE),
+        ("no AO", None, UVec2::ONE),
+        ("ambient-only again", Some(ambient), SIZE),
+        ("multiply again", Some(Ssao::default()), SIZE),
+    ];
+    // Without `Ssao` the camera keeps the prepasses `Ssao` pulled in: so does the
+    // fresh one.
+    let fresh: Vec<Frame> = steps
+        .iter()
+        .map(|(_, ssao, _)| {
+            let _gpu = gpu_lock();
+            let mut renderer = crease_renderer(false, false, |camera| {
+                test_camera(camera);
+                match ssao {
+                    Some(ssao) => camera.insert(*ssao),
+                    None => camera.insert((DepthPrepass, NormalPrepass)),
+                };
+            });
+            render_or_panic(&mut renderer)
+        })
+        .collect();
+    // The three cameras draw the shadowed crease differently, so a frame that kept
+    // the old texture, mode (or none) is told apart below.
+    assert!(max_difference(&fresh[0], &fresh[1]) > 8);
+    assert!(max_difference(&fresh[0], &fresh[2]) > 8);
+    assert!(max_difference(&fresh[1], &fresh[2]) > 8);
 
     let _gpu = gpu_lock();
-    let mut renderer = crease_renderer(Ssao::default(), true);
+    let mut renderer = test_crease_renderer(Some(Ssao::default()));
     renderer
         .app_mut()
         .init_resource::<ModifiedToonMaterials>()
         .add_systems(Last, count_modified);
-    let mut frames = vec![render_or_panic(&mut renderer)];
-    for apply in [
-        AoApply::AmbientOnly,
-        AoApply::Multiply,
-        AoApply::AmbientOnly,
-    ] {
+    for ((name, ssao, size), expected) in steps.iter().zip(&fresh) {
         let world = renderer.app_mut().world_mut();
-        let mut cameras = world.query::<&mut Ssao>();
-        for mut ssao in cameras.iter_mut(world) {
-            ssao.apply = apply;
-            ssao.tint = Color::BLACK;
+        let camera = world
+            .query_filtered::<Entity, With<Camera3d>>()
+            .single(world)
+            .unwrap();
+        match ssao {
+            Some(ssao) => world.entity_mut(camera).insert(*ssao),
+            None => world.entity_mut(camera).remove::<Ssao>(),
+        };
+        let frame = render_or_panic(&mut renderer);
+        if *name == "ambient-only again" {
+            frame
+                .save_png(out_path("ao_apply_reallocated_ambient_only"))
+                .unwrap();
         }
-        frames.push(render_or_panic(&mut renderer));
+
+        assert_eq!(material_ao_size(&mut renderer), *size, "{name}");
+        let difference = max_difference(&frame, expected);
+        assert!(
+            difference <= 1,
+            "{name}: {difference}/255 from a fresh app with that camera"
+        );
     }
-    frames[3]
-        .save_png(out_path("ao_apply_switched_to_ambient_only"))
-        .unwrap();
     let modified = renderer
         .app_mut()
         .world()
@@ -533,17 +607,6 @@ fn switching_apply_rebinds_toon_materials_without_asset_events() {
         modified, 0,
         "AssetEvent::<ToonMaterial>::Modified sent {modified} times"
     );
-    for (step, (frame, expected)) in frames
-        .iter()
-        .zip([&multiplied, &ambient, &multiplied, &ambient])
-        .enumerate()
-    {
-        let difference = max_difference(frame, expected);
-        assert!(
-            difference <= 1,
-            "after switch {step}: {difference}/255 from a fresh app with that mode"
-        );
-    }
 }
 
 /// Two apps rendering at once in one process, one with ambient-only AO and one with the
@@ -557,9 +620,9 @@ fn two_apps_at_once_render_as_each_alone() {
     let _gpu = gpu_lock();
     let (ambient, multiplied) = std::thread::scope(|scope| {
         let ambient = scope
-            .spawn(|| render_or_panic(&mut crease_renderer(ambient_only(Color::BLACK), false)));
+            .spawn(|| render_or_panic(&mut test_crease_renderer(Some(ambient_only(Color::BLACK)))));
         let multiplied =
-            scope.spawn(|| render_or_panic(&mut crease_renderer(Ssao::default(), false)));
+            scope.spawn(|| render_or_panic(&mut test_crease_renderer(Some(Ssao::default()))));
         (ambient.join().unwrap(), multiplied.join().unwrap())
     });
     for (name, frame, alone) in [
@@ -578,39 +641,6 @@ fn two_apps_at_once_render_as_each_alone() {
 /// the crease scene's floor, far from the box (its own AO does not reach the creases).
 const BALL: Vec3 = Vec3::new(0.6, 0.2, 2.2);
 
-/// The crease scene under `Multiply`, seen by a camera with `camera_extra`; with
-/// `ball`, a small `StandardMaterial` ball beside the box, so that the camera runs the
-/// composite over every pixel instead of having its toon materials multiply the AO in
-/// (`cost::` shows which passes each runs).
-fn multiplied_creases(
-    ball: bool,
-    floats: bool,
-    camera_extra: impl FnOnce(&mut EntityWorldMut),
-) -> Frame {
-    let scene = move |world: &mut World| {
-        spawn_toon_box_on_floor(world, ToonShading::default());
-        sun(world);
-        if ball {
-            spawn_ball(world);
-        }
-    };
-    let camera = |camera: &mut EntityWorldMut| {
-        camera.insert((
-            Ssao::default(),
-            Camera {
-                clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
-                ..default()
-            },
-        ));
-        camera_extra(camera);
-    };
-    if floats {
-        render_floats(SIZE, crease_view(), scene, camera)
-    } else {
-        render_scene(SIZE, crease_view(), true, scene, camera)
-    }
-}
-
 fn spawn_ball(world: &mut World) {
     let mesh = world
         .resource_mut::<Assets<Mesh>>()
@@ -625,45 +655,91 @@ fn spawn_ball(world: &mut World) {
     ));
 }
 
+/// The crease scene's camera under `Multiply` towards `tint`, with the default
+/// tonemapping, and `camera_extra`.
+fn multiplied_camera(
+    tint: Color,
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> impl FnOnce(&mut EntityWorldMut) {
+    move |camera| {
+        camera.insert((
+            Ssao { tint, ..default() },
+            Camera {
+                clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+                ..default()
+            },
+        ));
+        camera_extra(camera);
+    }
+}
+
+/// The crease scene under `Multiply` (towards `tint`), seen by a camera with
+/// `camera_extra`; with `ball`, a small `StandardMaterial` ball beside the box, so that
+/// the camera runs the composite over every pixel instead of having its toon materials
+/// multiply the AO in. Also whether the composite ran, which the test asserts.
+fn multiplied_creases(
+    ball: bool,
+    floats: bool,
+    tint: Color,
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> Frame {
+    let _gpu = gpu_lock();
+    let mut renderer = crease_renderer(ball, floats, multiplied_camera(tint, camera_extra));
+    let frame = render_or_panic(&mut renderer);
+    assert_eq!(
+        composite_runs(&mut renderer),
+        ball,
+        "the composite runs only with the ball in view"
+    );
+    frame
+}
+
 /// Whether a pixel lies within `margin` pixels of the ball's centre on screen.
 fn near_ball(x: u32, y: u32, margin: f32) -> bool {
     let centre = crease_view().project(BALL, SIZE).as_vec2();
     Vec2::new(x as f32, y as f32).distance(centre) <= margin
 }
 
+/// The pixels that the ball, its shadow and its AO leave alone.
+fn away_from_ball() -> impl Iterator<Item = (u32, u32)> {
+    (0..SIZE.y)
+        .flat_map(|y| (0..SIZE.x).map(move |x| (x, y)))
+        .filter(|&(x, y)| !near_ball(x, y, 70.0))
+}
+
 /// The largest difference of any channel between two frames, in bytes, and how many
 /// pixels differ at all, away from the ball.
 fn differences_away_from_ball(a: &Frame, b: &Frame) -> (u8, usize) {
     let (mut largest, mut count) = (0, 0);
-    for y in 0..SIZE.y {
-        for x in 0..SIZE.x {
-            if near_ball(x, y, 70.0) {
-                continue;
-            }
-            let (p, q) = (a.pixel(x, y), b.pixel(x, y));
-            let difference = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap();
-            largest = largest.max(difference);
-            count += usize::from(difference > 0);
-        }
+    for (x, y) in away_from_ball() {
+        let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+        let difference = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap();
+        largest = largest.max(difference);
+        count += usize::from(difference > 0);
     }
     (largest, count)
 }
 
 /// Under `Multiply`, a camera that sees only toon meshes has them multiply its AO in
-/// (no composite pass): the same image as the composite draws over them, with the
-/// default tonemapping in the shader (the multiply comes after it, as the composite's
-/// does), with MSAA, and in floats on an HDR camera (tonemapped after both), each within
-/// the rounding of an 8-bit visibility. Its oracle
-/// is the composite itself, drawn when a `StandardMaterial` ball is in view; the frames
-/// are compared away from the ball. That the AO is there at all: the sun-lit crease is
-/// darker than without AO.
+/// (no composite pass, which the frames check by its time span): the same image as the
+/// composite draws over them, with the default tonemapping in the shader (the multiply
+/// comes after it, as the composite's does), with MSAA, towards a tint, and in floats
+/// on an HDR camera (tonemapped after both), each within the rounding of an 8-bit
+/// visibility and tint. Its oracle is the composite itself, drawn when a
+/// `StandardMaterial` ball is in view; the frames are compared away from the ball.
+/// That the AO is there at all: the sun-lit crease is darker than without AO.
 #[test]
 fn toon_materials_multiply_the_ao_as_the_composite_does() {
-    for (msaa, name) in [(Msaa::Off, "off"), (Msaa::Sample4, "msaa4")] {
-        let own = multiplied_creases(false, false, |c| {
+    let blue = Color::srgb(0.1, 0.25, 0.9);
+    for (msaa, tint, name) in [
+        (Msaa::Off, Color::BLACK, "off"),
+        (Msaa::Sample4, Color::BLACK, "msaa4"),
+        (Msaa::Off, blue, "tinted"),
+    ] {
+        let own = multiplied_creases(false, false, tint, |c| {
             c.insert(msaa);
         });
-        let composite = multiplied_creases(true, false, |c| {
+        let composite = multiplied_creases(true, false, tint, |c| {
             c.insert(msaa);
         });
         own.save_png(out_path(&format!("ao_apply_multiply_in_material_{name}")))
@@ -688,7 +764,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
         );
     }
     let without = render_creases(|_| {}, |_| {});
-    let own = multiplied_creases(false, false, |_| {});
+    let own = multiplied_creases(false, false, Color::BLACK, |_| {});
     let (lit_without, lit_own) = (
         bytes_at(&without, SUNLIT_CREASE),
         bytes_at(&own, SUNLIT_CREASE),
@@ -703,23 +779,18 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
         c.insert((Hdr, Msaa::Off));
     };
     let (own, composite) = (
-        multiplied_creases(false, true, hdr),
-        multiplied_creases(true, true, hdr),
+        multiplied_creases(false, true, Color::BLACK, hdr),
+        multiplied_creases(true, true, Color::BLACK, hdr),
     );
     let (own_floats, composite_floats) = (own.floats.unwrap(), composite.floats.unwrap());
     let (mut largest, mut at) = (0.0f32, (0, 0));
-    for y in 0..SIZE.y {
-        for x in 0..SIZE.x {
-            if near_ball(x, y, 70.0) {
-                continue;
-            }
-            let i = (y * SIZE.x + x) as usize;
-            let (p, q) = (own_floats[i], composite_floats[i]);
-            assert!(p.is_finite(), "({x}, {y}): {p}");
-            let difference = ((p - q).abs() / q.abs().max(Vec4::splat(0.05))).max_element();
-            if difference > largest {
-                (largest, at) = (difference, (x, y));
-            }
+    for (x, y) in away_from_ball() {
+        let i = (y * SIZE.x + x) as usize;
+        let (p, q) = (own_floats[i], composite_floats[i]);
+        assert!(p.is_finite(), "({x}, {y}): {p}");
+        let difference = ((p - q).abs() / q.abs().max(Vec4::splat(0.05))).max_element();
+        if difference > largest {
+            (largest, at) = (difference, (x, y));
         }
     }
     let i = (at.1 * SIZE.x + at.0) as usize;
@@ -738,58 +809,43 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
 }
 
 /// Who applies the AO is decided every frame from what the camera sees: a
-/// `StandardMaterial` ball spawned into a running app brings the composite back (the
-/// frame is the one a fresh app with the ball draws, AO on the ball included), and
-/// despawning it has the toon materials multiply the AO in again.
+/// `StandardMaterial` ball spawned into a running app brings the composite back (its
+/// time span, and the frame a fresh app with the ball draws, AO on the ball included),
+/// and despawning it has the toon materials multiply the AO in again, with no
+/// reallocation of the material AO texture either way.
 #[test]
 fn a_mesh_of_another_material_in_view_brings_the_composite_back() {
-    let fresh_toon = multiplied_creases(false, false, |_| {});
-    let fresh_ball = multiplied_creases(true, false, |_| {});
+    let fresh_toon = multiplied_creases(false, false, Color::BLACK, |_| {});
+    let fresh_ball = multiplied_creases(true, false, Color::BLACK, |_| {});
     let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    spawn_view(
-        &mut renderer,
-        true,
-        crease_view(),
-        |world| {
-            spawn_toon_box_on_floor(world, ToonShading::default());
-            sun(world);
-        },
-        |camera| {
-            camera.insert((
-                Ssao::default(),
-                Camera {
-                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
-                    ..default()
-                },
-            ));
-        },
-    );
-    let before = render_or_panic(&mut renderer);
-    spawn_ball(renderer.app_mut().world_mut());
-    let with_ball = render_or_panic(&mut renderer);
-    let world = renderer.app_mut().world_mut();
-    let ball = world
-        .query_filtered::<Entity, With<MeshMaterial3d<StandardMaterial>>>()
-        .single(world)
-        .unwrap();
-    world.despawn(ball);
-    let after = render_or_panic(&mut renderer);
-    with_ball
-        .save_png(out_path("ao_apply_ball_spawned"))
-        .unwrap();
-    for (name, frame, expected) in [
-        ("before the ball", &before, &fresh_toon),
-        ("with the ball", &with_ball, &fresh_ball),
-        ("after the ball", &after, &fresh_toon),
-    ] {
-        let difference = max_difference(frame, expected);
+    let mut renderer = crease_renderer(false, false, multiplied_camera(Color::BLACK, |_| {}));
+    let mut frames = Vec::new();
+    for step in ["before the ball", "with the ball", "after the ball"] {
+        let world = renderer.app_mut().world_mut();
+        match step {
+            "with the ball" => spawn_ball(world),
+            "after the ball" => {
+                let ball = world
+                    .query_filtered::<Entity, With<MeshMaterial3d<StandardMaterial>>>()
+                    .single(world)
+                    .unwrap();
+                world.despawn(ball);
+            }
+            _ => {}
+        }
+        let frame = render_or_panic(&mut renderer);
+        let with_ball = step == "with the ball";
+        assert_eq!(composite_runs(&mut renderer), with_ball, "{step}");
+        assert_eq!(material_ao_size(&mut renderer), SIZE, "{step}");
+        let expected = if with_ball { &fresh_ball } else { &fresh_toon };
+        let difference = max_difference(&frame, expected);
         assert!(
             difference <= 1,
-            "{name}: {difference}/255 from a fresh app with the same scene"
+            "{step}: {difference}/255 from a fresh app with the same scene"
         );
+        frames.push(frame);
     }
-    // The two scenes differ (the ball and its AO), so a frame that kept the other
-    // path is told apart.
-    assert!(max_difference(&fresh_toon, &fresh_ball) > 8);
+    frames[1]
+        .save_png(out_path("ao_apply_ball_spawned"))
+        .unwrap();
 }

@@ -126,8 +126,7 @@ fn resolution_switched_both_ways() {
 /// `Ssao::apply` switched between its modes and back: the camera sees only toon meshes,
 /// so they apply its AO in every mode, and the use texel says the new mode in the frame
 /// of the switch. (The material AO texture allocated and dropped, with every toon
-/// material rebinding, in the frame a mesh of another material enters or leaves the
-/// view: `ao_apply::a_mesh_of_another_material_in_view_brings_the_composite_back`.)
+/// material rebinding: `ao_apply::material_ao_reallocation_rebinds_toon_materials_without_asset_events`.)
 #[test]
 fn ao_apply_switched_both_ways() {
     let _gpu = gpu_lock();
