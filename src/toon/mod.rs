@@ -186,6 +186,9 @@ const MATERIAL_AO_BINDING: u32 = 103;
 /// Binding of the material AO's use texel (how the camera applies it) in `toon.wgsl`.
 const MATERIAL_AO_USE_BINDING: u32 = 104;
 
+/// Bevy's shader def that has a forward fragment load its normal from the prepass.
+const LOAD_PREPASS_NORMALS_DEF: &str = "LOAD_PREPASS_NORMALS";
+
 /// The shader def that has `toon.wgsl` read shadows with `hard_shadows.wgsl`.
 const HARD_SHADOWS_DEF: &str = "TOON_HARD_SHADOWS";
 
@@ -310,6 +313,15 @@ impl MaterialExtension for ToonShading {
         key: MaterialExtensionKey<Self>,
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
+            // With a normal prepass (every camera with `Ssao` or `Outlines`) and no
+            // MSAA, Bevy's fragment loads N from the prepass texture. Its derivatives
+            // then reach across edges into other surfaces' texels, and every band,
+            // highlight and rim edge anti-aliased over `fwidth(N)` smears there (light
+            // lines along a box's edges). The interpolated normal, as without a
+            // prepass, keeps toon shading the same whichever passes the camera runs.
+            fragment.shader_defs.retain(
+                |def| !matches!(def, ShaderDefVal::Bool(name, _) if name == LOAD_PREPASS_NORMALS_DEF),
+            );
             fragment.shader_defs.extend(light::shader_defs());
             fragment.shader_defs.push(ShaderDefVal::UInt(
                 "TOON_BANDING_SUMMED".into(),

@@ -2,7 +2,10 @@
 
 use bevy::{
     color::{Laba, LinearRgba, Srgba},
-    core_pipeline::tonemapping::{DebandDither, Tonemapping},
+    core_pipeline::{
+        prepass::{DepthPrepass, NormalPrepass},
+        tonemapping::{DebandDither, Tonemapping},
+    },
     prelude::*,
     render::view::Msaa,
 };
@@ -656,4 +659,58 @@ fn highlight_and_rim_show_where_they_belong() {
     // Each stays where it belongs: no highlight at the rim, no rim in the middle.
     assert!(reddening(rgb(&highlighted, inside)) <= reddening(plain_edge) + 2);
     assert!(blueing(rgb(&rimmed, middle.x)) <= blueing(plain_middle) + 2);
+}
+
+/// A camera's prepasses (which `Ssao` and `Outlines` pull in) leave toon shading as it
+/// is: without MSAA Bevy's fragment would load the normal from the prepass, whose
+/// derivatives reach into other surfaces at edges and smear the highlight, band and rim
+/// edges there (light lines along a box's edges, up to 33/255). With a specular
+/// highlight and a rim, whose edges both follow `fwidth(N)`; with MSAA too.
+#[test]
+fn prepasses_leave_toon_shading_as_it_is() {
+    let view = View::new(Vec3::new(3.0, 3.4, 3.8), Vec3::new(0.0, 0.3, 0.0));
+    let shading = ToonShading {
+        specular: Some(ToonHighlight {
+            size: 0.3,
+            ..default()
+        }),
+        rim: Some(ToonRim::default()),
+        ..default()
+    };
+    for msaa in [Msaa::Off, Msaa::Sample4] {
+        let render = |prepasses: bool| {
+            render_scene(
+                UVec2::new(240, 240),
+                view,
+                true,
+                |world| {
+                    spawn_toon_box_on_floor(world, shading.clone());
+                    world.spawn((
+                        DirectionalLight {
+                            illuminance: 2_000.0,
+                            ..default()
+                        },
+                        Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+                    ));
+                },
+                |camera| {
+                    test_camera(camera);
+                    camera.insert(msaa);
+                    if prepasses {
+                        camera.insert((DepthPrepass, NormalPrepass));
+                    }
+                },
+            )
+        };
+        let (plain, with_prepasses) = (render(false), render(true));
+        with_prepasses
+            .save_png(out_path(&format!("toon_with_prepasses_{}", msaa.samples())))
+            .unwrap();
+        let difference = max_difference(&plain, &with_prepasses);
+        assert!(
+            difference <= 1,
+            "{} samples: the prepasses change toon shading by {difference}/255",
+            msaa.samples()
+        );
+    }
 }
