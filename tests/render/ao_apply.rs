@@ -6,6 +6,7 @@
 use bevy::{
     camera::Hdr,
     core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    diagnostic::DiagnosticsStore,
     prelude::*,
     render::{diagnostic::RenderDiagnosticsPlugin, view::Msaa},
 };
@@ -505,18 +506,24 @@ fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
         .unwrap_or_else(|e| panic!("headless render failed: {e}"))
 }
 
-/// Whether the renderer's next frame runs the composite pass (its GPU time span).
+/// Whether the renderer's next frame runs the composite pass: its time span as the
+/// CPU records it (under WebGL2 limits there are no GPU timestamps).
 fn composite_runs(renderer: &mut HeadlessRenderer) -> bool {
     renderer.clear_timings();
     renderer
         .render_after(1)
         .unwrap_or_else(|e| panic!("headless render failed: {e}"));
-    let spans: Vec<String> = renderer.gpu_timings().into_iter().map(|(s, _)| s).collect();
+    let store = renderer.app_mut().world().resource::<DiagnosticsStore>();
+    let spans: Vec<&str> = store
+        .iter()
+        .filter(|diagnostic| diagnostic.average().is_some())
+        .map(|diagnostic| diagnostic.path().as_str())
+        .collect();
     assert!(
-        spans.iter().any(|s| s == "main_opaque_pass_3d"),
-        "the adapter records GPU time spans: {spans:?}"
+        spans.contains(&"render/main_opaque_pass_3d/elapsed_cpu"),
+        "the renderer records time spans: {spans:?}"
     );
-    spans.iter().any(|s| s == "npr/composite")
+    spans.contains(&"render/npr/composite/elapsed_cpu")
 }
 
 /// The size of the shared material AO texture the renderer's last frame held.
