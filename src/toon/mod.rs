@@ -319,9 +319,10 @@ impl MaterialExtension for ToonShading {
             // highlight and rim edge anti-aliased over `fwidth(N)` smears there (light
             // lines along a box's edges). The interpolated normal, as without a
             // prepass, keeps toon shading the same whichever passes the camera runs.
-            fragment.shader_defs.retain(
-                |def| !matches!(def, ShaderDefVal::Bool(name, _) if name == LOAD_PREPASS_NORMALS_DEF),
-            );
+            let loads_prepass_normals = |def: &ShaderDefVal| matches!(def, ShaderDefVal::Bool(name, _) if name == LOAD_PREPASS_NORMALS_DEF);
+            fragment
+                .shader_defs
+                .retain(|def| !loads_prepass_normals(def));
             fragment.shader_defs.extend(light::shader_defs());
             fragment.shader_defs.push(ShaderDefVal::UInt(
                 "TOON_BANDING_SUMMED".into(),
