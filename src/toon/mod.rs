@@ -189,6 +189,14 @@ const MATERIAL_AO_USE_BINDING: u32 = 104;
 /// Bevy's shader def that has a forward fragment load its normal from the prepass.
 const LOAD_PREPASS_NORMALS_DEF: &str = "LOAD_PREPASS_NORMALS";
 
+/// Whether `def` is Bevy's [`LOAD_PREPASS_NORMALS_DEF`].
+fn loads_prepass_normals(def: &ShaderDefVal) -> bool {
+    match def {
+        ShaderDefVal::Bool(name, _) => name == LOAD_PREPASS_NORMALS_DEF,
+        _ => false,
+    }
+}
+
 /// The shader def that has `toon.wgsl` read shadows with `hard_shadows.wgsl`.
 const HARD_SHADOWS_DEF: &str = "TOON_HARD_SHADOWS";
 
@@ -313,13 +321,13 @@ impl MaterialExtension for ToonShading {
         key: MaterialExtensionKey<Self>,
     ) -> Result<(), SpecializedMeshPipelineError> {
         if let Some(fragment) = &mut descriptor.fragment {
-            // With a normal prepass (every camera with `Ssao` or `Outlines`) and no
-            // MSAA, Bevy's fragment loads N from the prepass texture. Its derivatives
-            // then reach across edges into other surfaces' texels, and every band,
-            // highlight and rim edge anti-aliased over `fwidth(N)` smears there (light
-            // lines along a box's edges). The interpolated normal, as without a
-            // prepass, keeps toon shading the same whichever passes the camera runs.
-            let loads_prepass_normals = |def: &ShaderDefVal| matches!(def, ShaderDefVal::Bool(name, _) if name == LOAD_PREPASS_NORMALS_DEF);
+            // With a normal prepass (any camera with `NormalPrepass`, which `Ssao` and
+            // `Outlines` add) and no MSAA, Bevy's fragment of an opaque mesh loads N
+            // from the prepass texture. Its derivatives then reach across edges into
+            // other surfaces' texels, and the band, highlight and rim ramps, whose width
+            // follows `fwidth(N)`, light up along geometric edges. The interpolated
+            // normal, as without a prepass, keeps toon shading the same whichever
+            // passes the camera runs.
             fragment
                 .shader_defs
                 .retain(|def| !loads_prepass_normals(def));

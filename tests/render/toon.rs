@@ -663,34 +663,45 @@ fn highlight_and_rim_show_where_they_belong() {
 
 /// A camera's prepasses (which `Ssao` and `Outlines` pull in) leave toon shading as it
 /// is: without MSAA Bevy's fragment would load the normal from the prepass, whose
-/// derivatives reach into other surfaces at edges and smear the highlight, band and rim
-/// edges there (light lines along a box's edges, up to 33/255). With a specular
-/// highlight and a rim, whose edges both follow `fwidth(N)`; with MSAA too.
+/// derivatives reach into other surfaces at edges, so the band, highlight and rim ramps
+/// (their width follows `fwidth(N)`) light up along the box's edges (91/255 before the
+/// fix). The light is placed so that the highlight lies on the box's top and the floor
+/// beside it, and the rim's edge crosses the floor behind it: each shows in the frame.
+/// With MSAA (where Bevy never loads the prepass normal) as a control.
 #[test]
 fn prepasses_leave_toon_shading_as_it_is() {
     let view = View::new(Vec3::new(3.0, 3.4, 3.8), Vec3::new(0.0, 0.3, 0.0));
-    let shading = ToonShading {
-        specular: Some(ToonHighlight {
-            size: 0.3,
-            ..default()
-        }),
-        rim: Some(ToonRim::default()),
+    // The box top's direction to the eye mirrored about its normal: the highlight's
+    // half vector is the top's normal there.
+    let to_eye = (view.eye - Vec3::Y).normalize();
+    let to_light = Vec3::new(-to_eye.x, to_eye.y, -to_eye.z);
+    let highlight = ToonHighlight {
+        size: 0.15,
         ..default()
     };
-    for msaa in [Msaa::Off, Msaa::Sample4] {
-        let render = |prepasses: bool| {
+    let rim = ToonRim {
+        width: 0.5,
+        ..default()
+    };
+    let render =
+        |specular: Option<ToonHighlight>, rim: Option<ToonRim>, msaa: Msaa, prepasses: bool| {
+            let shading = ToonShading {
+                specular,
+                rim,
+                ..default()
+            };
             render_scene(
                 UVec2::new(240, 240),
                 view,
                 true,
                 |world| {
-                    spawn_toon_box_on_floor(world, shading.clone());
+                    spawn_toon_box_on_floor(world, shading);
                     world.spawn((
                         DirectionalLight {
                             illuminance: 2_000.0,
                             ..default()
                         },
-                        Transform::from_xyz(2.0, 2.0, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+                        Transform::from_translation(to_light * 4.0).looking_at(Vec3::ZERO, Vec3::Y),
                     ));
                 },
                 |camera| {
@@ -702,11 +713,24 @@ fn prepasses_leave_toon_shading_as_it_is() {
                 },
             )
         };
-        let (plain, with_prepasses) = (render(false), render(true));
+    let plain = render(None, None, Msaa::Off, false);
+    let highlighted = render(Some(highlight), None, Msaa::Off, false);
+    let rimmed = render(None, Some(rim), Msaa::Off, false);
+    let (highlight_shows, rim_shows) = (
+        max_difference(&plain, &highlighted),
+        max_difference(&plain, &rimmed),
+    );
+    assert!(
+        highlight_shows > 40 && rim_shows > 40,
+        "the highlight ({highlight_shows}/255) and the rim ({rim_shows}/255) show in the frame"
+    );
+    for msaa in [Msaa::Off, Msaa::Sample4] {
+        let both = |prepasses| render(Some(highlight), Some(rim), msaa, prepasses);
+        let (without, with_prepasses) = (both(false), both(true));
         with_prepasses
             .save_png(out_path(&format!("toon_with_prepasses_{}", msaa.samples())))
             .unwrap();
-        let difference = max_difference(&plain, &with_prepasses);
+        let difference = max_difference(&without, &with_prepasses);
         assert!(
             difference <= 1,
             "{} samples: the prepasses change toon shading by {difference}/255",
