@@ -51,20 +51,11 @@ fn render_creases(
     extra: impl FnOnce(&mut World),
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> Frame {
-    render_scene(
-        SIZE,
-        crease_view(),
-        true,
-        |world| {
-            spawn_toon_box_on_floor(world, ToonShading::default());
-            sun(world);
-            extra(world);
-        },
-        |camera| {
-            test_camera(camera);
-            camera_extra(camera);
-        },
-    )
+    let _gpu = gpu_lock();
+    render_or_panic(&mut crease_renderer(extra, false, |camera| {
+        test_camera(camera);
+        camera_extra(camera);
+    }))
 }
 
 /// The crease scene with `ssao` (none: no AO) on a camera with `msaa`.
@@ -461,11 +452,11 @@ fn count_modified(
         .count();
 }
 
-/// The crease scene's renderer (with GPU time spans), not yet run: with `ball`, the
-/// `StandardMaterial` ball beside the box; with `floats`, on an `Rgba32Float` target;
-/// its camera with `camera_extra`.
+/// The crease scene's renderer (with time spans), not yet run: the toon box on its
+/// floor under the sun, with `extra` spawned beside them; with `floats`, on an
+/// `Rgba32Float` target; its camera with `camera_extra`.
 fn crease_renderer(
-    ball: bool,
+    extra: impl FnOnce(&mut World),
     floats: bool,
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> HeadlessRenderer {
@@ -481,9 +472,7 @@ fn crease_renderer(
         |world| {
             spawn_toon_box_on_floor(world, ToonShading::default());
             sun(world);
-            if ball {
-                spawn_ball(world);
-            }
+            extra(world);
         },
         camera_extra,
     );
@@ -492,12 +481,16 @@ fn crease_renderer(
 
 /// The crease scene's renderer as the test camera (`test_camera`) with `ssao` sees it.
 fn test_crease_renderer(ssao: Option<Ssao>) -> HeadlessRenderer {
-    crease_renderer(false, false, move |camera| {
-        test_camera(camera);
-        if let Some(ssao) = ssao {
-            camera.insert(ssao);
-        }
-    })
+    crease_renderer(
+        |_| {},
+        false,
+        move |camera| {
+            test_camera(camera);
+            if let Some(ssao) = ssao {
+                camera.insert(ssao);
+            }
+        },
+    )
 }
 
 fn render_or_panic(renderer: &mut HeadlessRenderer) -> Frame {
@@ -559,13 +552,17 @@ fn material_ao_reallocation_rebinds_toon_materials_without_asset_events() {
         .iter()
         .map(|(_, ssao, _)| {
             let _gpu = gpu_lock();
-            let mut renderer = crease_renderer(false, false, |camera| {
-                test_camera(camera);
-                match ssao {
-                    Some(ssao) => camera.insert(*ssao),
-                    None => camera.insert((DepthPrepass, NormalPrepass)),
-                };
-            });
+            let mut renderer = crease_renderer(
+                |_| {},
+                false,
+                |camera| {
+                    test_camera(camera);
+                    match ssao {
+                        Some(ssao) => camera.insert(*ssao),
+                        None => camera.insert((DepthPrepass, NormalPrepass)),
+                    };
+                },
+            );
             render_or_panic(&mut renderer)
         })
         .collect();
@@ -691,7 +688,12 @@ fn multiplied_creases(
     camera_extra: impl FnOnce(&mut EntityWorldMut),
 ) -> Frame {
     let _gpu = gpu_lock();
-    let mut renderer = crease_renderer(ball, floats, multiplied_camera(tint, camera_extra));
+    let scene = move |world: &mut World| {
+        if ball {
+            spawn_ball(world);
+        }
+    };
+    let mut renderer = crease_renderer(scene, floats, multiplied_camera(tint, camera_extra));
     let frame = render_or_panic(&mut renderer);
     assert_eq!(
         composite_runs(&mut renderer),
@@ -825,7 +827,7 @@ fn a_mesh_of_another_material_in_view_brings_the_composite_back() {
     let fresh_toon = multiplied_creases(false, false, Color::BLACK, |_| {});
     let fresh_ball = multiplied_creases(true, false, Color::BLACK, |_| {});
     let _gpu = gpu_lock();
-    let mut renderer = crease_renderer(false, false, multiplied_camera(Color::BLACK, |_| {}));
+    let mut renderer = crease_renderer(|_| {}, false, multiplied_camera(Color::BLACK, |_| {}));
     let mut frames = Vec::new();
     for step in ["before the ball", "with the ball", "after the ball"] {
         let world = renderer.app_mut().world_mut();
