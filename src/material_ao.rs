@@ -25,20 +25,27 @@ use bevy::{
     render::{
         GpuResourceAppExt, RenderApp,
         render_resource::{
-            Extent3d, TexelCopyBufferLayout, Texture, TextureDescriptor, TextureDimension,
-            TextureFormat, TextureUsages, TextureView,
+            Extent3d, LoadOp, Operations, RenderPassColorAttachment, StoreOp,
+            TexelCopyBufferLayout, Texture, TextureDescriptor, TextureDimension, TextureFormat,
+            TextureUsages, TextureView,
         },
         renderer::{RenderDevice, RenderQueue},
     },
 };
 
-/// The material AO texture: the AO's visibility, 1 (white) for "no occlusion".
-pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::R8Unorm;
+/// The material AO texture, at the AO's resolution: each AO texel with the G-buffer's
+/// depth and normal there, from which toon materials upsample it depth-aware as the
+/// composite does (`pack_normal_and_ao` in `surface.wgsl`: x the linear depth's bits, y
+/// the AO in 8 bits and the normal in two 12-bit octahedral numbers). Reading the AO at
+/// half resolution in the material, instead of a full-resolution visibility a
+/// fullscreen pass upsampled for it, takes that pass out of the frame (`README`, the
+/// whole frame). [`MaterialAo::NO_OCCLUSION`] reads 1 anywhere.
+pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
-/// The texel saying how toon materials apply the visibility: rgb the camera's tint
-/// (stored sRGB-encoded, so that a dark tint keeps the precision the eye sees; read
-/// back linear), alpha a [`MaterialAoMode`] halved (0, 0.5 or 1; alpha is stored
-/// linear).
+/// The texel saying how toon materials apply the AO: rgb the camera's tint (stored
+/// sRGB-encoded, so that a dark tint keeps the precision the eye sees; read back
+/// linear), alpha a [`MaterialAoMode`] and the AO's resolution, as
+/// `(mode + 3 (divisor - 1)) / 5` (alpha is stored linear; `toon.wgsl` decodes it).
 const MATERIAL_AO_USE_FORMAT: TextureFormat = TextureFormat::Rgba8UnormSrgb;
 
 /// How a camera's toon materials apply its AO; twice what `toon.wgsl` reads in the
@@ -56,19 +63,21 @@ pub(crate) enum MaterialAoMode {
 }
 
 impl MaterialAoMode {
-    /// The use texel of a camera with this mode and `tint` (linear).
-    pub(crate) fn texel(self, tint: LinearRgba) -> LinearRgba {
+    /// The use texel of a camera with this mode, `tint` (linear), and its AO at one
+    /// texel per `divisor` x `divisor` pixels (1 or 2).
+    pub(crate) fn texel(self, tint: LinearRgba, divisor: u32) -> LinearRgba {
+        let code = self as u32 + 3 * (divisor.clamp(1, 2) - 1);
         LinearRgba {
-            alpha: self as u8 as f32 * 0.5,
+            alpha: code as f32 / 5.0,
             ..tint
         }
     }
 }
 
 /// Render world: the material AO texture every toon material binds, and its use texel.
-/// One white texel while no active camera with `Ssao` sees toon meshes; otherwise the
-/// largest such camera's target, never shrinking while one needs it (so a resize does
-/// not reallocate it twice). The AO chain resizes it in the extract schedule
+/// One texel of no occlusion while no active camera with `Ssao` sees toon meshes;
+/// otherwise the largest such camera's AO textures, never shrinking while one needs it
+/// (so a resize does not reallocate it twice). The AO chain resizes it in the extract schedule
 /// (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups are rebuilt
 /// in the render world (`toon/mod.rs`), with no asset event in the game's world.
 #[derive(Resource)]
@@ -76,8 +85,9 @@ pub struct MaterialAo {
     texture: Texture,
     pub(crate) view: TextureView,
     size: UVec2,
-    /// Whether the texture holds white (cleared by a camera without material AO),
-    /// so that the next such camera need not clear it again. A new texture is zeros.
+    /// Whether the texture holds no occlusion (cleared by a camera without material
+    /// AO), so that the next such camera need not clear it again. A new texture is
+    /// zeros.
     pub(crate) white: AtomicBool,
     /// One texel: how the visibility is applied (a [`MaterialAoMode`] and the tint),
     /// cleared to the drawing camera's before its toon materials read it.
@@ -93,7 +103,26 @@ impl FromWorld for MaterialAo {
 }
 
 impl MaterialAo {
-    /// One white texel: no occlusion, wherever a toon mesh reads it (the shader clamps
+    /// The clear colour of "no occlusion": depth 0 and the AO 1 (255 in y's lowest
+    /// bits), which reads 1 wherever a toon mesh lies and however it upsamples.
+    pub(crate) const NO_OCCLUSION: [u32; 2] = [0, 255];
+
+    /// The texture cleared to [`Self::NO_OCCLUSION`].
+    pub(crate) fn cleared(&self) -> RenderPassColorAttachment<'_> {
+        // Integers as floats, which a clear of an integer texture casts back.
+        let [x, y] = Self::NO_OCCLUSION.map(|word| word as f32);
+        RenderPassColorAttachment {
+            view: &self.view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations {
+                load: LoadOp::Clear(LinearRgba::new(x, y, 0.0, 0.0).into()),
+                store: StoreOp::Store,
+            },
+        }
+    }
+
+    /// One texel of no occlusion, wherever a toon mesh reads it (the shader clamps
     /// its coordinates to the texture).
     fn white_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
         let texture = visibility_texture(device, queue, UVec2::ONE);
@@ -121,8 +150,8 @@ impl MaterialAo {
         (size != self.size).then_some(size)
     }
 
-    /// Reallocates the texture at `size`: one white texel, or a texture that reads as
-    /// zeros until a camera draws or clears it. The use texel stays.
+    /// Reallocates the texture at `size`: one texel of no occlusion, or a texture that
+    /// reads as zeros until a camera draws or clears it. The use texel stays.
     pub(crate) fn reallocate(&mut self, device: &RenderDevice, queue: &RenderQueue, size: UVec2) {
         self.texture = visibility_texture(device, queue, size);
         self.view = self.texture.create_view(&default());
@@ -131,16 +160,20 @@ impl MaterialAo {
     }
 }
 
-/// The visibility texture at `size`, white if it is one texel.
+/// The material AO texture at `size`, of no occlusion if it is one texel.
 fn visibility_texture(device: &RenderDevice, queue: &RenderQueue, size: UVec2) -> Texture {
     let texture = new_texture(device, "npr_material_ao", size, MATERIAL_AO_FORMAT);
     if size == UVec2::ONE {
+        let texel: Vec<u8> = MaterialAo::NO_OCCLUSION
+            .iter()
+            .flat_map(|word| word.to_le_bytes())
+            .collect();
         queue.write_texture(
             texture.as_image_copy(),
-            &[u8::MAX],
+            &texel,
             TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(1),
+                bytes_per_row: Some(texel.len() as u32),
                 rows_per_image: None,
             },
             Extent3d::default(),

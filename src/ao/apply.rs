@@ -23,7 +23,6 @@ use bevy::{
     prelude::*,
     render::{
         Extract, ExtractSchedule, RenderApp,
-        camera::ExtractedCamera,
         diagnostic::RecordDiagnostics,
         render_resource::*,
         renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
@@ -32,9 +31,9 @@ use bevy::{
     },
 };
 
-use super::resources::AoBindGroups;
+use super::resources::{AoBindGroups, AoTextures};
 use super::settings::{AoApply, Ssao};
-use crate::fullscreen::{cleared_to_white, draw_over_view};
+use crate::fullscreen::draw_over_view;
 use crate::material_ao::{MaterialAo, MaterialAoMode, MaterialAoSizing};
 use crate::schedule::NprSystems;
 use crate::toon::ToonMaterial;
@@ -213,9 +212,16 @@ fn decide_ao_appliers(
                 seen.other = true;
             }
         }
+        // The texture holds the camera's AO texels from its top-left corner.
+        let viewport = camera
+            .viewport
+            .as_ref()
+            .map(|viewport| viewport.physical_size)
+            .or_else(|| camera.physical_target_size());
         if seen.toon
-            && let Some(size) = camera.physical_target_size()
+            && let Some(viewport) = viewport
         {
+            let size = ssao.resolution.texture_size(viewport);
             needed = Some(needed.map_or(size, |needed| needed.max(size)));
         }
         commands
@@ -240,33 +246,36 @@ pub struct MaterialAoDraw {
 /// What a view that draws its AO for its toon materials has.
 type MaterialAoInputs = (
     &'static MaterialAoDraw,
+    &'static AoTextures,
     &'static AoBindGroups,
     &'static ViewUniformOffset,
 );
 
-/// A 3D camera whose toon materials apply its AO draws it into the material AO texture
-/// over its viewport (the rest cleared to white) and clears the use texel to its own;
-/// any other clears the texture to white, unless it already is.
+/// A 3D camera whose toon materials apply its AO packs its AO texels into the material
+/// AO texture from the top-left corner, over its AO's size (the rest cleared to no
+/// occlusion), and clears the use texel to its own; any other clears the texture to no
+/// occlusion, unless it already is.
 fn material_ao_node(
-    view: ViewQuery<(&ExtractedCamera, Option<MaterialAoInputs>)>,
+    view: ViewQuery<Option<MaterialAoInputs>>,
     material_ao: Res<MaterialAo>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, inputs) = view.into_inner();
-    let attachment = cleared_to_white(&material_ao.view);
-    let drawn = inputs.and_then(|(id, bind_groups, view_offset)| {
+    let inputs = view.into_inner();
+    let attachment = material_ao.cleared();
+    let drawn = inputs.and_then(|(id, textures, bind_groups, view_offset)| {
         Some((
             pipeline_cache.get_render_pipeline(id.id)?,
             id.use_texel,
+            textures,
             bind_groups,
             view_offset,
         ))
     });
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
-    let Some((pipeline, use_texel, bind_groups, view_offset)) = drawn else {
-        // No AO of this camera's for its toon meshes: they read white. Cameras record
+    let Some((pipeline, use_texel, textures, bind_groups, view_offset)) = drawn else {
+        // No AO of this camera's for its toon meshes: they read no occlusion. Cameras record
         // their passes in the order the GPU runs them, so the flag follows the texture.
         if !material_ao.white.swap(true, Ordering::Relaxed) {
             let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao_clear");
@@ -280,14 +289,13 @@ fn material_ao_node(
         return;
     };
     material_ao.white.store(false, Ordering::Relaxed);
-    // The camera's viewport, or its whole target: the texture may be larger (it fits
-    // the largest camera), and the rest of it stays cleared.
-    let viewport = camera.viewport.clone().or_else(|| {
-        camera.physical_target_size.map(|size| Viewport {
-            physical_size: size,
-            ..default()
-        })
-    });
+    // The texture may be larger (it fits the largest camera); the rest of it stays
+    // cleared.
+    let ao_size = textures.gbuffer.texture.size();
+    let viewport = Viewport {
+        physical_size: UVec2::new(ao_size.width, ao_size.height),
+        ..default()
+    };
     let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao");
     ctx.begin_tracked_render_pass(RenderPassDescriptor {
         label: Some("npr_material_ao_use"),
@@ -306,7 +314,7 @@ fn material_ao_node(
         &mut ctx,
         "npr_material_ao",
         attachment,
-        viewport.as_ref(),
+        Some(&viewport),
         pipeline,
         &[
             (&bind_groups.view, &[view_offset.offset]),

@@ -3,8 +3,9 @@
 #import bevy_npr_ssao::prepass::{is_sky, view_normal}
 #import bevy_npr_ssao::ao::{
     ao, gbuffer_texel, gbuffer_depth, ao_view_position, ao_pixel_centre, tangent_plane,
-    plane_difference, surface_weight,
+    plane_difference,
 }
+#import bevy_npr_ssao::surface::surface_weight
 
 @group(2) @binding(0) var ao_input: texture_2d<f32>;
 

@@ -3,8 +3,8 @@
 //!
 //! A multiplicative blend (`colour = destination * ao`) writes straight onto the main
 //! texture: no copy of the colour target, and it works with any opaque material. The
-//! same pipeline, without the blend, draws the AO that toon materials read themselves
-//! (`apply.rs`); a camera that has them do so skips their pixels here, or runs no
+//! same pipeline, without the blend, packs the AO texels that toon materials upsample
+//! themselves (`apply.rs`); a camera that has them do so skips their pixels here, or runs no
 //! composite at all where it sees no other surface.
 
 use bevy::{
@@ -72,7 +72,8 @@ enum CompositeOutput {
     Multiply,
     /// As `Multiply`, except on toon materials' pixels (they apply the AO themselves).
     MultiplyOtherMaterials,
-    /// The visibility, into the material AO texture toon materials read.
+    /// The AO with the G-buffer's depth and normal, texel for texel at the AO's
+    /// resolution, into the material AO texture toon materials read and upsample.
     Material,
 }
 
@@ -105,7 +106,7 @@ impl SpecializedRenderPipeline for CompositePipeline {
         match key.output {
             CompositeOutput::Multiply => {}
             CompositeOutput::MultiplyOtherMaterials => defs.push("SKIP_TOON_MATERIALS".into()),
-            CompositeOutput::Material => defs.push("VISIBILITY_ONLY".into()),
+            CompositeOutput::Material => defs.push("MATERIAL_TEXELS".into()),
         }
         let into_main = key.output.into_main_texture();
         let prepass = PrepassKey {
@@ -180,7 +181,7 @@ fn prepare_composite_pipelines(
             Some(mode) => {
                 entity.insert(MaterialAoDraw {
                     id: specialize(MATERIAL_AO_FORMAT, CompositeOutput::Material),
-                    use_texel: mode.texel(ssao.tint.to_linear()),
+                    use_texel: mode.texel(ssao.tint.to_linear(), ssao.resolution.divisor()),
                 });
             }
             None => {

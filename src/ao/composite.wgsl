@@ -2,12 +2,23 @@
 // colour. The pipeline blends colour = destination * source, so this writes straight
 // onto the main texture with no copy of it. Half-resolution AO is upsampled depth-aware (`upsample.wgsl`).
 #import bevy_npr_ssao::prepass::{view, outline_mark}
-#import bevy_npr_ssao::ao::ao
-#import bevy_npr_ssao::ao_upsample::applied_ao
+#import bevy_npr_ssao::ao::{ao, gbuffer}
+#import bevy_npr_ssao::ao_upsample::{applied_ao, ao_texture}
+#import bevy_npr_ssao::surface::pack_normal_and_ao
 
-// Without a blend (`apply.rs`) the same fragment writes the material AO texture that
-// toon materials read (VISIBILITY_ONLY): the visibility, which they darken towards the
-// tint themselves.
+#ifdef MATERIAL_TEXELS
+// Without a blend, at the AO's resolution (`apply.rs`), the same pipeline writes the
+// material AO texture that toon materials read: each AO texel with its G-buffer depth
+// and normal, from which they upsample it themselves (`toon.wgsl`) and darken towards
+// the tint.
+@fragment
+fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {
+    let pixel = vec2<i32>(floor(position.xy));
+    let surface = textureLoad(gbuffer, pixel, 0);
+    let packed = pack_normal_and_ao(unpack2x16snorm(surface.y), textureLoad(ao_texture, pixel, 0).r);
+    return vec4(surface.x, packed, 0u, 0u);
+}
+#else
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let pixel = vec2<i32>(floor(position.xy));
@@ -20,10 +31,7 @@ fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     }
 #endif
     let visibility = clamp(applied_ao(pixel, position.xy - view.viewport.xy), 0.0, 1.0);
-#ifdef VISIBILITY_ONLY
-    return vec4(visibility);
-#else
     // Darkening towards the tint: black gives the plain multiply.
     return vec4(mix(ao.tint.rgb, vec3(1.0), visibility), 1.0);
-#endif
 }
+#endif

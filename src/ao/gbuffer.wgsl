@@ -2,7 +2,8 @@
 // texture: linear view depth as the bits of a float, the world normal in two 16-bit
 // numbers (octahedral).
 #import bevy_npr_ssao::prepass::{linear_depth_from_device, prepass_depth, world_normal, is_sky}
-#import bevy_npr_ssao::ao::{ao, prepass_texel, octahedral_encode, with_subpixel}
+#import bevy_npr_ssao::ao::{ao, prepass_texel}
+#import bevy_npr_ssao::surface::{octahedral_encode, with_subpixel}
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {

@@ -2,7 +2,10 @@
 // `AoSettingsUniform` in `resources.rs`.
 #define_import_path bevy_npr_ssao::ao
 
-#import bevy_npr_ssao::prepass::{view, prepass_depth, view_position}
+#import bevy_npr_ssao::prepass::{view, prepass_depth}
+#import bevy_npr_ssao::surface::{
+    octahedral_decode, point_in_view, ViewRay, ray_in_view, texel_point, plane_terms, relative_difference,
+}
 
 struct AoSettings {
     ao_size: vec2<f32>,
@@ -40,25 +43,6 @@ fn noise_at(pixel: vec2<i32>) -> vec4<f32> {
 // (`GBUFFER_FORMAT` in `resources.rs` says why).
 @group(1) @binding(0) var gbuffer: texture_2d<u32>;
 
-// A unit vector as a point of the octahedron |x| + |y| + |z| = 1 unfolded onto
-// [-1, 1]^2 (the lower half folded over the diagonals): two numbers, and with 16 bits
-// each the worst angle lost is about 0.003 degrees.
-fn octahedral_encode(n: vec3<f32>) -> vec2<f32> {
-    let e = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
-    let folded = (1.0 - abs(e.yx)) * select(vec2(-1.0), vec2(1.0), e >= vec2(0.0));
-    return select(e, folded, n.z < 0.0);
-}
-
-// Inverse of `octahedral_encode`: a unit vector from a point of the
-// octahedron unfolded onto [-1, 1]^2.
-fn octahedral_decode(e: vec2<f32>) -> vec3<f32> {
-    var n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
-    let fold = max(-n.z, 0.0);
-    n.x += select(fold, -fold, n.x >= 0.0);
-    n.y += select(fold, -fold, n.y >= 0.0);
-    return normalize(n);
-}
-
 // World normal in xyz (decoded), linear depth in w.
 fn gbuffer_texel(pixel: vec2<i32>) -> vec4<f32> {
     let texel = textureLoad(gbuffer, pixel, 0);
@@ -76,27 +60,10 @@ fn prepass_texel(ao_pixel: vec2<i32>) -> vec2<i32> {
     return clamp(full, vec2(0), vec2<i32>(textureDimensions(prepass_depth)) - 1);
 }
 
-// Which of its prepass texels an AO pixel's G-buffer depth came from (`gbuffer.wgsl`
-// picks one of the 2x2 at half resolution), kept in the depth's two lowest mantissa
-// bits as x + 2y: they change the depth by 2^-22 of itself, far below
-// DEPTH_PRECISION. Always 0 at full resolution.
-fn depth_subpixel(depth: f32) -> vec2<i32> {
-    let index = bitcast<u32>(depth) & 3u;
-    return vec2(i32(index & 1u), i32(index >> 1u));
-}
-
-// `depth` with `depth_subpixel` set to `subpixel`.
-fn with_subpixel(depth: f32, subpixel: vec2<i32>) -> f32 {
-    return bitcast<f32>((bitcast<u32>(depth) & ~3u) | u32(subpixel.x + 2 * subpixel.y));
-}
-
-// The viewport point (full-resolution pixels) an AO pixel whose G-buffer depth is
-// `depth` is reconstructed at: the centre of the prepass texel that depth came from
-// (`depth_subpixel`), not the AO pixel's centre. At half resolution the two are up to
-// a full-resolution pixel apart, and on a floor seen at a grazing angle that much of a
-// shift lifts the point off the plane its neighbours lie on (self-occlusion).
+// The viewport point an AO pixel whose G-buffer depth is `depth` is reconstructed at
+// (`texel_point`).
 fn ao_pixel_centre(ao_pixel: vec2<i32>, depth: f32) -> vec2<f32> {
-    return vec2<f32>(ao_pixel * i32(ao.ao_divisor) + depth_subpixel(depth)) + 0.5;
+    return texel_point(ao_pixel, ao.ao_divisor, depth);
 }
 
 // View-space position of an AO pixel whose G-buffer depth is `depth`, at
@@ -108,13 +75,8 @@ fn ao_view_position(ao_pixel: vec2<i32>, depth: f32) -> vec3<f32> {
 // View-space position of the point at linear depth `depth` seen through the viewport
 // point `local` (full-resolution pixels).
 fn view_position_at(local: vec2<f32>, depth: f32) -> vec3<f32> {
-    let full = local / view.viewport.zw;
-    return view_position(vec2(full.x * 2.0 - 1.0, 1.0 - full.y * 2.0), depth);
+    return point_in_view(view.clip_from_view, view.viewport.zw, local, depth);
 }
-
-// Two depths this far apart, relative to the depth, are two surfaces to the blur and
-// the upsampling (`surface_weight`): 0.5 %, about 1 cm at 2 m.
-const SURFACE_TOLERANCE: f32 = 0.005;
 
 // The tangent plane through a point (view normal `normal`), as the depth at which the
 // view ray through each viewport point meets it: numerator / denominator, both affine
@@ -141,58 +103,17 @@ fn tangent_plane(at: vec2<f32>, origin: vec3<f32>, origin_depth: f32, normal: ve
     );
 }
 
-// The view ray through a viewport point: its point at depth `d` is
-// `near + along * d`.
-struct ViewRay {
-    near: vec3<f32>,
-    along: vec3<f32>,
-}
-
+// The view ray through the viewport point `local`.
 fn view_ray(local: vec2<f32>) -> ViewRay {
-    let near = view_position_at(local, 0.0);
-    return ViewRay(near, view_position_at(local, 1.0) - near);
-}
-
-// The depth at which `ray` meets the plane through `origin` with normal `normal`, as
-// (numerator, denominator).
-fn plane_terms(ray: ViewRay, origin: vec3<f32>, normal: vec3<f32>) -> vec2<f32> {
-    return vec2(dot(normal, origin - ray.near), dot(normal, ray.along));
+    return ray_in_view(view.clip_from_view, view.viewport.zw, local);
 }
 
 // How far, relative to its depth, the point seen through `local` at linear depth
-// `depth` lies from `plane`'s surface: the distance along its view ray from the
-// tangent plane, or the plain depth difference from the plane's point where that is
-// smaller (a surface seen edge-on, whose plane runs along the ray). A plain depth
-// difference alone calls two texels of one floor seen at a low angle two surfaces:
-// that showed as stair steps along the edge of a contact shadow at half resolution.
+// `depth` lies from `plane`'s surface (as `surface_difference` in `surface.wgsl`),
+// from the plane's terms kept affine in the viewport point.
 fn plane_difference(plane: TangentPlane, local: vec2<f32>, depth: f32) -> f32 {
     let step = local - plane.at;
     let numerator = plane.numerator.x + dot(plane.numerator.yz, step);
     let denominator = plane.denominator.x + dot(plane.denominator.yz, step);
     return relative_difference(depth, numerator / denominator, plane.depth);
-}
-
-// `plane_difference` from the tangent plane through `origin` (linear depth
-// `origin_depth`, view normal `normal`), for the point at `depth` on `ray`: several
-// planes tested against one pixel share its ray.
-fn surface_difference(ray: ViewRay, depth: f32, origin: vec3<f32>, origin_depth: f32, normal: vec3<f32>) -> f32 {
-    let terms = plane_terms(ray, origin, normal);
-    return relative_difference(depth, terms.x / terms.y, origin_depth);
-}
-
-// The smaller of |depth - plane_depth| and |depth - origin_depth|, relative to depth.
-fn relative_difference(depth: f32, plane_depth: f32, origin_depth: f32) -> f32 {
-    let scale = 1.0 / max(depth, 1e-20);
-    let plain = abs(depth - origin_depth) * scale;
-    let difference = abs(depth - plane_depth) * scale;
-    // A ray parallel to the plane gives infinity or NaN: `min` may return either
-    // operand for NaN, so test it.
-    return select(plain, min(plain, difference), difference == difference);
-}
-
-// The weight of a texel `difference` (from `surface_difference`) away from the surface
-// a pixel lies on: 1 on it, 0.37 at SURFACE_TOLERANCE, 1e-4 at three times it.
-fn surface_weight(difference: f32) -> f32 {
-    let x = difference / SURFACE_TOLERANCE;
-    return exp(-x * x);
 }

@@ -2,9 +2,8 @@
 // reprojected with Bevy's motion vectors. Writes the new history (AO, frame count,
 // depth and normal, packed into 64 bits) and the accumulated AO the blur reads.
 #import bevy_npr_ssao::prepass::{view, is_sky}
-#import bevy_npr_ssao::ao::{
-    ao, gbuffer_texel, prepass_texel, ao_view_position, octahedral_encode, octahedral_decode,
-}
+#import bevy_npr_ssao::ao::{ao, gbuffer_texel, prepass_texel, ao_view_position}
+#import bevy_npr_ssao::surface::{octahedral_encode, octahedral_decode}
 
 struct TemporalSettings {
     previous_view_from_world: mat4x4<f32>,

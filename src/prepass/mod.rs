@@ -123,7 +123,7 @@ impl PrepassKey {
     /// Constants shared by Rust and every NPR shader, and how the prepass is bound.
     pub fn shader_defs(self) -> Vec<ShaderDefVal> {
         let mut defs = vec![
-            ShaderDefVal::UInt("SKY_DEPTH_BITS".into(), SKY_DEPTH.to_bits()),
+            sky_depth_def(),
             ShaderDefVal::UInt("OTHER_MATERIALS_MARK".into(), OTHER_MATERIALS_MARK),
             ShaderDefVal::UInt("MARK_LEVELS".into(), MARK_LEVELS),
             ShaderDefVal::UInt("MARK_ACCENT".into(), MARK_ACCENT),
@@ -136,10 +136,16 @@ impl PrepassKey {
     }
 }
 
+/// `SKY_DEPTH_BITS`: [`SKY_DEPTH`] for WGSL.
+pub(crate) fn sky_depth_def() -> ShaderDefVal {
+    ShaderDefVal::UInt("SKY_DEPTH_BITS".into(), SKY_DEPTH.to_bits())
+}
+
 pub(crate) struct PrepassPlugin;
 
 impl Plugin for PrepassPlugin {
     fn build(&self, app: &mut App) {
+        bevy::shader::load_shader_library!(app, "surface.wgsl");
         bevy::shader::load_shader_library!(app, "prepass.wgsl");
     }
 }

@@ -4,6 +4,7 @@
 #define_import_path bevy_npr_ssao::prepass
 
 #import bevy_render::view::View
+#import bevy_npr_ssao::surface::position_in_view
 
 @group(0) @binding(0) var<uniform> view: View;
 // With MSAA the prepass is multisampled; `textureLoad(t, p, 0)` then reads sample 0,
@@ -45,12 +46,7 @@ fn linear_depth_from_device(device_depth: f32) -> f32 {
 
 // View-space position of the point at normalised device xy with the given linear depth.
 fn view_position(ndc: vec2<f32>, linear_depth: f32) -> vec3<f32> {
-    let p = view.clip_from_view;
-    let z = -linear_depth;
-    let w = p[2][3] * z + p[3][3];
-    let x = (ndc.x * w - p[2][0] * z - p[3][0]) / p[0][0];
-    let y = (ndc.y * w - p[2][1] * z - p[3][1]) / p[1][1];
-    return vec3(x, y, z);
+    return position_in_view(view.clip_from_view, ndc, linear_depth);
 }
 
 // The view-space step from the point of `pixel` (of a texture covering the viewport,

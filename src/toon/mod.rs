@@ -28,6 +28,7 @@ pub use settings::{
 
 use settings::ToonShadingUniform;
 
+use crate::prepass;
 use crate::material_ao::{MaterialAo, MaterialAoSizing};
 use crate::validation::Sanitize;
 
@@ -290,8 +291,7 @@ impl AsBindGroup for ToonShading {
             uniform_buffer::<light::ToonLightSlots>(false).build(LIGHTS_BINDING, visibility),
             texture_2d(TextureSampleType::Float { filterable: false })
                 .build(RAMP_BINDING, visibility),
-            texture_2d(TextureSampleType::Float { filterable: false })
-                .build(MATERIAL_AO_BINDING, ShaderStages::FRAGMENT),
+            texture_2d(TextureSampleType::Uint).build(MATERIAL_AO_BINDING, ShaderStages::FRAGMENT),
             texture_2d(TextureSampleType::Float { filterable: false })
                 .build(MATERIAL_AO_USE_BINDING, ShaderStages::FRAGMENT),
         ]
@@ -332,6 +332,8 @@ impl MaterialExtension for ToonShading {
                 .shader_defs
                 .retain(|def| !loads_prepass_normals(def));
             fragment.shader_defs.extend(light::shader_defs());
+            // `read_material_ao` tells the AO texels of the sky apart.
+            fragment.shader_defs.push(prepass::sky_depth_def());
             fragment.shader_defs.push(ShaderDefVal::UInt(
                 "TOON_BANDING_SUMMED".into(),
                 settings::BANDING_SUMMED,

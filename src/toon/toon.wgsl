@@ -28,6 +28,10 @@
 #endif
 #import bevy_render::maths::PI
 #import bevy_npr_ssao::toon_bindings::toon
+#import bevy_npr_ssao::surface::{
+    ray_in_view, point_in_view, texel_point, surface_difference, upsampling_grid,
+    upsampling_offset, with_texel, upsampled, unpacked_normal, unpacked_ao,
+}
 
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::{
@@ -53,21 +57,43 @@ struct ToonLights {
 // The ramp replacing uniform bands (a 1x1 fallback when `ramp_width` is 0).
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var ramp: texture_2d<f32>;
 
-// The AO visibility of the camera drawing, for toon materials that apply it
-// themselves (`ao/apply.rs`); white where the camera's composite multiplies it after
-// the main pass, or it has none.
-@group(#{MATERIAL_BIND_GROUP}) @binding(103) var material_ao: texture_2d<f32>;
-// How that camera's toon materials apply it: rgb its tint, alpha its mode halved
-// (`MaterialAoMode` in `material_ao.rs`).
+// The AO texels of the camera drawing, with their depths and normals, for toon
+// materials that apply its AO themselves (`ao/apply.rs`, `MATERIAL_AO_FORMAT` in
+// `material_ao.rs`); no occlusion where the camera's composite multiplies it after the
+// main pass, or it has none.
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var material_ao: texture_2d<u32>;
+// How that camera's toon materials apply it: rgb its tint, alpha its mode and its AO's
+// resolution (`MaterialAoMode::texel` in `material_ao.rs`).
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var material_ao_use: texture_2d<f32>;
 
-// The material AO visibility at a fragment. Not read (TOON_WITHOUT_AO) by blended
-// meshes, which draw after the AO and over what the AO texture describes.
-fn read_material_ao(position: vec2<f32>) -> f32 {
-    // Clamped: a camera whose target is larger than the texture has none of its AO in
-    // it, and the cleared texture reads white anywhere.
-    let last = vec2<i32>(textureDimensions(material_ao)) - 1;
-    return textureLoad(material_ao, clamp(vec2<i32>(floor(position)), vec2(0), last), 0).r;
+// The camera's AO at a fragment (`position`: its pixel centre; `depth`: its linear
+// depth), upsampled from the AO texels, `divisor` pixels apart, exactly as the
+// composite upsamples them (`upsample.wgsl`), except that the pixel's depth is the
+// fragment's own: under MSAA each surface along an edge takes the AO of its own
+// texels. Not read (TOON_WITHOUT_AO) by blended meshes, which draw after the AO and
+// over what the AO texture describes.
+fn read_material_ao(position: vec2<f32>, depth: f32, divisor: f32) -> f32 {
+    let camera = view_bindings::view.clip_from_view;
+    let size = view_bindings::view.viewport.zw;
+    let local = position - view_bindings::view.viewport.xy;
+    let ray = ray_in_view(camera, size, local);
+    // Clamped to the camera's AO: the texture may be larger. A texture cleared to no
+    // occlusion reads 1 wherever the clamp lands.
+    let last = min(vec2<i32>(ceil(size / divisor)), vec2<i32>(textureDimensions(material_ao))) - 1;
+    let sky = bitcast<f32>(#{SKY_DEPTH_BITS}u);
+    var upsampling = upsampling_grid(local, divisor, sky);
+    for (var i = 0; i < 4; i++) {
+        let offset = upsampling_offset(i);
+        let p = clamp(upsampling.base + offset, vec2(0), last);
+        let texel = textureLoad(material_ao, p, 0).xy;
+        let d = bitcast<f32>(texel.x);
+        let world_normal = unpacked_normal(texel.y);
+        let normal = normalize((view_bindings::view.view_from_world * vec4(world_normal, 0.0)).xyz);
+        let origin = point_in_view(camera, size, texel_point(p, divisor, d), d);
+        let difference = select(surface_difference(ray, depth, origin, d, normal), sky, d >= sky);
+        upsampling = with_texel(upsampling, offset, difference, unpacked_ao(texel.y));
+    }
+    return upsampled(upsampling);
 }
 
 // What the AO does to a fragment, as its camera's mode says: one of the three, the
@@ -80,10 +106,11 @@ struct MaterialAoEffect {
     occlusion: Occlusion,
 }
 
-fn material_ao_effect(position: vec2<f32>) -> MaterialAoEffect {
-    let visibility = read_material_ao(position);
+fn material_ao_effect(position: vec2<f32>, depth: f32) -> MaterialAoEffect {
     let use_texel = textureLoad(material_ao_use, vec2(0), 0);
-    let mode = round(use_texel.a * 2.0);
+    let code = round(use_texel.a * 5.0);
+    let mode = code % 3.0;
+    let visibility = clamp(read_material_ao(position, depth, 1.0 + floor(code / 3.0)), 0.0, 1.0);
     let darkening = mix(use_texel.rgb, vec3(1.0), visibility);
     let band_occlusion = select(0.0, 1.0 - visibility, mode == 2.0);
     return MaterialAoEffect(
@@ -434,22 +461,22 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     let n = pbr_input.N;
     let v = pbr_input.V;
     let normal_change = length(fwidth(n));
-#ifdef TOON_WITHOUT_AO
-    let ao = MaterialAoEffect(vec3(1.0), Occlusion(vec3(1.0), 0.0, 0.0));
-#else
-    let ao = material_ao_effect(in.position.xy);
-#endif
-    let occlusion = ao.occlusion;
-    let rim_x = 1.0 - saturate(dot(n, v));
-    let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
     let position = pbr_input.world_position;
-    let receives_shadows = (pbr_input.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u;
     let view_z = dot(vec4<f32>(
         view_bindings::view.view_from_world[0].z,
         view_bindings::view.view_from_world[1].z,
         view_bindings::view.view_from_world[2].z,
         view_bindings::view.view_from_world[3].z
     ), position);
+#ifdef TOON_WITHOUT_AO
+    let ao = MaterialAoEffect(vec3(1.0), Occlusion(vec3(1.0), 0.0, 0.0));
+#else
+    let ao = material_ao_effect(in.position.xy, -view_z);
+#endif
+    let occlusion = ao.occlusion;
+    let rim_x = 1.0 - saturate(dot(n, v));
+    let rim_aa = max(fwidth(rim_x) * toon.band_smoothness, 1e-4);
+    let receives_shadows = (pbr_input.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u;
 
     let surface = Surface(n, v, normal_change, position, pbr_input.world_normal, receives_shadows, view_z, in.position.xy);
     var sum = LightSum(vec3(0.0), 0.0, 0.0, 0.0, 0.0, 0.0);

@@ -20,6 +20,8 @@ use crate::common::*;
 use crate::toon::{black_floor, is_background, spawn_toon_box_on_floor, test_camera, toon};
 
 const SIZE: UVec2 = UVec2::new(240, 240);
+/// The size of its AO at half resolution (`Ssao::default`).
+const HALF_SIZE: UVec2 = UVec2::new(120, 120);
 
 /// Seen from the +x, +z side: the box's +x and +z faces and the floor at both.
 fn crease_view() -> View {
@@ -530,20 +532,27 @@ fn material_ao_size(renderer: &mut HeadlessRenderer) -> UVec2 {
         .size
 }
 
-/// The material AO texture is allocated at the target's size while a camera with `Ssao`
-/// sees toon meshes, whatever its `AoApply` (switching between modes reallocates
-/// nothing: the use texel says the mode), and dropped to a white texel while none does.
-/// On each reallocation the toon materials bind the new one in the render world: each
-/// frame is the one a fresh app with that camera draws, and the game's world sees no
+/// The material AO texture is allocated at the size of the camera's AO while a camera
+/// with `Ssao` sees toon meshes, whatever its `AoApply` (switching between modes
+/// reallocates nothing: the use texel says the mode), grows with it (full resolution),
+/// never shrinks while one needs it (half resolution again reads its corner of the
+/// larger texture), and drops to one texel of no occlusion while none does. On each
+/// reallocation the toon materials bind the new one in the render world: each frame is
+/// the one a fresh app with that camera draws, and the game's world sees no
 /// `AssetEvent::Modified` for materials it never changed.
 #[test]
 fn material_ao_reallocation_rebinds_toon_materials_without_asset_events() {
     let ambient = ambient_only(Color::BLACK);
+    let full = Ssao {
+        resolution: AoResolution::Full,
+        ..default()
+    };
     let steps = [
-        ("multiply", Some(Ssao::default()), SIZE),
-        ("ambient-only", Some(ambient), SIZE),
+        ("multiply", Some(Ssao::default()), HALF_SIZE),
+        ("ambient-only", Some(ambient), HALF_SIZE),
         ("no AO", None, UVec2::ONE),
-        ("ambient-only again", Some(ambient), SIZE),
+        ("ambient-only again", Some(ambient), HALF_SIZE),
+        ("full resolution", Some(full), SIZE),
         ("multiply again", Some(Ssao::default()), SIZE),
     ];
     // Without `Ssao` the camera keeps the prepasses `Ssao` pulled in: so does the
@@ -716,11 +725,33 @@ fn away_from_ball() -> impl Iterator<Item = (u32, u32)> {
         .filter(|&(x, y)| !near_ball(x, y, 70.0))
 }
 
+/// Whether a pixel's centre lies within 1.5 pixels of one of the crease scene's box's
+/// 12 edges on screen (hidden ones too).
+fn on_box_edge(x: u32, y: u32) -> bool {
+    let corner = |i: u32| {
+        let at = |bit: u32| if i & bit == 0 { -0.5 } else { 0.5 };
+        crease_view().project_exactly(Vec3::new(at(1), at(2) + 0.5, at(4)), SIZE)
+    };
+    let pixel = Vec2::new(x as f32, y as f32) + 0.5;
+    (0..8u32)
+        .flat_map(|i| [1, 2, 4].map(|bit| (i, i | bit)))
+        .filter(|(i, j)| i != j)
+        .any(|(i, j)| {
+            let (a, b) = (corner(i), corner(j));
+            let t = ((pixel - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+            pixel.distance(a + t * (b - a)) <= 1.5
+        })
+}
+
 /// The largest difference of any channel between two frames, in bytes, and how many
-/// pixels differ at all, away from the ball.
-fn differences_away_from_ball(a: &Frame, b: &Frame) -> (u8, usize) {
+/// pixels differ at all, away from the ball, over the pixels `counted` keeps.
+fn differences_away_from_ball(
+    a: &Frame,
+    b: &Frame,
+    counted: impl Fn(u32, u32) -> bool,
+) -> (u8, usize) {
     let (mut largest, mut count) = (0, 0);
-    for (x, y) in away_from_ball() {
+    for (x, y) in away_from_ball().filter(|&(x, y)| counted(x, y)) {
         let (p, q) = (a.pixel(x, y), b.pixel(x, y));
         let difference = (0..3).map(|c| p[c].abs_diff(q[c])).max().unwrap();
         largest = largest.max(difference);
@@ -730,39 +761,67 @@ fn differences_away_from_ball(a: &Frame, b: &Frame) -> (u8, usize) {
 }
 
 /// Under `Multiply`, a camera that sees only toon meshes has them multiply its AO in
-/// (no composite pass, which the frames check by its time span): the same image as the
-/// composite draws over them, with the default tonemapping in the shader (the multiply
-/// comes after it, as the composite's does), with MSAA, towards a tint, and in floats
-/// on an HDR camera (tonemapped after both), each within the rounding of an 8-bit
-/// visibility and tint. Its oracle is the composite itself, drawn when a
-/// `StandardMaterial` ball is in view; the frames are compared away from the ball.
-/// That the AO is there at all: the sun-lit crease is darker than without AO.
+/// (no composite pass, which the frames check by its time span), upsampling it from
+/// half resolution themselves: the same image as the composite draws over them, with
+/// the default tonemapping in the shader (the multiply comes after it, as the
+/// composite's does), with MSAA, towards a tint, at full resolution, and in floats on
+/// an HDR camera (tonemapped after both), each within the rounding of an 8-bit AO and
+/// tint. Its oracle is the composite itself, drawn when a `StandardMaterial` ball is in
+/// view; the frames are compared away from the ball. With MSAA, except along the box's
+/// edges: there the composite upsamples for one surface (the prepass's first sample)
+/// and blends that into every sample, while each surface's fragments upsample for
+/// themselves; those pixels are held to a looser bound. That the AO is there at all:
+/// the sun-lit crease is darker than without AO.
 #[test]
 fn toon_materials_multiply_the_ao_as_the_composite_does() {
     let blue = Color::srgb(0.1, 0.25, 0.9);
-    for (msaa, tint, name) in [
-        (Msaa::Off, Color::BLACK, "off"),
-        (Msaa::Sample4, Color::BLACK, "msaa4"),
-        (Msaa::Off, blue, "tinted"),
-    ] {
-        let own = multiplied_creases(false, false, tint, |c| {
-            c.insert(msaa);
-        });
-        let composite = multiplied_creases(true, false, tint, |c| {
-            c.insert(msaa);
-        });
+    type CameraSetup = fn(&mut EntityWorldMut);
+    let cases: [(&str, Color, CameraSetup); 4] = [
+        ("off", Color::BLACK, |c| {
+            c.insert(Msaa::Off);
+        }),
+        ("msaa4", Color::BLACK, |c| {
+            c.insert(Msaa::Sample4);
+        }),
+        ("tinted", blue, |c| {
+            c.insert(Msaa::Off);
+        }),
+        ("full_resolution", Color::BLACK, |c| {
+            c.insert((
+                Msaa::Off,
+                Ssao {
+                    resolution: AoResolution::Full,
+                    ..default()
+                },
+            ));
+        }),
+    ];
+    for (name, tint, camera) in cases {
+        let own = multiplied_creases(false, false, tint, camera);
+        let composite = multiplied_creases(true, false, tint, camera);
         own.save_png(out_path(&format!("ao_apply_multiply_in_material_{name}")))
             .unwrap();
         composite
             .save_png(out_path(&format!("ao_apply_multiply_composite_{name}")))
             .unwrap();
-        let (largest, count) = differences_away_from_ball(&own, &composite);
+        let multisampled = name == "msaa4";
+        let inside = |x, y| !multisampled || !on_box_edge(x, y);
+        let (largest, count) = differences_away_from_ball(&own, &composite, inside);
         println!("{name}: {count} pixels differ away from the ball, by at most {largest}/255");
         assert!(
             largest <= 1,
             "{name}: the toon materials' multiply differs from the composite's by {largest}/255 \
              ({count} pixels)"
         );
+        if multisampled {
+            let (largest, count) =
+                differences_away_from_ball(&own, &composite, |x, y| !inside(x, y));
+            println!("{name}: along the box's edges {count} pixels differ, by at most {largest}/255");
+            assert!(
+                largest <= 16,
+                "{name}: along the box's edges the multiplies differ by {largest}/255"
+            );
+        }
         // The ball is in view (red), where the first frame shows the floor.
         let ball = crease_view().project(BALL, SIZE);
         let ([r, g, _, _], [floor_r, floor_g, _, _]) =
@@ -807,12 +866,10 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
         "HDR: largest relative difference away from the ball {largest} at {at:?}: {} vs {}",
         own_floats[i], composite_floats[i]
     );
-    // The material reads the visibility in 8 bits (the AO chain's own textures are
-    // 8-bit), the composite its upsampled value: up to half of 1/255 of the colour; and
-    // the composite rounds the colour to 16-bit floats before its multiply (2^-11 of
-    // it), both through the tonemapping's curve.
+    // Both upsample the same 8-bit AO texels; the composite rounds the colour to 16-bit
+    // floats before its multiply (2^-11 of it), through the tonemapping's curve.
     assert!(
-        largest < 6e-3,
+        largest < 3e-3,
         "HDR: the multiplies differ by {largest} (relative)"
     );
 }
@@ -845,7 +902,7 @@ fn a_mesh_of_another_material_in_view_brings_the_composite_back() {
         let frame = render_or_panic(&mut renderer);
         let with_ball = step == "with the ball";
         assert_eq!(composite_runs(&mut renderer), with_ball, "{step}");
-        assert_eq!(material_ao_size(&mut renderer), SIZE, "{step}");
+        assert_eq!(material_ao_size(&mut renderer), HALF_SIZE, "{step}");
         let expected = if with_ball { &fresh_ball } else { &fresh_toon };
         let difference = max_difference(&frame, expected);
         assert!(

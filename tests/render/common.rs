@@ -85,6 +85,11 @@ impl View {
 
     /// Pixel of a world point in a `size` target, with the projection Bevy builds.
     pub fn project(&self, world: Vec3, size: UVec2) -> UVec2 {
+        self.project_exactly(world, size).as_uvec2().min(size - 1)
+    }
+
+    /// Where a world point falls in a `size` target, in pixels (not rounded).
+    pub fn project_exactly(&self, world: Vec3, size: UVec2) -> Vec2 {
         let mut projection = self.projection();
         projection.update(size.x as f32, size.y as f32);
         let clip_from_view = projection.get_clip_from_view();
@@ -92,7 +97,7 @@ impl View {
         let clip = clip_from_view * view_from_world * world.extend(1.0);
         let ndc = clip.truncate() / clip.w;
         let uv = Vec2::new(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-        (uv * size.as_vec2()).as_uvec2().min(size - 1)
+        uv * size.as_vec2()
     }
 }
 
