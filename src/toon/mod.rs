@@ -28,8 +28,8 @@ pub use settings::{
 
 use settings::ToonShadingUniform;
 
-use crate::prepass;
 use crate::material_ao::{MaterialAo, MaterialAoSizing};
+use crate::prepass;
 use crate::validation::Sanitize;
 
 use bevy::{

@@ -816,7 +816,9 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
         if multisampled {
             let (largest, count) =
                 differences_away_from_ball(&own, &composite, |x, y| !inside(x, y));
-            println!("{name}: along the box's edges {count} pixels differ, by at most {largest}/255");
+            println!(
+                "{name}: along the box's edges {count} pixels differ, by at most {largest}/255"
+            );
             assert!(
                 largest <= 16,
                 "{name}: along the box's edges the multiplies differ by {largest}/255"

@@ -84,10 +84,10 @@ fn report(components: impl Bundle, toon: bool) -> (MemoryReport, Entity) {
 /// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags
 /// (`Rgba8Unorm`) at the target's size (its lines are narrow enough for the direct
 /// pass: no distance texture). Nothing is shared while no camera applies its AO in
-/// toon materials (one white `R8Unorm` texel and the `Rgba8Unorm` use texel), even
-/// under `AmbientOnly` while the camera sees no toon mesh; a camera that sees only
-/// toon meshes has them apply it, under `Multiply` too: the visibility (`R8Unorm`) at
-/// its size.
+/// toon materials (one `Rg32Uint` texel of no occlusion and the `Rgba8Unorm` use
+/// texel), even under `AmbientOnly` while the camera sees no toon mesh; a camera that
+/// sees only toon meshes has them apply it, under `Multiply` too: its AO texels with
+/// their depths and normals (`Rg32Uint`) at the AO's size, half the target's.
 #[test]
 fn reported_textures_are_the_documented_ones() {
     let ao = vec![
@@ -102,7 +102,7 @@ fn reported_textures_are_the_documented_ones() {
         8 * texels(HALF) + 2 * texels(HALF)
     );
     let unused = [
-        ("npr_material_ao", 1, UVec2::ONE),
+        ("npr_material_ao", 8, UVec2::ONE),
         ("npr_material_ao_use", 4, UVec2::ONE),
     ];
     assert_eq!(
@@ -138,9 +138,9 @@ fn reported_textures_are_the_documented_ones() {
     let per_pixel = all.camera_bytes(camera) as f64 / texels(SIZE) as f64;
     println!("high() + TemporalAo + Outlines::default(): {per_pixel:.2} bytes a pixel");
 
-    // A camera whose toon materials apply its AO: the shared texture at its size.
+    // A camera whose toon materials apply its AO: the shared texture at its AO's size.
     let drawn = [
-        ("npr_material_ao", 1, SIZE),
+        ("npr_material_ao", 8, HALF),
         ("npr_material_ao_use", 4, UVec2::ONE),
     ];
     for apply in [AoApply::Multiply, AoApply::AmbientOnly, AoApply::BandShift] {
