@@ -11,7 +11,7 @@
 //! to "no occlusion"), so its toon meshes read what it wrote.
 //!
 //! One source of truth, in the render world: the [`MaterialAo`] resource always exists
-//! and is always bound, a white texel while no camera needs more, so a toon pipeline
+//! and is always bound, one texel of no occlusion while no camera needs more, so a toon pipeline
 //! never depends on whether some camera (of this app or another in the process) uses
 //! it.
 
@@ -88,8 +88,8 @@ pub struct MaterialAo {
     /// Whether the texture holds no occlusion (cleared by a camera without material
     /// AO), so that the next such camera need not clear it again. A new texture is
     /// zeros.
-    pub(crate) white: AtomicBool,
-    /// One texel: how the visibility is applied (a [`MaterialAoMode`] and the tint),
+    pub(crate) unoccluded: AtomicBool,
+    /// One texel: how the AO is applied (a [`MaterialAoMode`] and the tint),
     /// cleared to the drawing camera's before its toon materials read it.
     use_texture: Texture,
     /// The use texel's view, which toon materials bind and cameras clear.
@@ -98,7 +98,7 @@ pub struct MaterialAo {
 
 impl FromWorld for MaterialAo {
     fn from_world(world: &mut World) -> Self {
-        Self::white_texel(world.resource(), world.resource())
+        Self::unoccluded_texel(world.resource(), world.resource())
     }
 }
 
@@ -124,8 +124,8 @@ impl MaterialAo {
 
     /// One texel of no occlusion, wherever a toon mesh reads it (the shader clamps
     /// its coordinates to the texture).
-    fn white_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
-        let texture = visibility_texture(device, queue, UVec2::ONE);
+    fn unoccluded_texel(device: &RenderDevice, queue: &RenderQueue) -> Self {
+        let texture = ao_texels_texture(device, queue, UVec2::ONE);
         let use_texture = new_texture(
             device,
             "npr_material_ao_use",
@@ -136,14 +136,14 @@ impl MaterialAo {
             view: texture.create_view(&default()),
             texture,
             size: UVec2::ONE,
-            white: AtomicBool::new(true),
+            unoccluded: AtomicBool::new(true),
             use_view: use_texture.create_view(&default()),
             use_texture,
         }
     }
 
     /// The new size, if any, for cameras needing at most `needed` (none: no camera
-    /// needs the texture): the white texel for none, never smaller than today's
+    /// needs the texture): one texel for none, never smaller than today's
     /// otherwise.
     pub(crate) fn new_size(&self, needed: Option<UVec2>) -> Option<UVec2> {
         let size = needed.map_or(UVec2::ONE, |needed| needed.max(self.size));
@@ -153,15 +153,15 @@ impl MaterialAo {
     /// Reallocates the texture at `size`: one texel of no occlusion, or a texture that
     /// reads as zeros until a camera draws or clears it. The use texel stays.
     pub(crate) fn reallocate(&mut self, device: &RenderDevice, queue: &RenderQueue, size: UVec2) {
-        self.texture = visibility_texture(device, queue, size);
+        self.texture = ao_texels_texture(device, queue, size);
         self.view = self.texture.create_view(&default());
         self.size = size;
-        self.white = AtomicBool::new(size == UVec2::ONE);
+        self.unoccluded = AtomicBool::new(size == UVec2::ONE);
     }
 }
 
 /// The material AO texture at `size`, of no occlusion if it is one texel.
-fn visibility_texture(device: &RenderDevice, queue: &RenderQueue, size: UVec2) -> Texture {
+fn ao_texels_texture(device: &RenderDevice, queue: &RenderQueue, size: UVec2) -> Texture {
     let texture = new_texture(device, "npr_material_ao", size, MATERIAL_AO_FORMAT);
     if size == UVec2::ONE {
         let texel: Vec<u8> = MaterialAo::NO_OCCLUSION

@@ -1,7 +1,7 @@
-//! Where toon materials apply a camera's AO themselves: the camera's AO is drawn, by
-//! the composite pipeline without its blend, into the material AO texture
-//! (`crate::material_ao`) that `ToonMaterial` reads in the main pass, with the use
-//! texel saying how. [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it;
+//! Where toon materials apply a camera's AO themselves: the camera's AO texels are
+//! packed with their depths and normals, by the composite pipeline without its blend at
+//! the AO's resolution, into the material AO texture (`crate::material_ao`) from which
+//! `ToonMaterial` upsamples the AO in the main pass, with the use texel saying how. [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it;
 //! under [`AoApply::Multiply`] the toon materials multiply the AO in themselves when
 //! every opaque mesh the camera sees is toon, and the composite pass (a fullscreen
 //! blend over the main texture, every sample with MSAA) does not run. This module
@@ -81,7 +81,7 @@ impl SeenSurfaces {
 /// extraction from what the camera sees.
 #[derive(Component, Clone, Copy, PartialEq, Eq, Debug)]
 pub struct AoAppliers {
-    /// How its toon materials apply the AO; none: they read white.
+    /// How its toon materials apply the AO; none: they read no occlusion.
     pub(crate) material_mode: Option<MaterialAoMode>,
     /// Whether the composite multiplies the AO into the main texture (skipping toon
     /// materials' pixels where `material_mode` is some).
@@ -277,7 +277,7 @@ fn material_ao_node(
     let Some((pipeline, use_texel, textures, bind_groups, view_offset)) = drawn else {
         // No AO of this camera's for its toon meshes: they read no occlusion. Cameras record
         // their passes in the order the GPU runs them, so the flag follows the texture.
-        if !material_ao.white.swap(true, Ordering::Relaxed) {
+        if !material_ao.unoccluded.swap(true, Ordering::Relaxed) {
             let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao_clear");
             ctx.begin_tracked_render_pass(RenderPassDescriptor {
                 label: Some("npr_material_ao_clear"),
@@ -288,7 +288,7 @@ fn material_ao_node(
         }
         return;
     };
-    material_ao.white.store(false, Ordering::Relaxed);
+    material_ao.unoccluded.store(false, Ordering::Relaxed);
     // The texture may be larger (it fits the largest camera); the rest of it stays
     // cleared.
     let ao_size = textures.gbuffer.texture.size();

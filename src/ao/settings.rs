@@ -90,23 +90,26 @@ pub struct Ssao {
 /// `NoCpuCulling`):
 /// - only toon meshes (a blended `StandardMaterial` does not count: it draws after
 ///   the AO): the toon materials apply the AO in every mode, [`Multiply`](Self::Multiply)
-///   included, and no composite pass runs. The AO is drawn once into a shared
-///   `R8Unorm` texture the size of the largest such camera's target, which toon
-///   materials read; that costs less than the composite's blend over the main texture
-///   (every sample with MSAA): the README's frame table;
+///   included, and no composite pass runs. The AO's texels, with the G-buffer's depth
+///   and normal at each, are copied by one pass at the AO's resolution into a shared
+///   `Rg32Uint` texture, from which toon materials upsample the AO depth-aware as the
+///   composite would; that costs less than the composite's fullscreen blend over the
+///   main texture (every sample with MSAA): the README's frame table. With MSAA each
+///   surface along an edge takes the AO of its own texels (the composite takes one
+///   surface's for the pixel);
 /// - toon meshes and others: under `Multiply` the composite alone (drawing the AO for
 ///   the toon materials as well costs more); under the two others both, the composite
 ///   testing each pixel's mark to skip toon pixels;
 /// - no toon mesh: the composite alone, whatever the mode.
 ///
-/// Opaque toon materials always read one texel of the material AO texture per pixel
-/// and its use texel (one white texel while no camera with `Ssao` sees toon meshes).
-/// The texture is held at the largest target of the cameras with `Ssao` that see toon
-/// meshes, whoever applies their AO, so that a mesh moving in and out of view
+/// Opaque toon materials always read four texels of the material AO texture per pixel
+/// and its use texel (one texel of no occlusion while no camera with `Ssao` sees toon
+/// meshes). The texture is held at the largest AO size of the cameras with `Ssao` that
+/// see toon meshes, whoever applies their AO, so that a mesh moving in and out of view
 /// reallocates nothing. While it is larger than a texel, a 3D camera whose toon
 /// materials do not apply its AO clears it (once, until a camera draws into it again),
 /// so that its toon meshes read "no occlusion". The first such camera (or the last to
-/// go), or a target growing past the texture, rebuilds every toon material's bind group
+/// go), or an AO growing past the texture, rebuilds every toon material's bind group
 /// once, in the render world (no asset event, no new pipelines).
 #[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, Clone, PartialEq, Hash)]

@@ -181,7 +181,7 @@ const SHADING_BINDING: u32 = 100;
 const LIGHTS_BINDING: u32 = 101;
 /// Binding of the ramp image (a 1x1 fallback without one) in `toon.wgsl`.
 const RAMP_BINDING: u32 = 102;
-/// Binding of the material AO texture (`crate::material_ao`; a white 1x1 fallback while
+/// Binding of the material AO texture (`crate::material_ao`; one texel of no occlusion while
 /// no camera has toon materials apply their AO) in `toon.wgsl`.
 const MATERIAL_AO_BINDING: u32 = 103;
 /// Binding of the material AO's use texel (how the camera applies it) in `toon.wgsl`.
@@ -340,8 +340,8 @@ impl MaterialExtension for ToonShading {
             ));
             // Blended (transparent) meshes draw after the AO's composite and get none,
             // whatever `Ssao::apply` says: the AO texture holds what lies behind them.
-            // Every other toon mesh reads the material AO texture, white where no
-            // camera asks for it.
+            // Every other toon mesh reads the material AO texture, no occlusion where
+            // no camera asks for it.
             let blended = fragment
                 .targets
                 .first()
