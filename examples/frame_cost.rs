@@ -15,7 +15,9 @@
 //! median of the per-round ratios to Bevy's frame with their quartiles, and the mean
 //! GPU milliseconds of each render pass (Bevy's render diagnostics spans). Then the
 //! growth of each configuration's frame from one size to the next (4x the pixels
-//! should cost at most about 4x).
+//! should cost at most about 4x). With `--instances N`, N apps per configuration, each
+//! round's frame of a configuration the median of its apps' (llvmpipe puts an app in a
+//! fast or a slow state for its whole life; see `Args::instances`).
 //!
 //! ```sh
 //! cargo run --features inspector,headless --example frame_cost -- --sizes 512,1024,2048
@@ -54,6 +56,13 @@ struct Args {
     /// Bevy's baseline is always run.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Apps per configuration, all in the rotation: each round's frame of a
+    /// configuration is the median of its apps' frames. On llvmpipe an app lands in a
+    /// fast or a slow state for its whole life (the same code, its prepass 47 or 64 ms),
+    /// which at 512x512 moves one app's ratio by 0.3; more apps per configuration take
+    /// that lottery's median instead of one draw.
+    #[arg(long, default_value_t = 1)]
+    instances: usize,
 }
 
 /// One timed configuration: what the scene's surfaces are and what the camera has.
@@ -234,18 +243,32 @@ fn main() {
         .collect();
     let mut previous: Option<Vec<f64>> = None;
     for &side in &args.sizes {
+        let instances = args.instances.max(1);
         let mut apps: Vec<HeadlessRenderer> = Vec::new();
         let mut triangle_count = 0;
         for config in &configs {
-            let (app, triangles) = renderer(side, config, args.knot_segments);
-            triangle_count = triangles;
-            apps.push(app);
+            for _ in 0..instances {
+                let (app, triangles) = renderer(side, config, args.knot_segments);
+                triangle_count = triangles;
+                apps.push(app);
+            }
         }
         let rounds = (args.rounds * 512 / side).max(4);
-        let times = rotation::time_in_rotation(&mut apps, rounds as usize);
+        let app_times = rotation::time_in_rotation(&mut apps, rounds as usize);
+        // times[config][round]: the median of the configuration's apps that round.
+        let times: Vec<Vec<f64>> = app_times
+            .chunks(instances)
+            .map(|own| {
+                (0..rounds as usize)
+                    .map(|round| {
+                        rotation::median(&mut own.iter().map(|t| t[round]).collect::<Vec<_>>())
+                    })
+                    .collect()
+            })
+            .collect();
         println!(
             "\n### {side}x{side}: {triangle_count} triangles (a knot of {} rings; the \
-             statue's has {}), {rounds} rounds\n",
+             statue's has {}), {rounds} rounds, {instances} app(s) per configuration\n",
             args.knot_segments,
             statue_scene::KNOT_SEGMENTS
         );
@@ -264,7 +287,13 @@ fn main() {
             let ratios = sorted(&ratios);
             let median = rotation::median(&mut times[i].clone());
             medians.push(median);
-            let passes: BTreeMap<String, f64> = apps[i].gpu_timings().into_iter().collect();
+            // Each span's mean over the configuration's apps.
+            let mut passes: BTreeMap<String, f64> = BTreeMap::new();
+            for app in &apps[i * instances..(i + 1) * instances] {
+                for (span, ms) in app.gpu_timings() {
+                    *passes.entry(span).or_default() += ms / instances as f64;
+                }
+            }
             let rest = median - passes.values().sum::<f64>();
             let passes: Vec<String> = passes
                 .iter()
