@@ -36,7 +36,7 @@ use bevy::{
 /// The material AO texture, at the AO's resolution: each AO texel with the G-buffer's
 /// depth and normal there, from which toon materials upsample it depth-aware as the
 /// composite does (`pack_normal_and_ao` in `surface.wgsl`: x the linear depth's bits, y
-/// the AO in 8 bits and the normal in two 12-bit octahedral numbers). Reading the AO at
+/// the AO in 8 bits and the view-space normal in two 12-bit octahedral numbers). Reading the AO at
 /// half resolution in the material, instead of a full-resolution visibility a
 /// fullscreen pass upsampled for it, takes that pass out of the frame (`README`, the
 /// whole frame). [`MaterialAo::NO_OCCLUSION`] reads 1 anywhere.

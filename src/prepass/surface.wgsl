@@ -25,12 +25,14 @@ fn octahedral_decode(e: vec2<f32>) -> vec3<f32> {
 
 // View-space position of the point at normalised device xy with the given linear
 // depth, for a camera whose projection is `clip_from_view`.
+// (Times the reciprocals of the projection's scales rather than divided by them: a
+// shader that calls this several times computes them once.)
 fn position_in_view(clip_from_view: mat4x4<f32>, ndc: vec2<f32>, linear_depth: f32) -> vec3<f32> {
     let p = clip_from_view;
     let z = -linear_depth;
     let w = p[2][3] * z + p[3][3];
-    let x = (ndc.x * w - p[2][0] * z - p[3][0]) / p[0][0];
-    let y = (ndc.y * w - p[2][1] * z - p[3][1]) / p[1][1];
+    let x = (ndc.x * w - p[2][0] * z - p[3][0]) * (1.0 / p[0][0]);
+    let y = (ndc.y * w - p[2][1] * z - p[3][1]) * (1.0 / p[1][1]);
     return vec3(x, y, z);
 }
 
@@ -172,7 +174,8 @@ fn upsampled(upsampling: Upsampling) -> f32 {
 
 // A texel of the material AO texture (`material_ao.rs`): the G-buffer's linear depth
 // bits in x (with `depth_subpixel`), and in y the AO in the 8 lowest bits over the
-// world normal as two 12-bit octahedral numbers (about 0.05 degrees lost, far below
+// view-space normal (what the upsampling tests planes with, so that a toon fragment
+// need not turn four normals into view space) as two 12-bit octahedral numbers (about 0.05 degrees lost, far below
 // what SURFACE_TOLERANCE tells apart). 255 in y and 0 in x, the texture's "no
 // occlusion", read 1 wherever a pixel lies.
 fn pack_normal_and_ao(octahedral: vec2<f32>, ao: f32) -> u32 {
@@ -180,7 +183,7 @@ fn pack_normal_and_ao(octahedral: vec2<f32>, ao: f32) -> u32 {
     return u32(round(clamp(ao, 0.0, 1.0) * 255.0)) | (e.x << 8u) | (e.y << 20u);
 }
 
-// The world normal of `pack_normal_and_ao`.
+// The normal of `pack_normal_and_ao`.
 fn unpacked_normal(packed: u32) -> vec3<f32> {
     let e = vec2(f32((packed >> 8u) & 4095u), f32(packed >> 20u)) / 4095.0;
     return octahedral_decode(e * 2.0 - 1.0);

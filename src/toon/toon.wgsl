@@ -87,8 +87,7 @@ fn read_material_ao(position: vec2<f32>, depth: f32, divisor: f32) -> f32 {
         let p = clamp(upsampling.base + offset, vec2(0), last);
         let texel = textureLoad(material_ao, p, 0).xy;
         let d = bitcast<f32>(texel.x);
-        let world_normal = unpacked_normal(texel.y);
-        let normal = normalize((view_bindings::view.view_from_world * vec4(world_normal, 0.0)).xyz);
+        let normal = unpacked_normal(texel.y);
         let origin = point_in_view(camera, size, texel_point(p, divisor, d), d);
         let difference = select(surface_difference(ray, depth, origin, d, normal), sky, d >= sky);
         upsampling = with_texel(upsampling, offset, difference, unpacked_ao(texel.y));
