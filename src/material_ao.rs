@@ -2,7 +2,8 @@
 //! (which read it): the material AO texture, through which a camera has its toon
 //! materials apply its AO themselves: as `Ssao::apply` says, and also under
 //! `Multiply` when every opaque mesh it sees is toon (so that no composite pass
-//! runs); and beside it one texel saying how (the tint and the mode).
+//! runs); and beside it one texel saying how (the tint, the mode and the AO's
+//! resolution).
 //!
 //! Why one texture for every camera: a material's bind group belongs to the material,
 //! not to a camera, and Bevy 0.19 gives materials no per-view binding of ours (its own
@@ -48,8 +49,8 @@ pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 /// `(mode + 3 (divisor - 1)) / 5` (alpha is stored linear; `toon.wgsl` decodes it).
 const MATERIAL_AO_USE_FORMAT: TextureFormat = TextureFormat::Rgba8UnormSrgb;
 
-/// How a camera's toon materials apply its AO; twice what `toon.wgsl` reads in the
-/// alpha of the use texel.
+/// How a camera's toon materials apply its AO (in the use texel's alpha:
+/// [`MaterialAoMode::texel`]).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum MaterialAoMode {
     /// The lit colour times the AO towards the tint, as the composite would (what

@@ -35,9 +35,9 @@ pub enum NprSystems {
     Temporal,
     /// The raw AO smoothed.
     Blur,
-    /// The AO drawn for toon materials that apply it themselves (a camera with toon
-    /// meshes in view: all it sees, or beside others with `Ssao::apply` not
-    /// `Multiply`), before Bevy's main pass.
+    /// The AO texels (with their depths and normals) packed for toon materials that
+    /// apply the AO themselves (a camera with toon meshes in view: all it sees, or
+    /// beside others with `Ssao::apply` not `Multiply`), before Bevy's main pass.
     MaterialAo,
     /// The AO multiplied into the lit opaque colour (after Bevy's opaque pass, before
     /// its transparent pass), on a camera that sees meshes of other materials than toon.

@@ -1,8 +1,8 @@
 //! Where toon materials apply a camera's AO themselves: the camera's AO texels are
 //! packed with their depths and normals, by the composite pipeline without its blend at
 //! the AO's resolution, into the material AO texture (`crate::material_ao`) from which
-//! `ToonMaterial` upsamples the AO in the main pass, with the use texel saying how. [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it;
-//! under [`AoApply::Multiply`] the toon materials multiply the AO in themselves when
+//! `ToonMaterial` upsamples the AO in the main pass, with the use texel saying how.
+//! [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it; under [`AoApply::Multiply`] the toon materials multiply the AO in themselves when
 //! every opaque mesh the camera sees is toon, and the composite pass (a fullscreen
 //! blend over the main texture, every sample with MSAA) does not run. This module
 //! decides who applies each camera's AO ([`AoAppliers`]), sizes the texture and draws
@@ -233,10 +233,10 @@ fn decide_ao_appliers(
     }
 }
 
-/// How a view whose toon materials apply its AO ([`AoAppliers::material_mode`]) draws
-/// it for them: the pipeline that draws the AO into the material AO texture (the
-/// composite's, specialized in `composite.rs`), and the use texel that says how they
-/// apply it.
+/// How a view whose toon materials apply its AO ([`AoAppliers::material_mode`]) gives
+/// it to them: the pipeline that packs the AO texels, with their depths and normals,
+/// into the material AO texture (the composite's, specialized in `composite.rs`), and
+/// the use texel that says how they apply it.
 #[derive(Component)]
 pub struct MaterialAoDraw {
     pub(crate) id: CachedRenderPipelineId,

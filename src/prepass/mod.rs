@@ -4,7 +4,8 @@
 //!
 //! The math has CPU twins here, tested at the extremes on the CPU and, through the
 //! debug view's float read-back, against the GPU: [`linear_depth`] and
-//! [`view_position`] are what `prepass.wgsl` computes. Public for those tests (an
+//! [`view_position`] are what `prepass.wgsl` computes (the latter through
+//! `position_in_view` in `surface.wgsl`). Public for those tests (an
 //! integration test sees only public items) and for a game that turns a depth read
 //! back from the GPU into a distance; the rest of the module is the crate's.
 

@@ -67,10 +67,11 @@ struct ToonLights {
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var material_ao_use: texture_2d<f32>;
 
 // The camera's AO at a fragment (`position`: its pixel centre; `depth`: its linear
-// depth), upsampled from the AO texels, `divisor` pixels apart, exactly as the
-// composite upsamples them (`upsample.wgsl`), except that the pixel's depth is the
-// fragment's own: under MSAA each surface along an edge takes the AO of its own
-// texels. Not read (TOON_WITHOUT_AO) by blended meshes, which draw after the AO and
+// depth), upsampled from the AO texels, `divisor` pixels apart, with the composite's
+// weights (`upsample.wgsl`), except that the pixel's depth is the fragment's own
+// (under MSAA each surface along an edge takes the AO of its own texels), the texels'
+// normals are 12-bit (the composite's 16) and their AO 8-bit even where the view's AO
+// is in floats (`AoFloatPrecision`). Not read (TOON_WITHOUT_AO) by blended meshes, which draw after the AO and
 // over what the AO texture describes.
 fn read_material_ao(position: vec2<f32>, depth: f32, divisor: f32) -> f32 {
     let camera = view_bindings::view.clip_from_view;

@@ -22,6 +22,10 @@ use crate::toon::{black_floor, is_background, spawn_toon_box_on_floor, test_came
 const SIZE: UVec2 = UVec2::new(240, 240);
 /// The size of its AO at half resolution (`Ssao::default`).
 const HALF_SIZE: UVec2 = UVec2::new(120, 120);
+/// A square viewport away from the target's origin, for a camera that sees the crease
+/// scene through it.
+const VIEWPORT_AT: UVec2 = UVec2::new(50, 40);
+const VIEWPORT_SIZE: UVec2 = UVec2::new(160, 160);
 
 /// Seen from the +x, +z side: the box's +x and +z faces and the floor at both.
 fn crease_view() -> View {
@@ -770,13 +774,15 @@ fn differences_away_from_ball(
 /// view; the frames are compared away from the ball. With MSAA, except along the box's
 /// edges: there the composite upsamples for one surface (the prepass's first sample)
 /// and blends that into every sample, while each surface's fragments upsample for
-/// themselves; those pixels are held to a looser bound. That the AO is there at all:
+/// themselves; those pixels are held to a looser bound (and the mask to a plausible
+/// count). On a camera whose viewport is not at the target's origin too (the material
+/// reads its viewport's corner of the shared texture). That the AO is there at all:
 /// the sun-lit crease is darker than without AO.
 #[test]
 fn toon_materials_multiply_the_ao_as_the_composite_does() {
     let blue = Color::srgb(0.1, 0.25, 0.9);
     type CameraSetup = fn(&mut EntityWorldMut);
-    let cases: [(&str, Color, CameraSetup); 4] = [
+    let cases: [(&str, Color, CameraSetup); 5] = [
         ("off", Color::BLACK, |c| {
             c.insert(Msaa::Off);
         }),
@@ -795,8 +801,29 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
                 },
             ));
         }),
+        ("viewport", Color::BLACK, |c| {
+            c.insert((
+                Msaa::Off,
+                Camera {
+                    viewport: Some(bevy::camera::Viewport {
+                        physical_position: VIEWPORT_AT,
+                        physical_size: VIEWPORT_SIZE,
+                        ..default()
+                    }),
+                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+                    ..default()
+                },
+            ));
+        }),
     ];
     for (name, tint, camera) in cases {
+        let in_viewport = name == "viewport";
+        let ball = if in_viewport {
+            VIEWPORT_AT.as_vec2() + crease_view().project_exactly(BALL, VIEWPORT_SIZE)
+        } else {
+            crease_view().project_exactly(BALL, SIZE)
+        };
+        let away = |x: u32, y: u32| Vec2::new(x as f32, y as f32).distance(ball) > 70.0;
         let own = multiplied_creases(false, false, tint, camera);
         let composite = multiplied_creases(true, false, tint, camera);
         own.save_png(out_path(&format!("ao_apply_multiply_in_material_{name}")))
@@ -805,7 +832,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
             .save_png(out_path(&format!("ao_apply_multiply_composite_{name}")))
             .unwrap();
         let multisampled = name == "msaa4";
-        let inside = |x, y| !multisampled || !on_box_edge(x, y);
+        let inside = |x, y| away(x, y) && (!multisampled || !on_box_edge(x, y));
         let (largest, count) = differences_away_from_ball(&own, &composite, inside);
         println!("{name}: {count} pixels differ away from the ball, by at most {largest}/255");
         assert!(
@@ -814,8 +841,13 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
              ({count} pixels)"
         );
         if multisampled {
+            let masked = away_from_ball().filter(|&(x, y)| on_box_edge(x, y)).count();
+            assert!(
+                (200..3000).contains(&masked),
+                "{masked} pixels taken for the box's edges"
+            );
             let (largest, count) =
-                differences_away_from_ball(&own, &composite, |x, y| !inside(x, y));
+                differences_away_from_ball(&own, &composite, |x, y| on_box_edge(x, y));
             println!(
                 "{name}: along the box's edges {count} pixels differ, by at most {largest}/255"
             );
@@ -825,7 +857,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
             );
         }
         // The ball is in view (red), where the first frame shows the floor.
-        let ball = crease_view().project(BALL, SIZE);
+        let ball = ball.as_uvec2();
         let ([r, g, _, _], [floor_r, floor_g, _, _]) =
             (composite.pixel(ball.x, ball.y), own.pixel(ball.x, ball.y));
         assert!(
