@@ -846,8 +846,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
                 (200..3000).contains(&masked),
                 "{masked} pixels taken for the box's edges"
             );
-            let (largest, count) =
-                differences_away_from_ball(&own, &composite, |x, y| on_box_edge(x, y));
+            let (largest, count) = differences_away_from_ball(&own, &composite, on_box_edge);
             println!(
                 "{name}: along the box's edges {count} pixels differ, by at most {largest}/255"
             );
