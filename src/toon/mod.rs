@@ -383,6 +383,7 @@ impl Plugin for ToonPlugin {
         bevy::shader::load_shader_library!(app, "lab.wgsl");
         bevy::shader::load_shader_library!(app, "bindings.wgsl");
         bevy::shader::load_shader_library!(app, "hard_shadows.wgsl");
+        bevy::shader::load_shader_library!(app, "material_ao.wgsl");
         embedded_asset!(app, "toon.wgsl");
         embedded_asset!(app, "prepass.wgsl");
         app.add_plugins((
