@@ -12,9 +12,9 @@
 //! to "no occlusion"), so its toon meshes read what it wrote.
 //!
 //! One source of truth, in the render world: the [`MaterialAo`] resource always exists
-//! and is always bound, one texel of no occlusion while no camera needs more, so a toon pipeline
-//! never depends on whether some camera (of this app or another in the process) uses
-//! it.
+//! and is always bound, one texel of no occlusion while no camera needs more, so a toon
+//! pipeline never depends on whether some camera (of this app or another in the
+//! process) uses it.
 
 use std::sync::atomic::AtomicBool;
 
@@ -37,10 +37,10 @@ use bevy::{
 /// The material AO texture, at the AO's resolution: each AO texel with the G-buffer's
 /// depth and normal there, from which toon materials upsample it depth-aware as the
 /// composite does (`pack_normal_and_ao` in `surface.wgsl`: x the linear depth's bits, y
-/// the AO in 8 bits and the view-space normal in two 12-bit octahedral numbers). Reading the AO at
-/// half resolution in the material, instead of a full-resolution visibility a
-/// fullscreen pass upsampled for it, takes that pass out of the frame (`README`, the
-/// whole frame). [`MaterialAo::NO_OCCLUSION`] reads 1 anywhere.
+/// the AO in 8 bits and the view-space normal in two 12-bit octahedral numbers).
+/// Reading the AO at half resolution in the material, instead of a full-resolution
+/// visibility a fullscreen pass upsampled for it, takes that pass out of the frame
+/// (`README`, the whole frame). [`MaterialAo::NO_OCCLUSION`] reads 1 anywhere.
 pub(crate) const MATERIAL_AO_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
 /// The texel saying how toon materials apply the AO: rgb the camera's tint (stored
@@ -78,9 +78,10 @@ impl MaterialAoMode {
 /// Render world: the material AO texture every toon material binds, and its use texel.
 /// One texel of no occlusion while no active camera with `Ssao` sees toon meshes;
 /// otherwise the largest such camera's AO textures, never shrinking while one needs it
-/// (so a resize does not reallocate it twice). The AO chain resizes it in the extract schedule
-/// (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups are rebuilt
-/// in the render world (`toon/mod.rs`), with no asset event in the game's world.
+/// (so a resize does not reallocate it twice). The AO chain resizes it in the extract
+/// schedule (`ao/apply.rs`); when it is reallocated, the toon materials' bind groups
+/// are rebuilt in the render world (`toon/mod.rs`), with no asset event in the game's
+/// world.
 #[derive(Resource)]
 pub struct MaterialAo {
     texture: Texture,

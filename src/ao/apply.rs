@@ -2,9 +2,10 @@
 //! packed with their depths and normals, by the composite pipeline without its blend at
 //! the AO's resolution, into the material AO texture (`crate::material_ao`) from which
 //! `ToonMaterial` upsamples the AO in the main pass, with the use texel saying how.
-//! [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it; under [`AoApply::Multiply`] the toon materials multiply the AO in themselves when
-//! every opaque mesh the camera sees is toon, and the composite pass (a fullscreen
-//! blend over the main texture, every sample with MSAA) does not run. This module
+//! [`AoApply::AmbientOnly`] and [`AoApply::BandShift`] ask for it; under
+//! [`AoApply::Multiply`] the toon materials multiply the AO in themselves when every
+//! opaque mesh the camera sees is toon, and the composite pass (a fullscreen blend over
+//! the main texture, every sample with MSAA) does not run. This module
 //! decides who applies each camera's AO ([`AoAppliers`]), sizes the texture and draws
 //! (or clears) it per camera.
 
@@ -213,13 +214,8 @@ fn decide_ao_appliers(
             }
         }
         // The texture holds the camera's AO texels from its top-left corner.
-        let viewport = camera
-            .viewport
-            .as_ref()
-            .map(|viewport| viewport.physical_size)
-            .or_else(|| camera.physical_target_size());
         if seen.toon
-            && let Some(viewport) = viewport
+            && let Some(viewport) = camera.physical_viewport_size()
         {
             let size = ssao.resolution.texture_size(viewport);
             needed = Some(needed.map_or(size, |needed| needed.max(size)));
@@ -275,8 +271,9 @@ fn material_ao_node(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let Some((pipeline, use_texel, textures, bind_groups, view_offset)) = drawn else {
-        // No AO of this camera's for its toon meshes: they read no occlusion. Cameras record
-        // their passes in the order the GPU runs them, so the flag follows the texture.
+        // No AO of this camera's for its toon meshes: they read no occlusion. Cameras
+        // record their passes in the order the GPU runs them, so the flag follows the
+        // texture.
         if !material_ao.unoccluded.swap(true, Ordering::Relaxed) {
             let span = diagnostics.time_span(ctx.command_encoder(), "npr/material_ao_clear");
             ctx.begin_tracked_render_pass(RenderPassDescriptor {

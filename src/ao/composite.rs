@@ -4,8 +4,8 @@
 //! A multiplicative blend (`colour = destination * ao`) writes straight onto the main
 //! texture: no copy of the colour target, and it works with any opaque material. The
 //! same pipeline, without the blend, packs the AO texels that toon materials upsample
-//! themselves (`apply.rs`); a camera that has them do so skips their pixels here, or runs no
-//! composite at all where it sees no other surface.
+//! themselves (`apply.rs`); a camera that has them do so skips their pixels here, or
+//! runs no composite at all where it sees no other surface.
 
 use bevy::{
     asset::embedded_asset,

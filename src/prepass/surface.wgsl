@@ -175,9 +175,9 @@ fn upsampled(upsampling: Upsampling) -> f32 {
 // A texel of the material AO texture (`material_ao.rs`): the G-buffer's linear depth
 // bits in x (with `depth_subpixel`), and in y the AO in the 8 lowest bits over the
 // view-space normal (what the upsampling tests planes with, so that a toon fragment
-// need not turn four normals into view space) as two 12-bit octahedral numbers (about 0.05 degrees lost, far below
-// what SURFACE_TOLERANCE tells apart). 255 in y and 0 in x, the texture's "no
-// occlusion", read 1 wherever a pixel lies.
+// need not turn four normals into view space) as two 12-bit octahedral numbers
+// (about 0.05 degrees lost, far below what SURFACE_TOLERANCE tells apart). 255 in y
+// and 0 in x, the texture's "no occlusion", read 1 wherever a pixel lies.
 fn pack_normal_and_ao(octahedral: vec2<f32>, ao: f32) -> u32 {
     let e = vec2<u32>(round(clamp(octahedral * 0.5 + 0.5, vec2(0.0), vec2(1.0)) * 4095.0));
     return u32(round(clamp(ao, 0.0, 1.0) * 255.0)) | (e.x << 8u) | (e.y << 20u);

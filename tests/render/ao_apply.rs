@@ -802,18 +802,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
             ));
         }),
         ("viewport", Color::BLACK, |c| {
-            c.insert((
-                Msaa::Off,
-                Camera {
-                    viewport: Some(bevy::camera::Viewport {
-                        physical_position: VIEWPORT_AT,
-                        physical_size: VIEWPORT_SIZE,
-                        ..default()
-                    }),
-                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
-                    ..default()
-                },
-            ));
+            c.insert((Msaa::Off, camera_in_viewport(VIEWPORT_AT, VIEWPORT_SIZE)));
         }),
     ];
     for (name, tint, camera) in cases {

@@ -13,6 +13,20 @@ use bevy_npr_ssao::{
 /// apps only thrash memory.
 static GPU: Mutex<()> = Mutex::new(());
 
+/// A camera drawing only into the `size` pixels at `at` of its target, cleared there to
+/// magenta (a colour no test scene has).
+pub fn camera_in_viewport(at: UVec2, size: UVec2) -> Camera {
+    Camera {
+        viewport: Some(bevy::camera::Viewport {
+            physical_position: at,
+            physical_size: size,
+            ..default()
+        }),
+        clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
+        ..default()
+    }
+}
+
 /// Holds the GPU for one render.
 pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
     GPU.lock().unwrap_or_else(|e| e.into_inner())

@@ -280,15 +280,7 @@ fn two_styles_in_a_viewport_and_a_marked_parent() {
                     brightness: 3_000.0,
                     ..default()
                 },
-                Camera {
-                    viewport: Some(bevy::camera::Viewport {
-                        physical_position: offset,
-                        physical_size: size,
-                        ..default()
-                    }),
-                    clear_color: ClearColorConfig::Custom(Color::srgb(1.0, 0.0, 1.0)),
-                    ..default()
-                },
+                camera_in_viewport(offset, size),
             ));
         },
     );
