@@ -22,8 +22,9 @@ use bevy::{
 
 use super::entity::EntityMaskViews;
 use super::pipeline::{
-    DISTANCE_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
-    draws_directly, facing_layout, outline_view_layout,
+    DISTANCE_FORMAT, EDGE_BLOCKS_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline,
+    SUGGESTIVE_FORMAT, draws_directly, edge_blocks_layout, facing_layout, outline_view_layout,
+    uses_edge_blocks,
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::debug_view::NprDebugView;
@@ -65,13 +66,15 @@ impl Plugin for OutlineLinesPlugin {
     }
 }
 
-/// The validated settings of one view in GPU form, and whether its ridges and valleys
+/// The validated settings of one view in GPU form, whether its ridges and valleys
 /// are found as one crease class ([`Outlines::creases_alike`], and no
-/// `NprDebugView::Edges`, which shows the classes apart).
+/// `NprDebugView::Edges`, which shows the classes apart), and whether its edge flags
+/// are found in 2x2 blocks (`uses_edge_blocks`).
 #[derive(Component, Clone, Copy)]
 pub struct ExtractedOutlines {
     settings: OutlineSettingsUniform,
     merged_creases: bool,
+    blocked_edges: bool,
 }
 
 // The render-world components below are `pub` because `SyncComponent::Target` names
@@ -101,10 +104,12 @@ impl ExtractComponent for Outlines {
     ) -> Option<ExtractedOutlines> {
         let scale_factor = camera.target_scaling_factor().unwrap_or(1.0);
         let outlines = outlines.sanitized().0;
-        let shows_classes = debug_view == Some(&NprDebugView::Edges);
+        let shows_edges = debug_view == Some(&NprDebugView::Edges);
+        let settings = OutlineSettingsUniform::new(&outlines, scale_factor);
         Some(ExtractedOutlines {
-            settings: OutlineSettingsUniform::new(&outlines, scale_factor),
-            merged_creases: outlines.creases_alike() && !shows_classes,
+            settings,
+            merged_creases: outlines.creases_alike() && !shows_edges,
+            blocked_edges: uses_edge_blocks(&settings, shows_edges),
         })
     }
 }
@@ -139,11 +144,13 @@ fn prepare_outline_pipelines(
         let entity_mask = entity_masks.hides_in(view.retained_view_entity);
         let radius = outlines.settings.search_radius();
         let direct = draws_directly(&outlines.settings);
+        let blocked = outlines.blocked_edges;
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
             edges: specialize(OutlinePass::Edges {
                 entity_mask,
                 merged_creases: outlines.merged_creases,
+                blocked,
             }),
             distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
             lines: specialize(OutlinePass::Lines {
@@ -151,6 +158,7 @@ fn prepare_outline_pipelines(
                 radius,
                 direct,
                 falloff: direct && outlines.settings.has_falloff(),
+                blocked,
             }),
             suggestive: outlines.settings.suggestive_radius().map(|radius| {
                 [
@@ -170,7 +178,8 @@ fn prepare_outline_pipelines(
 /// The outline uniform buffer of one view.
 type OutlineUniform = StageUniform<OutlineSettingsUniform>;
 
-/// The outline textures of one view with `Outlines`, at the viewport's size.
+/// The outline textures of one view with `Outlines`, at the viewport's size (the edge
+/// flags in 2x2 blocks at half its size on each axis).
 #[derive(Component)]
 pub struct OutlineTextures {
     edges: CachedTexture,
@@ -210,11 +219,18 @@ fn prepare_outline_resources(
         let Some(size) = camera.physical_viewport_size else {
             continue;
         };
-        let mut texture = |label, format| {
+        let mut texture_of_size = |label, size, format| {
             render_target_texture(&mut texture_cache, &render_device, label, size, format)
         };
+        let edges = if outlines.blocked_edges {
+            let blocks = (size + 1) / 2;
+            texture_of_size("npr_outline_edges", blocks, EDGE_BLOCKS_FORMAT)
+        } else {
+            texture_of_size("npr_outline_edges", size, EDGES_FORMAT)
+        };
+        let mut texture = |label, format| texture_of_size(label, size, format);
         let textures = OutlineTextures {
-            edges: texture("npr_outline_edges", EDGES_FORMAT),
+            edges,
             // Decided from the settings, as the pipelines are: this system may run
             // before this frame's pipeline ids are inserted.
             distance: (!draws_directly(&outlines.settings))
@@ -262,6 +278,7 @@ pub struct OutlineBindGroups {
 type OutlineViewData = (
     Entity,
     &'static ExtractedView,
+    &'static ExtractedOutlines,
     &'static OutlineUniform,
     &'static OutlineTextures,
     &'static ViewPrepassTextures,
@@ -276,7 +293,7 @@ fn prepare_outline_bind_groups(
     views: Query<OutlineViewData>,
     entity_masks: Res<EntityMaskViews>,
 ) {
-    for (entity, extracted, uniform, textures, prepass, msaa) in &views {
+    for (entity, extracted, outlines, uniform, textures, prepass, msaa) in &views {
         let mask = entity_masks
             .0
             .get(&extracted.retained_view_entity)
@@ -302,7 +319,15 @@ fn prepare_outline_bind_groups(
         };
         commands.entity(entity).insert(OutlineBindGroups {
             view,
-            edges: single("npr_outline_edges_bind_group", &textures.edges),
+            edges: if outlines.blocked_edges {
+                render_device.create_bind_group(
+                    "npr_outline_edge_blocks_bind_group",
+                    &pipeline_cache.get_bind_group_layout(&edge_blocks_layout()),
+                    &BindGroupEntries::with_indices(((1, &textures.edges.default_view),)),
+                )
+            } else {
+                single("npr_outline_edges_bind_group", &textures.edges)
+            },
             distance: textures
                 .distance
                 .as_ref()

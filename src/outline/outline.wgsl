@@ -29,6 +29,8 @@ struct OutlineSettings {
 // The row-distance pass and the direct line pass read the edge flags, the separable
 // line pass the row distances.
 @group(1) @binding(0) var input: texture_2d<f32>;
+// The line pass from blocked flags reads them here (`draw_lines_from_blocks`).
+@group(1) @binding(1) var edge_blocks: texture_2d<u32>;
 
 // A relative depth jump that stands for "the next surface is the sky".
 const SKY_JUMP: f32 = 1.0e4;
@@ -97,15 +99,16 @@ fn farther_jump(centre: vec2<f32>, next: vec2<f32>, behind: vec2<f32>) -> f32 {
 }
 
 // (ridge, valley) flags of the crease between this pixel (`local`) and its neighbour
-// one step along `axis`, and 1 in z if the neighbour is an accent surface: `jump` is
-// `farther_jump` from here to the neighbour. A crease belongs to both its sides: none
-// where either is hidden (this pixel's own mark is tested by the caller). Normals stay
-// in world space: the crease's angle and whether the normals spread apart along the
-// surface do not depend on the frame they are told in. The cheap tests come first: on
-// most pixels the normals agree and the far tap and positions are never needed.
+// one step along `axis` (its tap and normal texel, and the tap one more step on), and 1
+// in z if the neighbour is an accent surface: `jump` is `farther_jump` from here to the
+// neighbour. A crease belongs to both its sides: none where either is hidden (this
+// pixel's own mark is tested by the caller). Normals stay in world space: the crease's
+// angle and whether the normals spread apart along the surface do not depend on the
+// frame they are told in. The cheap tests come first: on most pixels the normals agree
+// and the positions are never needed.
 fn crease(
     local: vec2<i32>, axis: vec2<i32>, centre: vec2<f32>, normal: vec3<f32>, jump: f32,
-    other_tap: vec2<f32>,
+    other_tap: vec2<f32>, other_texel: vec4<f32>, beyond_tap: vec2<f32>,
 ) -> vec3<f32> {
     // A depth jump between the two is a silhouette, not a crease.
     let jump_limit = settings.edge_thresholds.x;
@@ -113,7 +116,6 @@ fn crease(
         return vec3(0.0);
     }
     let other = local + axis;
-    let other_texel = prepass_normal_texel(vec2<i32>(view.viewport.xy) + other);
     let other_mark = line_mark(other, other_tap.x, other_texel);
     if other_mark == #{MARK_HIDDEN}u {
         return vec3(0.0);
@@ -122,7 +124,7 @@ fn crease(
     let cosine = dot(normal, other_normal);
     let sharp = vec2(settings.line_widths.y > 0.0, settings.line_widths.z > 0.0)
         & (vec2(cosine) < settings.edge_thresholds.yz);
-    if !any(sharp) || abs(farther_jump(other_tap, centre, tap(other + axis))) > jump_limit {
+    if !any(sharp) || abs(farther_jump(other_tap, centre, beyond_tap)) > jump_limit {
         return vec3(0.0);
     }
 #ifdef MERGED_CREASES
@@ -183,40 +185,54 @@ fn entity_hidden(local: vec2<i32>, depth: f32) -> bool {
 }
 #endif
 
-// Pass 1, into a viewport-sized texture: (silhouette, ridge, valley) flags. A silhouette
-// is flagged on the nearer side only and a crease on one side only, so every edge is
-// one pixel wide before widening. Reads five depths (this pixel and its four
-// neighbours) and the normals of this pixel and the ones right of and below it, each
-// once; and where a crease is sharp enough, the depth one more step on.
-@fragment
-fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    let local = vec2<i32>(floor(position.xy));
-    let texel = vec2<i32>(view.viewport.xy) + local;
-    let centre = tap(local);
-    // The normal and the mark of this pixel, read once.
-    let encoded = prepass_normal_texel(texel);
-    let mark = line_mark(local, centre.x, encoded);
+// What one pixel's edge flags are found from: its depth and the depths of its four
+// neighbours and one step beyond the right and lower ones (each a `tap`), and the
+// normal prepass texels of the pixel and of the neighbours right of and below it.
+struct EdgeTaps {
+    centre: vec2<f32>,
+    right: vec2<f32>,
+    left: vec2<f32>,
+    down: vec2<f32>,
+    up: vec2<f32>,
+    beyond_right: vec2<f32>,
+    beyond_down: vec2<f32>,
+    texel: vec4<f32>,
+    right_texel: vec4<f32>,
+    down_texel: vec4<f32>,
+}
+
+// The normal prepass texel of a pixel (clamped into the viewport: a neighbour beyond it
+// is `OUTSIDE`, and its texel is never used).
+fn normal_texel(local: vec2<i32>) -> vec4<f32> {
+    return prepass_normal_texel(vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1));
+}
+
+// A pixel's (silhouette, ridge, valley) flags and accent bit, from its taps. A
+// silhouette is flagged on the nearer side only and a crease on one side only, so every
+// edge is one pixel wide before widening.
+fn pixel_edges(local: vec2<i32>, taps: EdgeTaps) -> vec4<f32> {
+    let centre = taps.centre;
+    let mark = line_mark(local, centre.x, taps.texel);
     if is_sky(centre.x) || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);
     }
-    let right = tap(local + vec2(1, 0));
-    let left = tap(local - vec2(1, 0));
-    let down = tap(local + vec2(0, 1));
-    let up = tap(local - vec2(0, 1));
-    let jump_right = farther_jump(centre, right, left);
-    let jump_down = farther_jump(centre, down, up);
+    let jump_right = farther_jump(centre, taps.right, taps.left);
+    let jump_down = farther_jump(centre, taps.down, taps.up);
     var silhouette = 0.0;
     if settings.line_widths.x > 0.0 {
-        let jumps = vec4(jump_right, farther_jump(centre, left, right), jump_down, farther_jump(centre, up, down));
+        let jumps = vec4(
+            jump_right, farther_jump(centre, taps.left, taps.right),
+            jump_down, farther_jump(centre, taps.up, taps.down),
+        );
         silhouette = select(0.0, 1.0, any(jumps > vec4(settings.edge_thresholds.x)));
     }
     // (ridge, valley, beside an accent surface) of both creases.
     var creases = vec3(0.0);
     if settings.line_widths.y > 0.0 || settings.line_widths.z > 0.0 {
-        let normal = normal_of_texel(encoded);
+        let normal = normal_of_texel(taps.texel);
         creases = max(
-            crease(local, vec2(1, 0), centre, normal, jump_right, right),
-            crease(local, vec2(0, 1), centre, normal, jump_down, down),
+            crease(local, vec2(1, 0), centre, normal, jump_right, taps.right, taps.right_texel, taps.beyond_right),
+            crease(local, vec2(0, 1), centre, normal, jump_down, taps.down, taps.down_texel, taps.beyond_down),
         );
     }
     let flags = vec3(silhouette, creases.xy);
@@ -226,6 +242,108 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     let scale = select(1.0, clamp(settings.falloff.x / centre.x, 1.0 / 255.0, 1.0), settings.falloff.x > 0.0);
     let accent = (mark == #{MARK_ACCENT}u && any(flags > vec3(0.5))) || creases.z > 0.5;
     return vec4(flags * scale, select(0.0, 1.0, accent));
+}
+
+// Pass 1, into a viewport-sized texture: `pixel_edges` of each pixel, from five depths
+// (this pixel and its four neighbours), two more beyond the right and lower ones, and
+// the normals of this pixel and the ones right of and below it.
+@fragment
+fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let local = vec2<i32>(floor(position.xy));
+    let taps = EdgeTaps(
+        tap(local),
+        tap(local + vec2(1, 0)),
+        tap(local - vec2(1, 0)),
+        tap(local + vec2(0, 1)),
+        tap(local - vec2(0, 1)),
+        tap(local + vec2(2, 0)),
+        tap(local + vec2(0, 2)),
+        normal_texel(local),
+        normal_texel(local + vec2(1, 0)),
+        normal_texel(local + vec2(0, 1)),
+    );
+    return pixel_edges(local, taps);
+}
+
+// The depth taps a 2x2 block's pixels read, from its first pixel (0, 0): the block,
+// the pixels around it but the corners, and one more step right of and below it.
+struct BlockTaps {
+    // Rows 0 and 1, columns -1 to 3.
+    row0: array<vec2<f32>, 5>,
+    row1: array<vec2<f32>, 5>,
+    // Columns 0 and 1 at rows -1, 2 and 3.
+    column0: array<vec2<f32>, 3>,
+    column1: array<vec2<f32>, 3>,
+}
+
+// The normal prepass texels of a 2x2 block and of the pixels right of and below it:
+// rows 0 and 1 at columns 0 to 2, and row 2 at columns 0 and 1.
+struct BlockTexels {
+    row0: array<vec4<f32>, 3>,
+    row1: array<vec4<f32>, 3>,
+    row2: array<vec4<f32>, 2>,
+}
+
+// The 4 flag bits (silhouette, ridge, valley, accent) of pixel `at` of the block at
+// `origin`, from the block's taps: `pixel_edges` of the same taps as `detect_edges`
+// reads. `at` is a constant at every call, so the taps' indices are too.
+fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: BlockTexels) -> u32 {
+    let rows = array(taps.row0, taps.row1);
+    let columns = array(taps.column0, taps.column1);
+    let normals = array(texels.row0, texels.row1, array(texels.row2[0], texels.row2[1], vec4(0.0)));
+    let row = rows[at.y];
+    let column = columns[at.x];
+    let local = origin + at;
+    let flags = pixel_edges(local, EdgeTaps(
+        row[at.x + 1],
+        row[at.x + 2],
+        row[at.x],
+        select(column[1], rows[1][at.x + 1], at.y == 0),
+        select(rows[0][at.x + 1], column[0], at.y == 0),
+        row[at.x + 3],
+        column[at.y + 1],
+        normals[at.y][at.x],
+        normals[at.y][at.x + 1],
+        normals[at.y + 1][at.x],
+    ));
+    let bits = dot(select(vec4(0u), vec4(1u, 2u, 4u, 8u), flags > vec4(0.5)), vec4(1u));
+    return select(0u, bits, inside(local));
+}
+
+// Pass 1 for lines drawn straight from binary flags (`uses_edge_blocks` in
+// pipeline.rs): one fragment per 2x2 block of pixels, into a texture of half the
+// viewport's size on each axis. The four pixels share their reads: 16 depths and 8
+// normal texels for the block, against 28 and 12 for four `detect_edges` fragments.
+// Each pixel's flags are `pixel_edges` of the same taps, bit for bit: 4 bits a pixel,
+// pixel (i, j) of the block at bit 4 (i + 2 j); a pixel beyond the viewport (an odd
+// size) has none.
+@fragment
+fn detect_edge_blocks(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {
+    let origin = 2 * vec2<i32>(floor(position.xy));
+    let row = origin.y;
+    let column = origin.x;
+    let taps = BlockTaps(
+        array(
+            tap(vec2(column - 1, row)), tap(vec2(column, row)), tap(vec2(column + 1, row)),
+            tap(vec2(column + 2, row)), tap(vec2(column + 3, row)),
+        ),
+        array(
+            tap(vec2(column - 1, row + 1)), tap(vec2(column, row + 1)), tap(vec2(column + 1, row + 1)),
+            tap(vec2(column + 2, row + 1)), tap(vec2(column + 3, row + 1)),
+        ),
+        array(tap(vec2(column, row - 1)), tap(vec2(column, row + 2)), tap(vec2(column, row + 3))),
+        array(tap(vec2(column + 1, row - 1)), tap(vec2(column + 1, row + 2)), tap(vec2(column + 1, row + 3))),
+    );
+    let texels = BlockTexels(
+        array(normal_texel(origin), normal_texel(origin + vec2(1, 0)), normal_texel(origin + vec2(2, 0))),
+        array(normal_texel(origin + vec2(0, 1)), normal_texel(origin + vec2(1, 1)), normal_texel(origin + vec2(2, 1))),
+        array(normal_texel(origin + vec2(0, 2)), normal_texel(origin + vec2(1, 2))),
+    );
+    let bits = block_pixel_bits(origin, vec2(0, 0), taps, texels)
+        | block_pixel_bits(origin, vec2(1, 0), taps, texels) << 4u
+        | block_pixel_bits(origin, vec2(0, 1), taps, texels) << 8u
+        | block_pixel_bits(origin, vec2(1, 1), taps, texels) << 12u;
+    return vec4(bits, 0u, 0u, 0u);
 }
 
 // The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
@@ -360,6 +478,104 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
         }
     }
     return lines_colour(nearest);
+#endif
+}
+
+// The flag bits of the 2x2 block at `block` (`detect_edge_blocks`), none beyond the
+// viewport.
+fn block_bits(block: vec2<i32>) -> u32 {
+    let blocks = (viewport_size() + 1) / 2;
+    let held = all(block >= vec2(0)) && all(block < blocks);
+    let bits = textureLoad(edge_blocks, clamp(block, vec2(0), blocks - 1), 0).r;
+    return select(0u, bits, held);
+}
+
+// `row` (3 pixels of 4 flag bits, the first lowest) with only its accent pixels' bits.
+fn accent_pixels(row: u32) -> u32 {
+    return row & (((row >> 3u) & 0x111u) * 0xfu);
+}
+
+// The key of the nearest flagged pixel of each class (as `edge_key`), among pixels
+// `squared` away whose flag bits are ORed in `flags` (`accent_flags`: of the accent
+// ones).
+fn ring_key(flags: u32, accent_flags: u32, squared: u32) -> vec3<u32> {
+    let classes = vec3(1u, 2u, 4u);
+    let accent = select(vec3(0u), vec3(1u), (vec3(accent_flags) & classes) != vec3(0u));
+    return select(vec3(u32(NO_KEY)), vec3(2u * squared + 1u) - accent, (vec3(flags) & classes) != vec3(0u));
+}
+
+// `draw_lines_from_blocks` at radius 1 (the default widths): the 3x3 window's pixels
+// fall in three rings, the pixel itself, its four sides and its four corners, each at
+// one distance. The nearest key of a class is that of the first ring where any of its
+// pixels has the class's bit (an accent one if any of those is): the same key as of
+// the nearest pixel, in bit operations on whole rows. `up`, `middle` and `down` are the
+// window's rows, 4 bits a pixel from its left pixel.
+fn nearest_within_one(up: u32, middle: u32, down: u32) -> vec3<u32> {
+    let sides = middle | (middle >> 8u) | (up >> 4u) | (down >> 4u);
+    let corners = up | (up >> 8u) | down | (down >> 8u);
+    let a_up = accent_pixels(up);
+    let a_middle = accent_pixels(middle);
+    let a_down = accent_pixels(down);
+    return min(
+        min(
+            ring_key((middle >> 4u) & 0xfu, (a_middle >> 4u) & 0xfu, 0u),
+            ring_key(sides & 0xfu, (a_middle | (a_middle >> 8u) | (a_up >> 4u) | (a_down >> 4u)) & 0xfu, 1u),
+        ),
+        ring_key(corners & 0xfu, (a_up | (a_up >> 8u) | a_down | (a_down >> 8u)) & 0xfu, 2u),
+    );
+}
+
+// Passes 2 and 3 in one, from pass 1's flags in 2x2 blocks (`detect_edge_blocks`): the
+// (r + 1)^2 blocks that hold the (2r + 1)^2 window (4 reads instead of 9 at the default
+// widths), each pixel of the window keyed as in `draw_lines_direct`, in integers. A
+// pixel beyond the viewport has no flags, where `draw_lines_direct` reads a border
+// pixel instead (also in the window, and nearer): the nearest key is the same.
+@fragment
+fn draw_lines_from_blocks(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let local = vec2<i32>(floor(position.xy - view.viewport.xy));
+    let radius = #{SEARCH_RADIUS};
+    // The window's first pixel, its block, and where it starts in that block.
+    let corner = local - vec2(radius);
+    let first = corner >> vec2(1u);
+    let start = corner & vec2(1);
+    // The pixel rows of the blocks, 4 bits a pixel from the first block's left pixel.
+    var rows: array<u32, 2 * (#{SEARCH_RADIUS} + 1)>;
+    for (var by = 0; by <= radius; by++) {
+        var upper = 0u;
+        var lower = 0u;
+        for (var bx = 0; bx <= radius; bx++) {
+            let bits = block_bits(first + vec2(bx, by));
+            upper |= (bits & 0xffu) << (8u * u32(bx));
+            lower |= ((bits >> 8u) & 0xffu) << (8u * u32(bx));
+        }
+        rows[2 * by] = upper;
+        rows[2 * by + 1] = lower;
+    }
+#if SEARCH_RADIUS == 1
+    {
+        let row = array(
+            select(rows[0], rows[1], start.y == 1) >> (4u * u32(start.x)),
+            select(rows[1], rows[2], start.y == 1) >> (4u * u32(start.x)),
+            select(rows[2], rows[3], start.y == 1) >> (4u * u32(start.x)),
+        );
+        return lines_colour(vec3<f32>(nearest_within_one(row[0], row[1], row[2])));
+    }
+#else
+    var nearest = vec3(u32(NO_KEY));
+    for (var dy = -radius; dy <= radius; dy++) {
+        // This row of the window: one of two rows, as the window starts in its block
+        // (a choice, so the array's index stays a constant).
+        let at = dy + radius;
+        let row = select(rows[at], rows[at + 1], start.y == 1) >> (4u * u32(start.x));
+        for (var dx = -radius; dx <= radius; dx++) {
+            let nibble = (row >> (4u * u32(dx + radius))) & 0xfu;
+            // `edge_key`: twice the squared distance, plus 1 unless an accent pixel.
+            let key = u32(2 * (dx * dx + dy * dy) + 1) - (nibble >> 3u);
+            let flagged = (vec3(nibble) & vec3(1u, 2u, 4u)) != vec3(0u);
+            nearest = min(nearest, select(vec3(u32(NO_KEY)), vec3(key), flagged));
+        }
+    }
+    return lines_colour(vec3<f32>(nearest));
 #endif
 }
 

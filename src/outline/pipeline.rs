@@ -19,6 +19,22 @@ use crate::prepass::{PrepassKey, view_layout};
 /// Edge flags (silhouette, ridge, valley: 0, or the pixel's width scale in (0, 1]) and,
 /// in alpha, whether a flagged pixel is on an accent surface: 8 bits each.
 pub(super) const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
+/// Binary edge flags in 2x2 blocks (`detect_edge_blocks`), a texel a block: 4 bits a
+/// pixel (silhouette, ridge, valley, accent). An integer texture, which WebGL2 renders
+/// into without extensions.
+pub(super) const EDGE_BLOCKS_FORMAT: TextureFormat = TextureFormat::R32Uint;
+
+/// Group 1 of the line pass from blocked edge flags: the blocks at binding 1
+/// (`edge_blocks` in `outline.wgsl`).
+pub(super) fn edge_blocks_layout() -> BindGroupLayoutDescriptor {
+    BindGroupLayoutDescriptor::new(
+        "npr_outline_edge_blocks_layout",
+        &BindGroupLayoutEntries::with_indices(
+            ShaderStages::FRAGMENT,
+            ((1, texture_2d(TextureSampleType::Uint)),),
+        ),
+    )
+}
 /// Per-class row keys (twice the horizontal distance in whole pixels, plus 1 unless the
 /// edge pixel is an accent one: at most 65, 255 for none), as `key / 255`: exact in 8
 /// bits, and WebGL2 renders into `Rgba8Unorm` without extensions (a 16-bit float target
@@ -90,10 +106,13 @@ pub(super) enum OutlinePass {
     /// `entity_mask`: the view draws an `EntityOutline::Hidden` mesh into its entity
     /// mask, which the pass then reads (group 1) to leave those meshes unflagged.
     /// `merged_creases`: ridges and valleys are styled alike, so every crease is
-    /// flagged a ridge and no convexity test is made (`MERGED_CREASES`).
+    /// flagged a ridge and no convexity test is made (`MERGED_CREASES`). `blocked`:
+    /// binary flags in 2x2 blocks (`EDGE_BLOCKS_FORMAT`), for lines drawn straight
+    /// from them (`uses_edge_blocks`).
     Edges {
         entity_mask: bool,
         merged_creases: bool,
+        blocked: bool,
     },
     Distance {
         radius: u32,
@@ -101,12 +120,14 @@ pub(super) enum OutlinePass {
     /// Onto the main texture, whose format varies (HDR or not), from the horizontal
     /// distances (`direct: false`) or straight from the edge flags; `falloff`: widths
     /// per edge pixel (the direct pass then covers by each tap's own width, which costs
-    /// more arithmetic than the nearest distance alone).
+    /// more arithmetic than the nearest distance alone); `blocked`: straight from the
+    /// blocked flags.
     Lines {
         format: TextureFormat,
         radius: u32,
         direct: bool,
         falloff: bool,
+        blocked: bool,
     },
     /// Every pixel's `n . v` and depth, for the suggestive-contour flags.
     Facing,
@@ -128,6 +149,15 @@ const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
 /// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
 /// 289 reads a pixel); wider lines keep their set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
+
+/// Whether a view's edge flags are found in 2x2 blocks (`detect_edge_blocks`): for
+/// lines drawn straight from binary flags (no width falloff, which stores a width scale
+/// a pixel), unless the debug view shows the flags (it reads them a pixel a texel).
+/// The block's pixels share their depth and normal reads, and the line pass reads 4
+/// texels instead of 9 at the default widths: the same flags and lines, bit for bit.
+pub(super) fn uses_edge_blocks(outlines: &OutlineSettingsUniform, shows_edges: bool) -> bool {
+    draws_directly(outlines) && !outlines.has_falloff() && !shows_edges
+}
 
 /// Whether a view's lines are drawn straight from the edge flags (no horizontal
 /// distance pass or texture): narrow lines, and with a width falloff, lines up to 16 px
@@ -175,9 +205,14 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             OutlinePass::Edges {
                 entity_mask,
                 merged_creases,
+                blocked,
             } => (
                 "npr_outline_edges_pipeline",
-                "detect_edges",
+                if blocked {
+                    "detect_edge_blocks"
+                } else {
+                    "detect_edges"
+                },
                 if entity_mask {
                     vec![view, texture_layout()]
                 } else {
@@ -193,7 +228,11 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                         .collect(),
                 ]
                 .concat(),
-                ColorTargetState::from(EDGES_FORMAT),
+                ColorTargetState::from(if blocked {
+                    EDGE_BLOCKS_FORMAT
+                } else {
+                    EDGES_FORMAT
+                }),
             ),
             OutlinePass::Distance { radius } => (
                 "npr_outline_distance_pipeline",
@@ -207,14 +246,22 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                 radius,
                 direct,
                 falloff,
+                blocked,
             } => (
                 "npr_outline_lines_pipeline",
-                if direct {
-                    "draw_lines_direct"
-                } else {
-                    "draw_lines"
+                match (blocked, direct) {
+                    (true, _) => "draw_lines_from_blocks",
+                    (false, true) => "draw_lines_direct",
+                    (false, false) => "draw_lines",
                 },
-                vec![view, texture_layout()],
+                vec![
+                    view,
+                    if blocked {
+                        edge_blocks_layout()
+                    } else {
+                        texture_layout()
+                    },
+                ],
                 {
                     let mut defs = radius_def(radius);
                     if falloff {

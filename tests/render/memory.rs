@@ -81,9 +81,9 @@ fn report(components: impl Bundle, toon: bool) -> (MemoryReport, Entity) {
 
 /// `Ssao::high()`: at half resolution the G-buffer (`Rg32Uint`, 8 bytes) and the raw
 /// and box-blurred AO (`R8Unorm`); `TemporalAo` adds the accumulated AO (`R8Unorm`) and
-/// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags
-/// (`Rgba8Unorm`) at the target's size (its lines are narrow enough for the direct
-/// pass: no distance texture). Nothing is shared while no camera applies its AO in
+/// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags in
+/// 2x2 blocks (`R32Uint`, half the target's size; its lines are narrow enough for the
+/// direct pass: no distance texture). Nothing is shared while no camera applies its AO in
 /// toon materials (one `Rg32Uint` texel of no occlusion and the `Rgba8Unorm` use
 /// texel), even under `AmbientOnly` while the camera sees no toon mesh; a camera that
 /// sees only toon meshes has them apply it, under `Multiply` too: its AO texels with
@@ -132,7 +132,7 @@ fn reported_textures_are_the_documented_ones() {
         ("npr_temporal_ao", 1, HALF),
         ("npr_ao_history_a", 8, HALF),
         ("npr_ao_history_b", 8, HALF),
-        ("npr_outline_edges", 4, SIZE),
+        ("npr_outline_edges", 4, HALF),
     ]);
     assert_eq!(described(&all.cameras[&camera]), sorted(everything));
     let per_pixel = all.camera_bytes(camera) as f64 / texels(SIZE) as f64;

@@ -1,8 +1,12 @@
 //! Stage 6: outlines where the geometry has edges, of the right kind and width, and
 //! nowhere else.
 
-use bevy::{core_pipeline::tonemapping::Tonemapping, prelude::*, render::view::Msaa};
-use bevy_npr_ssao::{headless::Frame, prelude::*};
+use bevy::{
+    core_pipeline::tonemapping::Tonemapping,
+    prelude::*,
+    render::{render_resource::TextureFormat, view::Msaa},
+};
+use bevy_npr_ssao::{headless::Frame, memory::NprMemory, prelude::*};
 
 use crate::common::*;
 
@@ -292,6 +296,187 @@ fn alike_creases_change_only_pixels_where_ridge_meets_valley() {
         stray.len(),
         &stray[..stray.len().min(8)]
     );
+}
+
+/// The stairs with a toon box marked `Accent`, a toon ball marked `Hidden` and a box
+/// hidden by `EntityOutline::Hidden` (the entity mask) on them: every kind of pixel the
+/// edge flags tell apart.
+fn spawn_marked_stairs(world: &mut World) {
+    spawn_stairs(world, 14, 0.05, 0.07);
+    let mut meshes = world.resource_mut::<Assets<Mesh>>();
+    let cube = meshes.add(Cuboid::from_length(0.25));
+    let ball = meshes.add(Sphere::new(0.15).mesh().ico(3).unwrap());
+    let marked = |world: &mut World, outline| {
+        world
+            .resource_mut::<Assets<ToonMaterial>>()
+            .add(ToonMaterial {
+                base: StandardMaterial::from_color(Color::srgb(0.8, 0.7, 0.5)),
+                extension: ToonShading {
+                    outline,
+                    ..default()
+                },
+            })
+    };
+    let accent = marked(world, MaterialOutline::Accent);
+    let hidden = marked(world, MaterialOutline::Hidden);
+    world.spawn((
+        Mesh3d(cube.clone()),
+        MeshMaterial3d(accent),
+        Transform::from_xyz(-0.4, 0.45, -0.3).with_rotation(Quat::from_rotation_y(0.6)),
+    ));
+    world.spawn((
+        Mesh3d(ball),
+        MeshMaterial3d(hidden),
+        Transform::from_xyz(0.35, 0.5, -0.35),
+    ));
+    let drawn = marked(world, MaterialOutline::Drawn);
+    world.spawn((
+        Mesh3d(cube),
+        MeshMaterial3d(drawn),
+        Transform::from_xyz(0.0, 0.75, -0.6),
+        EntityOutline::Hidden,
+    ));
+}
+
+/// The lines of `outlines` over the marked stairs, and the format and size of the edge
+/// flags the camera allocated.
+fn marked_stairs_lines(
+    size: UVec2,
+    outlines: Outlines,
+    camera: Camera,
+    msaa: Msaa,
+) -> (Frame, TextureFormat, UVec2) {
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(size);
+    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
+    let mut id = None;
+    spawn_view(&mut renderer, true, view, spawn_marked_stairs, |entity| {
+        entity.insert((outlines, camera, msaa));
+        id = Some(entity.id());
+    });
+    let frame = renderer.render().expect("renders");
+    let report = renderer.app_mut().world().resource::<NprMemory>().report();
+    let edges = report.cameras[&id.unwrap()]
+        .iter()
+        .find(|t| t.label == "npr_outline_edges")
+        .expect("the camera has edge flags")
+        .clone();
+    (frame, edges.format, edges.size)
+}
+
+/// Narrow lines without a width falloff find their edge flags in 2x2 blocks
+/// (`R32Uint` at half the viewport's size) and draw from those: the same frame, bit for
+/// bit, as the per-pixel passes. The oracle is a width falloff that never thins a line
+/// (full width out to 1e9 m), which takes the per-pixel edge pass and its direct line
+/// pass; at 2 px lines it draws the coverage of the nearest edge pixel too. Cases: the
+/// default style (merged creases), ridges and valleys told apart with MSAA on an odd
+/// size, an odd viewport away from the target's corner, and lines 2 to 4 px wide
+/// (search radius 2, the widest the blocks serve).
+#[test]
+fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
+    let apart = Outlines {
+        valley: Some(CreaseStyle {
+            color: Color::srgb(0.1, 0.2, 0.7),
+            ..default()
+        }),
+        accent_color: Color::srgb(1.0, 0.0, 0.0),
+        ..default()
+    };
+    let default_style = Outlines {
+        accent_color: Color::srgb(1.0, 0.0, 0.0),
+        ..default()
+    };
+    // Search radius 2. Where lines saturate at more than one distance (from 3 px), the
+    // oracle's accent colour is that of any edge pixel that covers fully, not of the
+    // nearest: every line is black here, so the colour cannot tell them apart.
+    let wide = Outlines {
+        silhouette: Some(SilhouetteStyle {
+            width: 4.0,
+            ..default()
+        }),
+        ridge: Some(CreaseStyle {
+            width: 3.0,
+            ..default()
+        }),
+        accent_color: Color::BLACK,
+        ..default()
+    };
+    let odd = UVec2::new(191, 177);
+    let cases = [
+        ("merged", SIZE, default_style, Camera::default(), Msaa::Off),
+        (
+            "apart_msaa_odd",
+            odd,
+            apart,
+            Camera::default(),
+            Msaa::Sample4,
+        ),
+        (
+            "viewport",
+            SIZE,
+            default_style,
+            camera_in_viewport(UVec2::new(13, 8), UVec2::new(151, 133)),
+            Msaa::Off,
+        ),
+        ("radius_2", odd, wide, Camera::default(), Msaa::Off),
+    ];
+    for (name, size, outlines, camera, msaa) in cases {
+        let per_pixel = Outlines {
+            width_falloff: Some(WidthFalloff {
+                full_width_distance: 1e9,
+                min_width: 1.0,
+            }),
+            ..outlines
+        };
+        let viewport = camera.viewport.as_ref().map_or(size, |v| v.physical_size);
+        let (blocked, format, blocks) = marked_stairs_lines(size, outlines, camera.clone(), msaa);
+        assert_eq!(format, TextureFormat::R32Uint, "{name}: not blocked");
+        assert_eq!(blocks, (viewport + 1) / 2, "{name}");
+        let (oracle, format, _) = marked_stairs_lines(size, per_pixel, camera.clone(), msaa);
+        assert_eq!(format, TextureFormat::Rgba8Unorm, "{name}: oracle blocked");
+        let (plain, ..) = marked_stairs_lines(
+            size,
+            Outlines {
+                silhouette: None,
+                ridge: None,
+                valley: None,
+                ..outlines
+            },
+            camera,
+            msaa,
+        );
+        blocked
+            .save_png(out_path(&format!("outline_blocked_{name}")))
+            .unwrap();
+        let differ = |a: &Frame, b: &Frame| {
+            (0..size.y)
+                .flat_map(|y| (0..size.x).map(move |x| (x, y)))
+                .filter(|&(x, y)| a.pixel(x, y) != b.pixel(x, y))
+                .count()
+        };
+        let (lined, accented) = (0..size.y)
+            .flat_map(|y| (0..size.x).map(move |x| (x, y)))
+            .filter(|&(x, y)| blocked.pixel(x, y) != plain.pixel(x, y))
+            .fold((0, 0), |(lined, accented), (x, y)| {
+                let [r, g, b, _] = blocked.pixel(x, y);
+                (
+                    lined + 1,
+                    accented + usize::from(r > 200 && g < 60 && b < 60),
+                )
+            });
+        let changed = differ(&blocked, &oracle);
+        println!(
+            "{name}: {lined} line pixels ({accented} accent), {changed} differ from the per-pixel passes"
+        );
+        // Lines on the stairs, and accent lines on the marked box.
+        assert!(lined > 2000, "{name}: only {lined} line pixels");
+        let accent_shows = outlines.accent_color != Color::BLACK;
+        assert!(
+            accented > 20 || !accent_shows,
+            "{name}: only {accented} accent pixels"
+        );
+        assert_eq!(changed, 0, "{name}: the blocked flags drew other lines");
+    }
 }
 
 /// Colour of the middle row around a vertical silhouette: a white unlit box before a
