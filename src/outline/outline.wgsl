@@ -286,7 +286,8 @@ struct BlockTexels {
 
 // The 4 flag bits (silhouette, ridge, valley, accent) of pixel `at` of the block at
 // `origin`, from the block's taps: `pixel_edges` of the same taps as `detect_edges`
-// reads. `at` is a constant at every call, so the taps' indices are too.
+// reads. `at` is a constant at every call, so the taps' indices are too once the call
+// is inlined (a dynamic index into a value array may spill it to memory).
 fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: BlockTexels) -> u32 {
     let rows = array(taps.row0, taps.row1);
     let columns = array(taps.column0, taps.column1);
@@ -313,7 +314,8 @@ fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: B
 // Pass 1 for lines drawn straight from binary flags (`uses_edge_blocks` in
 // pipeline.rs): one fragment per 2x2 block of pixels, into a texture of half the
 // viewport's size on each axis. The four pixels share their reads: 16 depths and 8
-// normal texels for the block, against 28 and 12 for four `detect_edges` fragments.
+// normal texels for the block, against up to 28 and 12 for four `detect_edges`
+// fragments on creases.
 // Each pixel's flags are `pixel_edges` of the same taps, bit for bit: 4 bits a pixel,
 // pixel (i, j) of the block at bit 4 (i + 2 j); a pixel beyond the viewport (an odd
 // size) has none.
@@ -564,7 +566,8 @@ fn draw_lines_from_blocks(@builtin(position) position: vec4<f32>) -> @location(0
     var nearest = vec3(u32(NO_KEY));
     for (var dy = -radius; dy <= radius; dy++) {
         // This row of the window: one of two rows, as the window starts in its block
-        // (a choice, so the array's index stays a constant).
+        // (a choice rather than an index from `start`; the loop index is a constant
+        // only once the compiler unrolls the loop).
         let at = dy + radius;
         let row = select(rows[at], rows[at + 1], start.y == 1) >> (4u * u32(start.x));
         for (var dx = -radius; dx <= radius; dx++) {

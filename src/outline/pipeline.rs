@@ -146,6 +146,9 @@ pub(super) enum OutlinePass {
 /// (2r + 1)^2 reads; wider lines take the separable two passes (2 (2r + 1) reads). At
 /// the default widths (radius 1) the direct pass is the cheaper (`forest --bench`).
 const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
+// `draw_lines_from_blocks` packs a row of its window's (r + 1) blocks, 8 bits each,
+// into one u32: a wider direct search would shift past 32 bits.
+const _: () = assert!(8 * (DIRECT_SEARCH_MAX_RADIUS + 1) <= 32);
 /// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
 /// 289 reads a pixel); wider lines keep their set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;

@@ -401,6 +401,19 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         accent_color: Color::BLACK,
         ..default()
     };
+    // Radius 2 whose lines never cover fully beyond the edge pixel (2.5 px): the
+    // accent colour of the generic window's inner rings is compared too.
+    let wide_accent = Outlines {
+        silhouette: Some(SilhouetteStyle {
+            width: 2.5,
+            ..default()
+        }),
+        ridge: Some(CreaseStyle {
+            width: 2.5,
+            ..default()
+        }),
+        ..apart
+    };
     let odd = UVec2::new(191, 177);
     let cases = [
         ("merged", SIZE, default_style, Camera::default(), Msaa::Off),
@@ -419,6 +432,13 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
             Msaa::Off,
         ),
         ("radius_2", odd, wide, Camera::default(), Msaa::Off),
+        (
+            "radius_2_accent_msaa_viewport",
+            SIZE,
+            wide_accent,
+            camera_in_viewport(UVec2::new(13, 8), UVec2::new(151, 133)),
+            Msaa::Sample4,
+        ),
     ];
     for (name, size, outlines, camera, msaa) in cases {
         let per_pixel = Outlines {
