@@ -364,6 +364,97 @@ fn marked_stairs_lines(
     (frame, edges.format, edges.size)
 }
 
+/// How many pixels of two frames of one size differ.
+fn differing_pixels(a: &Frame, b: &Frame) -> usize {
+    (0..a.size.y)
+        .flat_map(|y| (0..a.size.x).map(move |x| (x, y)))
+        .filter(|&(x, y)| a.pixel(x, y) != b.pixel(x, y))
+        .count()
+}
+
+/// The format of a camera's edge flags (`npr_outline_edges` in [`NprMemory`]'s report),
+/// or `None` where it holds none.
+fn edge_flags_format(
+    renderer: &mut bevy_npr_ssao::headless::HeadlessRenderer,
+    camera: Entity,
+) -> Option<TextureFormat> {
+    let report = renderer.app_mut().world().resource::<NprMemory>().report();
+    report
+        .cameras
+        .get(&camera)?
+        .iter()
+        .find(|t| t.label == "npr_outline_edges")
+        .map(|t| t.format)
+}
+
+/// One camera switched from blocked flags to per-pixel ones (a width falloff added) and
+/// back draws the same lines each time, from a texture of the new kind, and frees its
+/// flags when `Outlines` is removed: what a game that tunes its lines at run time does.
+#[test]
+fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
+    let blocked = Outlines {
+        accent_color: Color::srgb(1.0, 0.0, 0.0),
+        ..default()
+    };
+    let per_pixel = Outlines {
+        width_falloff: Some(WidthFalloff {
+            full_width_distance: 1e9,
+            min_width: 1.0,
+        }),
+        ..blocked
+    };
+    let _gpu = gpu_lock();
+    let mut renderer = renderer(SIZE);
+    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
+    let mut id = None;
+    spawn_view(&mut renderer, true, view, spawn_marked_stairs, |entity| {
+        entity.insert(blocked);
+        id = Some(entity.id());
+    });
+    let camera = id.unwrap();
+    let mut frames = Vec::new();
+    for (step, outlines, format) in [
+        ("blocked", blocked, TextureFormat::R32Uint),
+        ("per_pixel", per_pixel, TextureFormat::Rgba8Unorm),
+        ("blocked_again", blocked, TextureFormat::R32Uint),
+    ] {
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(camera)
+            .insert(outlines);
+        let frame = renderer.render().expect("renders");
+        assert_eq!(
+            edge_flags_format(&mut renderer, camera),
+            Some(format),
+            "{step}"
+        );
+        frame
+            .save_png(out_path(&format!("outline_switch_{step}")))
+            .unwrap();
+        frames.push(frame);
+    }
+    renderer
+        .app_mut()
+        .world_mut()
+        .entity_mut(camera)
+        .remove::<Outlines>();
+    let plain = renderer.render().expect("renders");
+    assert_eq!(
+        edge_flags_format(&mut renderer, camera),
+        None,
+        "flags freed"
+    );
+    let lined = differing_pixels(&frames[0], &plain);
+    let switched = [
+        differing_pixels(&frames[0], &frames[1]),
+        differing_pixels(&frames[0], &frames[2]),
+    ];
+    println!("{lined} line pixels; {switched:?} differ after each switch");
+    assert!(lined > 2000, "only {lined} line pixels");
+    assert_eq!(switched, [0, 0], "a switch drew other lines");
+}
+
 /// Narrow lines without a width falloff find their edge flags in 2x2 blocks
 /// (`R32Uint` at half the viewport's size) and draw from those: the same frame, bit for
 /// bit, as the per-pixel passes. The oracle is a width falloff that never thins a line
@@ -468,12 +559,6 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         blocked
             .save_png(out_path(&format!("outline_blocked_{name}")))
             .unwrap();
-        let differ = |a: &Frame, b: &Frame| {
-            (0..size.y)
-                .flat_map(|y| (0..size.x).map(move |x| (x, y)))
-                .filter(|&(x, y)| a.pixel(x, y) != b.pixel(x, y))
-                .count()
-        };
         let (lined, accented) = (0..size.y)
             .flat_map(|y| (0..size.x).map(move |x| (x, y)))
             .filter(|&(x, y)| blocked.pixel(x, y) != plain.pixel(x, y))
@@ -484,7 +569,7 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
                     accented + usize::from(r > 200 && g < 60 && b < 60),
                 )
             });
-        let changed = differ(&blocked, &oracle);
+        let changed = differing_pixels(&blocked, &oracle);
         println!(
             "{name}: {lined} line pixels ({accented} accent), {changed} differ from the per-pixel passes"
         );
