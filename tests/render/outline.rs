@@ -6,7 +6,11 @@ use bevy::{
     prelude::*,
     render::{render_resource::TextureFormat, view::Msaa},
 };
-use bevy_npr_ssao::{headless::Frame, memory::NprMemory, prelude::*};
+use bevy_npr_ssao::{
+    headless::Frame,
+    memory::{NprMemory, NprTexture},
+    prelude::*,
+};
 
 use crate::common::*;
 
@@ -338,6 +342,22 @@ fn spawn_marked_stairs(world: &mut World) {
     ));
 }
 
+/// A renderer of the marked stairs, and its camera with `camera_components`. The caller
+/// holds the GPU.
+fn marked_stairs_renderer(
+    size: UVec2,
+    camera_components: impl Bundle,
+) -> (bevy_npr_ssao::headless::HeadlessRenderer, Entity) {
+    let mut renderer = renderer(size);
+    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
+    let mut id = None;
+    spawn_view(&mut renderer, true, view, spawn_marked_stairs, |entity| {
+        entity.insert(camera_components);
+        id = Some(entity.id());
+    });
+    (renderer, id.unwrap())
+}
+
 /// The lines of `outlines` over the marked stairs, and the format and size of the edge
 /// flags the camera allocated.
 fn marked_stairs_lines(
@@ -347,21 +367,23 @@ fn marked_stairs_lines(
     msaa: Msaa,
 ) -> (Frame, TextureFormat, UVec2) {
     let _gpu = gpu_lock();
-    let mut renderer = renderer(size);
-    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
-    let mut id = None;
-    spawn_view(&mut renderer, true, view, spawn_marked_stairs, |entity| {
-        entity.insert((outlines, camera, msaa));
-        id = Some(entity.id());
-    });
+    let (mut renderer, id) = marked_stairs_renderer(size, (outlines, camera, msaa));
     let frame = renderer.render().expect("renders");
-    let report = renderer.app_mut().world().resource::<NprMemory>().report();
-    let edges = report.cameras[&id.unwrap()]
-        .iter()
-        .find(|t| t.label == "npr_outline_edges")
-        .expect("the camera has edge flags")
-        .clone();
+    let edges = edge_flags(&mut renderer, id).expect("the camera has edge flags");
     (frame, edges.format, edges.size)
+}
+
+/// The same lines from the per-pixel edge flags: a width falloff that never thins a
+/// line (full width out to 1e9 m) takes the per-pixel edge pass and its direct line
+/// pass, the oracle of the blocked flags.
+fn with_per_pixel_flags(outlines: Outlines) -> Outlines {
+    Outlines {
+        width_falloff: Some(WidthFalloff {
+            full_width_distance: 1e9,
+            min_width: 1.0,
+        }),
+        ..outlines
+    }
 }
 
 /// How many pixels of two frames of one size differ.
@@ -372,19 +394,19 @@ fn differing_pixels(a: &Frame, b: &Frame) -> usize {
         .count()
 }
 
-/// The format of a camera's edge flags (`npr_outline_edges` in [`NprMemory`]'s report),
-/// or `None` where it holds none.
-fn edge_flags_format(
+/// A camera's edge flags (`npr_outline_edges` in [`NprMemory`]'s report), or `None`
+/// where it holds none.
+fn edge_flags(
     renderer: &mut bevy_npr_ssao::headless::HeadlessRenderer,
     camera: Entity,
-) -> Option<TextureFormat> {
+) -> Option<NprTexture> {
     let report = renderer.app_mut().world().resource::<NprMemory>().report();
     report
         .cameras
         .get(&camera)?
         .iter()
         .find(|t| t.label == "npr_outline_edges")
-        .map(|t| t.format)
+        .cloned()
 }
 
 /// One camera switched from blocked flags to per-pixel ones (a width falloff added) and
@@ -396,22 +418,9 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
         accent_color: Color::srgb(1.0, 0.0, 0.0),
         ..default()
     };
-    let per_pixel = Outlines {
-        width_falloff: Some(WidthFalloff {
-            full_width_distance: 1e9,
-            min_width: 1.0,
-        }),
-        ..blocked
-    };
+    let per_pixel = with_per_pixel_flags(blocked);
     let _gpu = gpu_lock();
-    let mut renderer = renderer(SIZE);
-    let view = View::new(Vec3::new(0.9, 1.6, 2.2), Vec3::new(0.0, 0.3, -0.4));
-    let mut id = None;
-    spawn_view(&mut renderer, true, view, spawn_marked_stairs, |entity| {
-        entity.insert(blocked);
-        id = Some(entity.id());
-    });
-    let camera = id.unwrap();
+    let (mut renderer, camera) = marked_stairs_renderer(SIZE, blocked);
     let mut frames = Vec::new();
     for (step, outlines, format) in [
         ("blocked", blocked, TextureFormat::R32Uint),
@@ -425,7 +434,7 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
             .insert(outlines);
         let frame = renderer.render().expect("renders");
         assert_eq!(
-            edge_flags_format(&mut renderer, camera),
+            edge_flags(&mut renderer, camera).map(|t| t.format),
             Some(format),
             "{step}"
         );
@@ -440,11 +449,7 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
         .entity_mut(camera)
         .remove::<Outlines>();
     let plain = renderer.render().expect("renders");
-    assert_eq!(
-        edge_flags_format(&mut renderer, camera),
-        None,
-        "flags freed"
-    );
+    assert_eq!(edge_flags(&mut renderer, camera), None, "flags freed");
     let lined = differing_pixels(&frames[0], &plain);
     let switched = [
         differing_pixels(&frames[0], &frames[1]),
@@ -457,9 +462,8 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
 
 /// Narrow lines without a width falloff find their edge flags in 2x2 blocks
 /// (`R32Uint` at half the viewport's size) and draw from those: the same frame, bit for
-/// bit, as the per-pixel passes. The oracle is a width falloff that never thins a line
-/// (full width out to 1e9 m), which takes the per-pixel edge pass and its direct line
-/// pass; at 2 px lines it draws the coverage of the nearest edge pixel too. Cases: the
+/// bit, as the per-pixel passes. The oracle is [`with_per_pixel_flags`]; at 2 px lines
+/// it draws the coverage of the nearest edge pixel too. Cases: the
 /// default style (merged creases), ridges and valleys told apart with MSAA on an odd
 /// size, an odd viewport away from the target's corner, and lines 2 to 4 px wide
 /// (search radius 2, the widest the blocks serve).
@@ -532,13 +536,7 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         ),
     ];
     for (name, size, outlines, camera, msaa) in cases {
-        let per_pixel = Outlines {
-            width_falloff: Some(WidthFalloff {
-                full_width_distance: 1e9,
-                min_width: 1.0,
-            }),
-            ..outlines
-        };
+        let per_pixel = with_per_pixel_flags(outlines);
         let viewport = camera.viewport.as_ref().map_or(size, |v| v.physical_size);
         let (blocked, format, blocks) = marked_stairs_lines(size, outlines, camera.clone(), msaa);
         assert_eq!(format, TextureFormat::R32Uint, "{name}: not blocked");
