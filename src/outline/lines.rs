@@ -22,9 +22,8 @@ use bevy::{
 
 use super::entity::EntityMaskViews;
 use super::pipeline::{
-    DISTANCE_FORMAT, EDGE_BLOCKS_FORMAT, EDGES_FORMAT, FACING_FORMAT, OutlinePass, OutlinePipeline,
-    SUGGESTIVE_FORMAT, draws_directly, edge_blocks_layout, facing_layout, outline_view_layout,
-    uses_edge_blocks,
+    DISTANCE_FORMAT, FACING_FORMAT, LineSource, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
+    edge_blocks_layout, facing_layout, outline_view_layout,
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::debug_view::NprDebugView;
@@ -68,13 +67,13 @@ impl Plugin for OutlineLinesPlugin {
 
 /// The validated settings of one view in GPU form, whether its ridges and valleys
 /// are found as one crease class ([`Outlines::creases_alike`], and no
-/// `NprDebugView::Edges`, which shows the classes apart), and whether its edge flags
-/// are found in 2x2 blocks (`uses_edge_blocks`).
+/// `NprDebugView::Edges`, which shows the classes apart), and what its lines are drawn
+/// from.
 #[derive(Component, Clone, Copy)]
 pub struct ExtractedOutlines {
     settings: OutlineSettingsUniform,
     merged_creases: bool,
-    blocked_edges: bool,
+    source: LineSource,
 }
 
 // The render-world components below are `pub` because `SyncComponent::Target` names
@@ -109,7 +108,7 @@ impl ExtractComponent for Outlines {
         Some(ExtractedOutlines {
             settings,
             merged_creases: outlines.creases_alike() && !shows_edges,
-            blocked_edges: uses_edge_blocks(&settings, shows_edges),
+            source: LineSource::of(&settings, shows_edges),
         })
     }
 }
@@ -143,22 +142,21 @@ fn prepare_outline_pipelines(
         let key = PrepassKey::of(msaa);
         let entity_mask = entity_masks.hides_in(view.retained_view_entity);
         let radius = outlines.settings.search_radius();
-        let direct = draws_directly(&outlines.settings);
-        let blocked = outlines.blocked_edges;
         let mut specialize = |pass| pipelines.specialize(&pipeline_cache, &pipeline, (pass, key));
         let ids = OutlinePipelineIds {
             edges: specialize(OutlinePass::Edges {
                 entity_mask,
                 merged_creases: outlines.merged_creases,
-                blocked,
+                blocked: outlines.source.blocked(),
             }),
-            distance: (!direct).then(|| specialize(OutlinePass::Distance { radius })),
+            distance: outlines
+                .source
+                .needs_distances()
+                .then(|| specialize(OutlinePass::Distance { radius })),
             lines: specialize(OutlinePass::Lines {
                 format: target.main_texture_format(),
                 radius,
-                direct,
-                falloff: direct && outlines.settings.has_falloff(),
-                blocked,
+                source: outlines.source,
             }),
             suggestive: outlines.settings.suggestive_radius().map(|radius| {
                 [
@@ -222,18 +220,16 @@ fn prepare_outline_resources(
         let mut texture_of_size = |label, size, format| {
             render_target_texture(&mut texture_cache, &render_device, label, size, format)
         };
-        let edges = if outlines.blocked_edges {
-            let blocks = (size + 1) / 2;
-            texture_of_size("npr_outline_edges", blocks, EDGE_BLOCKS_FORMAT)
-        } else {
-            texture_of_size("npr_outline_edges", size, EDGES_FORMAT)
-        };
+        let (edges_size, edges_format) = outlines.source.edge_texture(size);
+        let edges = texture_of_size("npr_outline_edges", edges_size, edges_format);
         let mut texture = |label, format| texture_of_size(label, size, format);
         let textures = OutlineTextures {
             edges,
             // Decided from the settings, as the pipelines are: this system may run
             // before this frame's pipeline ids are inserted.
-            distance: (!draws_directly(&outlines.settings))
+            distance: outlines
+                .source
+                .needs_distances()
                 .then(|| texture("npr_outline_distance", DISTANCE_FORMAT)),
             suggestive: outlines.settings.suggestive_radius().map(|_| {
                 [
@@ -319,7 +315,7 @@ fn prepare_outline_bind_groups(
         };
         commands.entity(entity).insert(OutlineBindGroups {
             view,
-            edges: if outlines.blocked_edges {
+            edges: if outlines.source.blocked() {
                 render_device.create_bind_group(
                     "npr_outline_edge_blocks_bind_group",
                     &pipeline_cache.get_bind_group_layout(&edge_blocks_layout()),

@@ -311,7 +311,7 @@ fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: B
     return select(0u, bits, inside(local));
 }
 
-// Pass 1 for lines drawn straight from binary flags (`uses_edge_blocks` in
+// Pass 1 for lines drawn straight from binary flags (`LineSource::EdgeBlocks` in
 // pipeline.rs): one fragment per 2x2 block of pixels, into a texture of half the
 // viewport's size on each axis. The four pixels share their reads: 16 depths and 8
 // normal texels for the block, against up to 28 and 12 for four `detect_edges`

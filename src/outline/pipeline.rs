@@ -107,8 +107,7 @@ pub(super) enum OutlinePass {
     /// mask, which the pass then reads (group 1) to leave those meshes unflagged.
     /// `merged_creases`: ridges and valleys are styled alike, so every crease is
     /// flagged a ridge and no convexity test is made (`MERGED_CREASES`). `blocked`:
-    /// binary flags in 2x2 blocks (`EDGE_BLOCKS_FORMAT`), for lines drawn straight
-    /// from them (`uses_edge_blocks`).
+    /// binary flags in 2x2 blocks (`LineSource::EdgeBlocks`).
     Edges {
         entity_mask: bool,
         merged_creases: bool,
@@ -117,17 +116,12 @@ pub(super) enum OutlinePass {
     Distance {
         radius: u32,
     },
-    /// Onto the main texture, whose format varies (HDR or not), from the horizontal
-    /// distances (`direct: false`) or straight from the edge flags; `falloff`: widths
-    /// per edge pixel (the direct pass then covers by each tap's own width, which costs
-    /// more arithmetic than the nearest distance alone); `blocked`: straight from the
-    /// blocked flags.
+    /// Onto the main texture, whose format varies (HDR or not), from what `source`
+    /// says the view's edge and distance passes wrote.
     Lines {
         format: TextureFormat,
         radius: u32,
-        direct: bool,
-        falloff: bool,
-        blocked: bool,
+        source: LineSource,
     },
     /// Every pixel's `n . v` and depth, for the suggestive-contour flags.
     Facing,
@@ -153,22 +147,76 @@ const _: () = assert!(8 * (DIRECT_SEARCH_MAX_RADIUS + 1) <= 32);
 /// 289 reads a pixel); wider lines keep their set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
 
-/// Whether a view's edge flags are found in 2x2 blocks (`detect_edge_blocks`): for
-/// lines drawn straight from binary flags (no width falloff, which stores a width scale
-/// a pixel), unless the debug view shows the flags (it reads them a pixel a texel).
-/// The block's pixels share their depth and normal reads, and the line pass reads 4
-/// texels instead of 9 at the default widths: the same flags and lines, bit for bit.
-pub(super) fn uses_edge_blocks(outlines: &OutlineSettingsUniform, shows_edges: bool) -> bool {
-    draws_directly(outlines) && !outlines.has_falloff() && !shows_edges
+/// How a view's lines are drawn, decided once from its settings (`LineSource::of`):
+/// what its edge pass writes, whether a horizontal distance pass runs, and which line
+/// pass reads what. Every pass, texture and bind group of the view follows from it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) enum LineSource {
+    /// Binary flags in 2x2 blocks (`detect_edge_blocks`, `EDGE_BLOCKS_FORMAT` at half
+    /// the viewport's size on each axis), the lines straight from them
+    /// (`draw_lines_from_blocks`). The block's pixels share their depth and normal
+    /// reads, and the line pass reads 4 texels instead of 9 at the default widths: the
+    /// same flags and lines as `EdgeFlags`, bit for bit.
+    EdgeBlocks,
+    /// Flags a pixel (`detect_edges`, `EDGES_FORMAT`), the lines straight from them
+    /// (`draw_lines_direct`). `falloff`: each flag is its pixel's width scale, and the
+    /// pass covers by each tap's own width (more arithmetic than the nearest distance
+    /// alone).
+    EdgeFlags { falloff: bool },
+    /// Flags a pixel, then each row's nearest edge (`horizontal_distance`,
+    /// `DISTANCE_FORMAT`), and the lines from those (`draw_lines`): the separable
+    /// search, for lines wider than the direct passes draw.
+    Distances,
 }
 
-/// Whether a view's lines are drawn straight from the edge flags (no horizontal
-/// distance pass or texture): narrow lines, and with a width falloff, lines up to 16 px
-/// (widths per edge pixel need the direct search; see `WidthFalloff`).
-pub(super) fn draws_directly(outlines: &OutlineSettingsUniform) -> bool {
-    let radius = outlines.search_radius();
-    radius <= DIRECT_SEARCH_MAX_RADIUS
-        || (outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS)
+impl LineSource {
+    /// The source of a view's lines. Narrow lines (search radius up to
+    /// `DIRECT_SEARCH_MAX_RADIUS`) are drawn straight from the edge flags, in blocks
+    /// unless the debug view shows the flags (it reads them a pixel a texel); with a
+    /// width falloff, which stores a width scale a pixel, lines up to 16 px take the
+    /// per-pixel flags (widths per edge pixel need the direct search; see
+    /// `WidthFalloff`); wider lines keep their set widths in the separable passes.
+    pub(super) fn of(outlines: &OutlineSettingsUniform, shows_edges: bool) -> Self {
+        let radius = outlines.search_radius();
+        if outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS {
+            Self::EdgeFlags { falloff: true }
+        } else if radius > DIRECT_SEARCH_MAX_RADIUS {
+            Self::Distances
+        } else if shows_edges {
+            Self::EdgeFlags { falloff: false }
+        } else {
+            Self::EdgeBlocks
+        }
+    }
+
+    /// Whether the edge flags are found in 2x2 blocks.
+    pub(super) fn blocked(self) -> bool {
+        self == Self::EdgeBlocks
+    }
+
+    /// Whether the horizontal distance pass runs, with its texture.
+    pub(super) fn needs_distances(self) -> bool {
+        self == Self::Distances
+    }
+
+    /// The size and format of the edge flags for a viewport of `size`.
+    pub(super) fn edge_texture(self, size: UVec2) -> (UVec2, TextureFormat) {
+        if self.blocked() {
+            ((size + 1) / 2, EDGE_BLOCKS_FORMAT)
+        } else {
+            (size, EDGES_FORMAT)
+        }
+    }
+
+    /// The layout of the line pass's input (group 1): the blocks, or a float texture
+    /// (the flags a pixel, or the distances).
+    fn lines_input_layout(self) -> BindGroupLayoutDescriptor {
+        if self.blocked() {
+            edge_blocks_layout()
+        } else {
+            texture_layout()
+        }
+    }
 }
 
 /// A line pass's target: the main texture, premultiplied alpha blending.
@@ -247,27 +295,18 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             OutlinePass::Lines {
                 format,
                 radius,
-                direct,
-                falloff,
-                blocked,
+                source,
             } => (
                 "npr_outline_lines_pipeline",
-                match (blocked, direct) {
-                    (true, _) => "draw_lines_from_blocks",
-                    (false, true) => "draw_lines_direct",
-                    (false, false) => "draw_lines",
+                match source {
+                    LineSource::EdgeBlocks => "draw_lines_from_blocks",
+                    LineSource::EdgeFlags { .. } => "draw_lines_direct",
+                    LineSource::Distances => "draw_lines",
                 },
-                vec![
-                    view,
-                    if blocked {
-                        edge_blocks_layout()
-                    } else {
-                        texture_layout()
-                    },
-                ],
+                vec![view, source.lines_input_layout()],
                 {
                     let mut defs = radius_def(radius);
-                    if falloff {
+                    if source == (LineSource::EdgeFlags { falloff: true }) {
                         defs.push("WIDTH_FALLOFF".into());
                     }
                     defs
