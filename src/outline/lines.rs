@@ -39,7 +39,14 @@ pub(crate) struct OutlineLinesPlugin;
 
 impl Plugin for OutlineLinesPlugin {
     fn build(&self, app: &mut App) {
+        // The passes' entry points, and the libraries they import (one per group of
+        // passes: the shared reads and coverage, the edge flags, the blocked flags'
+        // reads, the suggestive contours').
         embedded_asset!(app, "outline.wgsl");
+        bevy::shader::load_shader_library!(app, "common.wgsl");
+        bevy::shader::load_shader_library!(app, "edges.wgsl");
+        bevy::shader::load_shader_library!(app, "blocks.wgsl");
+        bevy::shader::load_shader_library!(app, "suggestive.wgsl");
         app.add_plugins(ExtractComponentPlugin::<Outlines>::default());
         validate::<Outlines>(app);
         report_view_textures::<OutlineTextures>(app);

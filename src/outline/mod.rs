@@ -2,8 +2,9 @@
 //! suggestive contours), from the prepass depth and normals, drawn over the colour
 //! before tonemapping.
 //!
-//! Fullscreen passes at the viewport's resolution (`pipeline.rs`, `lines.rs`,
-//! `outline.wgsl`):
+//! Fullscreen passes at the viewport's resolution (`pipeline.rs`, `lines.rs`; the
+//! entry points in `outline.wgsl`, which imports `common.wgsl`, `edges.wgsl`,
+//! `blocks.wgsl` and `suggestive.wgsl`):
 //! 1. **edges**: each pixel is flagged as silhouette (a neighbour is farther than the
 //!    plane through this pixel and its opposite neighbour predicts, by more than a
 //!    relative depth jump: flat floors at grazing angles give no edge), ridge or valley

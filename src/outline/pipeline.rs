@@ -25,7 +25,7 @@ pub(super) const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 pub(super) const EDGE_BLOCKS_FORMAT: TextureFormat = TextureFormat::R32Uint;
 
 /// Group 1 of the line pass from blocked edge flags: the blocks at binding 1
-/// (`edge_blocks` in `outline.wgsl`).
+/// (`edge_blocks` in `blocks.wgsl`).
 pub(super) fn edge_blocks_layout() -> BindGroupLayoutDescriptor {
     BindGroupLayoutDescriptor::new(
         "npr_outline_edge_blocks_layout",

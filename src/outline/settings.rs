@@ -249,7 +249,7 @@ impl Sanitize for Outlines {
 }
 
 /// Per-view constants of the outline passes. Field order and types match
-/// `OutlineSettings` in `outline.wgsl`.
+/// `OutlineSettings` in `common.wgsl`.
 #[derive(ShaderType, Clone, Copy, Debug, PartialEq)]
 pub struct OutlineSettingsUniform {
     /// Linear RGB, alpha = opacity, of silhouette, ridge and valley lines.

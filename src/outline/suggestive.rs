@@ -1,6 +1,6 @@
 //! [`SuggestiveStyle`], the fourth line class of
 //! [`Outlines`](super::Outlines): its settings (the passes are in `lines.rs` and
-//! `outline.wgsl`).
+//! `outline.wgsl`, `suggestive.wgsl`).
 
 use bevy::prelude::*;
 
