@@ -24,8 +24,9 @@ struct OutlineSettings {
 
 @group(0) @binding(3) var<uniform> settings: OutlineSettings;
 
-// The row-distance pass and the direct line pass read the edge flags, the separable
-// line pass the row distances, the edge pass the entity mask (`outline_edges`).
+// The row-distance pass and the direct line pass read the edge flags here, the separable
+// line pass the row distances, the suggestive line pass its flags, and the edge and
+// suggestive flag passes the entity mask (`line_mark` in `outline_edges`).
 @group(1) @binding(0) var input: texture_2d<f32>;
 
 // A relative depth jump that stands for "the next surface is the sky".
@@ -76,8 +77,8 @@ fn is_outside(depth: f32) -> bool {
     return depth < OUTSIDE * 0.5;
 }
 
-// The (silhouette, ridge, valley) flags pass 1 wrote, at `texel` clamped into the
-// viewport. A search may clamp: the border pixel it reads instead is also in its
+// The (silhouette, ridge, valley) flags pass 1 wrote (or the suggestive flags, for
+// their line pass), at `texel` clamped into the viewport. A search may clamp: the border pixel it reads instead is also in its
 // window, nearer, so the nearest distance found is the same.
 fn edge_flags(texel: vec2<i32>) -> vec4<f32> {
     return textureLoad(input, clamp(texel, vec2(0), viewport_size() - 1), 0);

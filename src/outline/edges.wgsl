@@ -84,8 +84,8 @@ fn line_mark(local: vec2<i32>, depth: f32, encoded: vec4<f32>) -> u32 {
 }
 
 #ifdef ENTITY_MASK
-// The entity mask (`outline/entity`) is the edge pass's group 1, bound only for views
-// that draw a hidden mesh into it; it is the target's size, as the prepass.
+// The entity mask (`outline/entity`) is group 1's `input` of the edge and suggestive
+// flag passes, bound only for views that draw a hidden mesh into it; it is the target's size, as the prepass.
 fn mask_slot(local: vec2<i32>) -> u32 {
     let texel = vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
     return u32(round(textureLoad(input, texel, 0).r * 255.0));

@@ -1,6 +1,7 @@
-// Stage 6: outlines. An entry point per pass (see outline/mod.rs and lines.rs for which
-// a view runs): edge flags, distances along rows, and lines from those distances or
-// straight from the flags.
+// Stage 6: outlines. An entry point per pass (`LineSource` in pipeline.rs says which a
+// view runs, lines.rs runs them): edge flags (a pixel or a 2x2 block a texel), distances
+// along rows, and lines from those distances or straight from the flags; and the
+// suggestive contours' passes.
 #import bevy_npr_ssao::prepass::{view, prepass_normal_texel}
 #import bevy_npr_ssao::outline_common::{
     settings, input, NO_EDGE, NO_KEY, viewport_size, depth_at, is_perspective, tap,
@@ -75,7 +76,7 @@ fn detect_edge_blocks(@builtin(position) position: vec4<f32>) -> @location(0) ve
 @fragment
 fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    // A constant trip count (see `OutlinePass` in lines.rs).
+    // A constant trip count (see `OutlinePass` in pipeline.rs).
     let radius = #{SEARCH_RADIUS};
     var nearest = vec3(NO_EDGE);
     for (var dx = -radius; dx <= radius; dx++) {
@@ -92,7 +93,7 @@ fn horizontal_distance(@builtin(position) position: vec4<f32>) -> @location(0) v
 @fragment
 fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
-    // A constant trip count (see `OutlinePass` in lines.rs).
+    // A constant trip count (see `OutlinePass` in pipeline.rs).
     let radius = #{SEARCH_RADIUS};
     let height = viewport_size().y;
     var nearest = vec3(NO_KEY);
@@ -109,7 +110,7 @@ fn draw_lines(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> 
     return lines_colour(nearest);
 }
 
-// Passes 2 and 3 in one for narrow lines (or any with a width falloff), straight from
+// Passes 2 and 3 in one for narrow lines (or any up to 16 px with a width falloff), straight from
 // the edge flags: (2r + 1)^2 reads instead of 2 (2r + 1) reads and a pass. With a
 // falloff every flagged pixel within the radius covers by its own width; without, the
 // nearest flagged pixel decides (the same coverage, in less arithmetic).

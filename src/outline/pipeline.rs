@@ -52,7 +52,8 @@ pub(super) const FACING_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
 /// The layout of the flag pass's group 1: the facing texture at binding 1 and, with
 /// `entity_mask`, the entity mask at binding 0 (the float input the other passes read
-/// there, and the edge pass its mask; one shader module declares both).
+/// there, and the edge pass its mask: `input` in `common.wgsl`, `facing_input` in
+/// `suggestive.wgsl`).
 pub(super) fn facing_layout(entity_mask: bool) -> BindGroupLayoutDescriptor {
     let facing = (1, texture_2d(TextureSampleType::Uint));
     if entity_mask {
@@ -143,25 +144,38 @@ const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
 // `draw_lines_from_blocks` packs a row of its window's (r + 1) blocks, 8 bits each,
 // into one u32: a wider direct search would shift past 32 bits.
 const _: () = assert!(8 * (DIRECT_SEARCH_MAX_RADIUS + 1) <= 32);
-/// With a width falloff, radii up to this take the direct pass too (lines up to 16 px,
-/// 289 reads a pixel); wider lines keep their set widths in the separable passes.
+/// With a width falloff, radii up to this take the direct pass too (lines up to
+/// `2 * FALLOFF_SEARCH_MAX_RADIUS` = 16 px, 289 reads a pixel); wider lines keep their
+/// set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
+
+/// The format of a view's edge flags: in 2x2 blocks (`LineSource::EdgeBlocks`) or a
+/// pixel a texel. One choice for the edge pass's target and its texture.
+fn edge_flags_format(blocked: bool) -> TextureFormat {
+    if blocked {
+        EDGE_BLOCKS_FORMAT
+    } else {
+        EDGES_FORMAT
+    }
+}
 
 /// How a view's lines are drawn, decided once from its settings (`LineSource::of`):
 /// what its edge pass writes, whether a horizontal distance pass runs, and which line
-/// pass reads what. Every pass, texture and bind group of the view follows from it.
+/// pass reads what: the edge, distance and line passes of the view, their textures and
+/// bind groups follow from it (the suggestive contours, the entity mask and merged
+/// creases are decided apart).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum LineSource {
     /// Binary flags in 2x2 blocks (`detect_edge_blocks`, `EDGE_BLOCKS_FORMAT` at half
     /// the viewport's size on each axis), the lines straight from them
     /// (`draw_lines_from_blocks`). The block's pixels share their depth and normal
     /// reads, and the line pass reads 4 texels instead of 9 at the default widths: the
-    /// same flags and lines as `EdgeFlags`, bit for bit.
+    /// same flags and lines as `EdgeFlags { falloff: false }`, bit for bit.
     EdgeBlocks,
     /// Flags a pixel (`detect_edges`, `EDGES_FORMAT`), the lines straight from them
-    /// (`draw_lines_direct`). `falloff`: each flag is its pixel's width scale, and the
-    /// pass covers by each tap's own width (more arithmetic than the nearest distance
-    /// alone).
+    /// (`draw_lines_direct`). `falloff`: the line pass takes `WIDTH_FALLOFF`, each
+    /// flagged pixel covering by its own width (its flag is its width scale), which is
+    /// more arithmetic than the nearest distance alone.
     EdgeFlags { falloff: bool },
     /// Flags a pixel, then each row's nearest edge (`horizontal_distance`,
     /// `DISTANCE_FORMAT`), and the lines from those (`draw_lines`): the separable
@@ -170,12 +184,13 @@ pub(super) enum LineSource {
 }
 
 impl LineSource {
-    /// The source of a view's lines. Narrow lines (search radius up to
-    /// `DIRECT_SEARCH_MAX_RADIUS`) are drawn straight from the edge flags, in blocks
-    /// unless the debug view shows the flags (it reads them a pixel a texel); with a
-    /// width falloff, which stores a width scale a pixel, lines up to 16 px take the
+    /// The source of a view's lines, in this order: with a width falloff, which stores
+    /// a width scale a pixel, lines up to `2 * FALLOFF_SEARCH_MAX_RADIUS` px take the
     /// per-pixel flags (widths per edge pixel need the direct search; see
-    /// `WidthFalloff`); wider lines keep their set widths in the separable passes.
+    /// `WidthFalloff`), narrow ones too; lines wider than the direct pass draws (search
+    /// radius past `DIRECT_SEARCH_MAX_RADIUS`, or past the falloff's limit) keep their
+    /// set widths in the separable passes; the rest are drawn straight from flags in
+    /// blocks, unless the debug view shows the flags (it reads them a pixel a texel).
     pub(super) fn of(outlines: &OutlineSettingsUniform, shows_edges: bool) -> Self {
         let radius = outlines.search_radius();
         if outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS {
@@ -201,11 +216,8 @@ impl LineSource {
 
     /// The size and format of the edge flags for a viewport of `size`.
     pub(super) fn edge_texture(self, size: UVec2) -> (UVec2, TextureFormat) {
-        if self.blocked() {
-            ((size + 1) / 2, EDGE_BLOCKS_FORMAT)
-        } else {
-            (size, EDGES_FORMAT)
-        }
+        let size = if self.blocked() { (size + 1) / 2 } else { size };
+        (size, edge_flags_format(self.blocked()))
     }
 
     /// The layout of the line pass's input (group 1): the blocks, or a float texture
@@ -279,11 +291,7 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                         .collect(),
                 ]
                 .concat(),
-                ColorTargetState::from(if blocked {
-                    EDGE_BLOCKS_FORMAT
-                } else {
-                    EDGES_FORMAT
-                }),
+                ColorTargetState::from(edge_flags_format(blocked)),
             ),
             OutlinePass::Distance { radius } => (
                 "npr_outline_distance_pipeline",
@@ -337,5 +345,67 @@ impl SpecializedRenderPipeline for OutlinePipeline {
         };
         self.0
             .descriptor(label, Some(entry), layout, key, defs, target)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::outline::settings::{SilhouetteStyle, WidthFalloff};
+    use crate::validation::Sanitize;
+
+    /// Outlines whose widest line (the silhouette's) is `width` logical pixels.
+    fn widest(width: f32, falloff: bool) -> Outlines {
+        Outlines {
+            silhouette: Some(SilhouetteStyle { width, ..default() }),
+            width_falloff: falloff.then_some(WidthFalloff {
+                full_width_distance: 25.0,
+                min_width: 0.75,
+            }),
+            ..default()
+        }
+    }
+
+    /// What each view's lines are drawn from, by the widest line in physical pixels
+    /// (the search radius is half of it, rounded up): blocks up to 4 px without a
+    /// falloff, per-pixel flags up to 16 px with one or in the debug view, the
+    /// separable passes beyond.
+    #[test]
+    fn line_source_follows_width_falloff_and_debug_view() {
+        use LineSource::*;
+        let cases = [
+            // (outlines, scale factor, debug view shows the flags, expected)
+            (Outlines::default(), 1.0, false, EdgeBlocks),
+            (Outlines::default(), 1.0, true, EdgeFlags { falloff: false }),
+            // Widths in physical pixels: the default 2 px are 4 at a scale of 2, 5 at
+            // 2.5 (radius 3).
+            (Outlines::default(), 2.0, false, EdgeBlocks),
+            (Outlines::default(), 2.5, false, Distances),
+            (widest(4.0, false), 1.0, false, EdgeBlocks),
+            (widest(5.0, false), 1.0, false, Distances),
+            (widest(5.0, false), 1.0, true, Distances),
+            (widest(2.0, true), 1.0, false, EdgeFlags { falloff: true }),
+            (widest(2.0, true), 1.0, true, EdgeFlags { falloff: true }),
+            (widest(16.0, true), 1.0, false, EdgeFlags { falloff: true }),
+            (widest(17.0, true), 1.0, false, Distances),
+        ];
+        for (outlines, scale, shows_edges, expected) in cases {
+            let settings = OutlineSettingsUniform::new(&outlines.sanitized().0, scale);
+            let source = LineSource::of(&settings, shows_edges);
+            let width = outlines.silhouette.map(|s| s.width * scale);
+            assert_eq!(
+                source,
+                expected,
+                "widest {width:?} px, falloff {}, debug view {shows_edges}",
+                outlines.width_falloff.is_some()
+            );
+            assert_eq!(source.needs_distances(), expected == Distances);
+            let (size, format) = source.edge_texture(UVec2::new(101, 64));
+            if expected == EdgeBlocks {
+                assert_eq!((size, format), (UVec2::new(51, 32), EDGE_BLOCKS_FORMAT));
+            } else {
+                assert_eq!((size, format), (UVec2::new(101, 64), EDGES_FORMAT));
+            }
+        }
     }
 }

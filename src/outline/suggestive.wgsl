@@ -28,7 +28,8 @@ fn facing(local: vec2<i32>) -> Facing {
 }
 
 // The facing pass's output (`facing_ratio`), read by `detect_suggestive`: the bits of
-// `Facing`'s two floats. Binding 1, so it never meets `input`'s type.
+// `Facing`'s two floats. Binding 1, so it never meets `input`'s type (the slot of
+// `edge_blocks` in `outline_blocks`, which no suggestive pass binds).
 @group(1) @binding(1) var facing_input: texture_2d<u32>;
 
 // `facing` as the facing pass stored it; no surface beyond the viewport.
@@ -42,7 +43,7 @@ fn stored_facing(local: vec2<i32>) -> Facing {
 
 // Whether the pixel `centre` at `local` is on a suggestive contour along direction `d`:
 // its n.v no larger than both neighbours' and below both values `reach` steps away by
-// `min_dip`, all five taps on one smooth surface (each pair's depths on the line
+// the least dip (`SuggestiveStyle::min_dip`, `settings.suggestive.y`), all five taps on one smooth surface (each pair's depths on the line
 // through the centre within the silhouette threshold, as `farther_jump` measures).
 fn dips(local: vec2<i32>, d: vec2<i32>, centre: Facing, reach: i32) -> bool {
     let a = stored_facing(local + d);
