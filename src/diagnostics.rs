@@ -1,6 +1,9 @@
 //! The GPU time spans our passes record (Bevy's `RenderDiagnosticsPlugin` turns them
 //! into `DiagnosticsStore` paths `render/<span>/elapsed_gpu`).
 
+use bevy::diagnostic::DiagnosticsStore;
+use bevy::platform::time::Instant;
+
 /// Our passes' spans, in the order they run (`NprSystems`; a view records those of the
 /// passes it runs).
 pub const NPR_SPANS: [&str; 10] = [
@@ -20,6 +23,39 @@ pub const NPR_SPANS: [&str; 10] = [
 /// `render/<span>/elapsed_gpu` gives `<span>` (e.g. `npr/ssao`).
 pub fn gpu_span(path: &str) -> Option<&str> {
     path.strip_prefix("render/")?.strip_suffix("/elapsed_gpu")
+}
+
+/// Our passes' GPU times (smoothed, in ms) as of the latest frame whose timings have
+/// arrived, in the order the passes run: a pass that did not run in that frame is left
+/// out. `DiagnosticsStore` keeps a pass's last values after it stops running (a stage a
+/// camera turned off, a pass that ran only in the first frames), so listing every
+/// `npr/` diagnostic would show what no longer costs anything. Bevy's `RenderDiagnosticsPlugin` stamps every span
+/// of a frame with one instant, so the latest frame's are those with the newest.
+pub fn current_npr_spans(store: &DiagnosticsStore) -> Vec<(&str, f64)> {
+    let measured: Vec<(&str, f64, Instant)> = store
+        .iter()
+        .filter_map(|diagnostic| {
+            let span = gpu_span(diagnostic.path().as_str())?;
+            let time = diagnostic.measurement()?.time;
+            Some((span, diagnostic.smoothed()?, time))
+        })
+        .collect();
+    // Of every render span (Bevy's too): one that ran decides which frame is the latest.
+    let Some(latest) = measured.iter().map(|&(.., time)| time).max() else {
+        return Vec::new();
+    };
+    let mut spans: Vec<(&str, f64)> = measured
+        .into_iter()
+        .filter(|&(span, _, time)| time == latest && span.starts_with("npr/"))
+        .map(|(span, ms, _)| (span, ms))
+        .collect();
+    spans.sort_by_key(|(span, _)| {
+        NPR_SPANS
+            .iter()
+            .position(|s| s == span)
+            .unwrap_or(NPR_SPANS.len())
+    });
+    spans
 }
 
 #[cfg(test)]
@@ -65,6 +101,33 @@ mod tests {
                 "{label} is not in NPR_SPANS"
             );
         }
+    }
+
+    /// Of three passes measured in one frame and one that ran only in an earlier frame,
+    /// the three, in pass order; none from an empty store.
+    #[test]
+    fn current_spans_leave_out_passes_that_stopped() {
+        use bevy::diagnostic::{Diagnostic, DiagnosticMeasurement, DiagnosticPath};
+        use std::time::Duration;
+        let mut store = DiagnosticsStore::default();
+        assert!(current_npr_spans(&store).is_empty());
+        let earlier = Instant::now();
+        let latest = earlier + Duration::from_millis(600);
+        for (span, ms, time) in [
+            ("npr/outline", 30.0, latest),
+            ("npr/composite", 67.0, earlier),
+            ("npr/ssao", 33.0, latest),
+            ("main_opaque_pass_3d", 250.0, latest),
+        ] {
+            let path = DiagnosticPath::new(format!("render/{span}/elapsed_gpu"));
+            let mut diagnostic = Diagnostic::new(path);
+            diagnostic.add_measurement(DiagnosticMeasurement { time, value: ms });
+            store.add(diagnostic);
+        }
+        assert_eq!(
+            current_npr_spans(&store),
+            [("npr/ssao", 33.0), ("npr/outline", 30.0)]
+        );
     }
 
     #[test]

@@ -189,24 +189,13 @@ fn inspector_panel(
     Ok(())
 }
 
-/// Frame time and the GPU time of every `npr/*` pass.
+/// Frame time and the GPU time of every `npr/*` pass that runs now.
 fn timings(ui: &mut egui::Ui, diagnostics: &DiagnosticsStore) {
     let frame = diagnostics
         .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
         .and_then(|d| d.smoothed());
     ui.label(frame.map_or("frame: -".into(), |ms| format!("frame: {ms:.2} ms")));
-    let mut spans: Vec<(&str, f64)> = diagnostics
-        .iter()
-        .filter_map(|diagnostic| {
-            let span = crate::diagnostics::gpu_span(diagnostic.path().as_str())?;
-            Some((span, diagnostic.smoothed()?))
-        })
-        .filter(|(span, _)| span.starts_with("npr/"))
-        .collect();
-    // In the order the passes run.
-    let order = crate::diagnostics::NPR_SPANS;
-    spans.sort_by_key(|(span, _)| order.iter().position(|o| o == span).unwrap_or(order.len()));
-    for (span, ms) in spans {
+    for (span, ms) in crate::diagnostics::current_npr_spans(diagnostics) {
         let span = span.trim_start_matches("npr/");
         ui.label(format!("{span}: {ms:.3} ms GPU"));
     }
