@@ -29,8 +29,9 @@ pub fn gpu_span(path: &str) -> Option<&str> {
 /// arrived, in the order the passes run: a pass that did not run in that frame is left
 /// out. `DiagnosticsStore` keeps a pass's last values after it stops running (a stage a
 /// camera turned off, a pass that ran only in the first frames), so listing every
-/// `npr/` diagnostic would show what no longer costs anything. Bevy's `RenderDiagnosticsPlugin` stamps every span
-/// of a frame with one instant, so the latest frame's are those with the newest.
+/// `npr/` diagnostic would show what no longer costs anything. Bevy's
+/// `RenderDiagnosticsPlugin` stamps every span of a frame with one instant, so the
+/// latest frame's are those with the newest.
 pub fn current_npr_spans(store: &DiagnosticsStore) -> Vec<(&str, f64)> {
     let measured: Vec<(&str, f64, Instant)> = store
         .iter()

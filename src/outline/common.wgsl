@@ -50,9 +50,14 @@ fn inside(local: vec2<i32>) -> bool {
     return all(local >= vec2(0)) && all(local < viewport_size());
 }
 
+// The texel of the target-sized textures (the prepass, the entity mask) under a pixel
+// of the viewport, clamped into the viewport.
+fn target_texel(local: vec2<i32>) -> vec2<i32> {
+    return vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
+}
+
 fn depth_at(local: vec2<i32>) -> f32 {
-    let texel = vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
-    return linear_depth_from_device(textureLoad(prepass_depth, texel, 0));
+    return linear_depth_from_device(textureLoad(prepass_depth, target_texel(local), 0));
 }
 
 fn is_perspective() -> bool {

@@ -6,7 +6,8 @@
     view, is_sky, view_step, prepass_normal_texel, normal_of_texel, mark_of_texel,
 }
 #import bevy_npr_ssao::outline_common::{
-    settings, input, SKY_JUMP, viewport_size, inside, depth_at, is_perspective, is_outside,
+    settings, input, SKY_JUMP, viewport_size, inside, target_texel, depth_at, is_perspective,
+    is_outside,
 }
 
 // How much farther `next` (the tap one step away) is than the plane through this
@@ -85,10 +86,10 @@ fn line_mark(local: vec2<i32>, depth: f32, encoded: vec4<f32>) -> u32 {
 
 #ifdef ENTITY_MASK
 // The entity mask (`outline/entity`) is group 1's `input` of the edge and suggestive
-// flag passes, bound only for views that draw a hidden mesh into it; it is the target's size, as the prepass.
+// flag passes, bound only for views that draw a hidden mesh into it; it is the target's
+// size, as the prepass.
 fn mask_slot(local: vec2<i32>) -> u32 {
-    let texel = vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1);
-    return u32(round(textureLoad(input, texel, 0).r * 255.0));
+    return u32(round(textureLoad(input, target_texel(local), 0).r * 255.0));
 }
 
 // Under MSAA the prepass is read at sample 0, up to half a pixel from the centre the
@@ -133,7 +134,7 @@ struct EdgeTaps {
 // The normal prepass texel of a pixel (clamped into the viewport: a neighbour beyond it
 // is `OUTSIDE`, and its texel is never used).
 fn normal_texel(local: vec2<i32>) -> vec4<f32> {
-    return prepass_normal_texel(vec2<i32>(view.viewport.xy) + clamp(local, vec2(0), viewport_size() - 1));
+    return prepass_normal_texel(target_texel(local));
 }
 
 // A pixel's (silhouette, ridge, valley) flags and accent bit, from its taps. A

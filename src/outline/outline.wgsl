@@ -2,7 +2,7 @@
 // view runs, lines.rs runs them): edge flags (a pixel or a 2x2 block a texel), distances
 // along rows, and lines from those distances or straight from the flags; and the
 // suggestive contours' passes.
-#import bevy_npr_ssao::prepass::{view, prepass_normal_texel}
+#import bevy_npr_ssao::prepass::view
 #import bevy_npr_ssao::outline_common::{
     settings, input, NO_EDGE, NO_KEY, viewport_size, depth_at, is_perspective, tap,
     edge_flags, edge_key, key_distance, under, coverage_colour, tap_coverage, lines_colour,
@@ -211,7 +211,7 @@ fn facing_ratio(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32
 @fragment
 fn detect_suggestive(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy));
-    let mark = line_mark(local, depth_at(local), prepass_normal_texel(vec2<i32>(view.viewport.xy) + local));
+    let mark = line_mark(local, depth_at(local), normal_texel(local));
     let centre = stored_facing(local);
     if centre.n_dot_v > 1.5 || mark == #{MARK_HIDDEN}u {
         return vec4(0.0);
