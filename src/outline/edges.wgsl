@@ -1,5 +1,5 @@
 // The edge flags of one pixel (`pixel_edges`: silhouette, ridge, valley, accent) and
-// of a 2x2 block's pixels from the block's shared taps (`block_pixel_bits`), with the
+// of a 2x2 block's pixels from the block's shared taps (`block_pixel_flags`), with the
 // outline marks and the entity mask that leave pixels unflagged.
 #define_import_path bevy_npr_ssao::outline_edges
 #import bevy_npr_ssao::prepass::{
@@ -194,11 +194,11 @@ struct BlockTexels {
     third_row: array<vec4<f32>, 2>,
 }
 
-// The 4 flag bits (silhouette, ridge, valley, accent) of pixel `at` of the block at
-// `origin`, from the block's taps: `pixel_edges` of the same taps as `detect_edges`
-// reads. `at` is a constant at every call, so the taps' indices are too once the call
-// is inlined (a dynamic index into a value array may spill it to memory).
-fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: BlockTexels) -> u32 {
+// The flags of pixel `at` of the block at `origin` (`pixel_edges`, none beyond the
+// viewport), from the block's taps: the same taps as `detect_edges` reads. `at` is a
+// constant at every call, so the taps' indices are too once the call is inlined (a
+// dynamic index into a value array may spill it to memory).
+fn block_pixel_flags(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: BlockTexels) -> vec4<f32> {
     let rows = array(taps.first_row, taps.second_row);
     let columns = array(taps.first_column, taps.second_column);
     let normals = array(texels.first_row, texels.second_row, array(texels.third_row[0], texels.third_row[1], vec4(0.0)));
@@ -217,6 +217,17 @@ fn block_pixel_bits(origin: vec2<i32>, at: vec2<i32>, taps: BlockTaps, texels: B
         normals[at.y][at.x + 1],
         normals[at.y + 1][at.x],
     ));
-    let bits = dot(select(vec4(0u), vec4(1u, 2u, 4u, 8u), flags > vec4(0.5)), vec4(1u));
-    return select(0u, bits, inside(local));
+    return select(vec4(0.0), flags, inside(local));
+}
+
+// A pixel's 4 flag bits (silhouette, ridge, valley, accent) from its `pixel_edges`:
+// a class is flagged where its width scale is above 0 (at least 1/255 when flagged).
+fn flag_bits(flags: vec4<f32>) -> u32 {
+    return dot(select(vec4(0u), vec4(1u, 2u, 4u, 8u), flags > vec4(0.0)), vec4(1u));
+}
+
+// A pixel's width scale from its `pixel_edges`: each flagged class holds it, the others
+// 0 (0 where none is flagged).
+fn width_scale(flags: vec4<f32>) -> f32 {
+    return max(flags.r, max(flags.g, flags.b));
 }

@@ -20,6 +20,7 @@ use bevy::{
     },
 };
 
+use super::PerPixelEdgeFlags;
 use super::entity::EntityMaskViews;
 use super::pipeline::{
     DISTANCE_FORMAT, FACING_FORMAT, LineSource, OutlinePass, OutlinePipeline, SUGGESTIVE_FORMAT,
@@ -101,12 +102,13 @@ impl ExtractComponent for Outlines {
         &'static Outlines,
         &'static Camera,
         Option<&'static NprDebugView>,
+        Has<PerPixelEdgeFlags>,
     );
     type QueryFilter = ();
     type Out = ExtractedOutlines;
 
     fn extract_component(
-        (outlines, camera, debug_view): QueryItem<'_, '_, Self::QueryData>,
+        (outlines, camera, debug_view, per_pixel): QueryItem<'_, '_, Self::QueryData>,
     ) -> Option<ExtractedOutlines> {
         let scale_factor = camera.target_scaling_factor().unwrap_or(1.0);
         let outlines = outlines.sanitized().0;
@@ -115,7 +117,7 @@ impl ExtractComponent for Outlines {
         Some(ExtractedOutlines {
             settings,
             merged_creases: outlines.creases_alike() && !shows_edges,
-            source: LineSource::of(&settings, shows_edges),
+            source: LineSource::of(&settings, shows_edges || per_pixel),
         })
     }
 }
@@ -154,7 +156,7 @@ fn prepare_outline_pipelines(
             edges: specialize(OutlinePass::Edges {
                 entity_mask,
                 merged_creases: outlines.merged_creases,
-                blocked: outlines.source.blocked(),
+                layout: outlines.source.flag_layout(),
             }),
             distance: outlines
                 .source

@@ -20,6 +20,12 @@
 //!    `Outlines::width_falloff` each flag is its pixel's width scale and the
 //!    brute-force search (up to 16 px) covers by each edge pixel's own width.
 //!
+//! For the brute-force search the edge pass finds the flags a 2x2 block of pixels at a
+//! time (the block's pixels share their reads), 4 bits a pixel (and, with a falloff,
+//! each pixel's width scale in 8), and the line pass reads the blocks around a pixel
+//! instead of every flag texel. The same lines, bit for bit, as flags a pixel a texel,
+//! which the debug view and `PerPixelEdgeFlags` take.
+//!
 //! With `Outlines::suggestive`, three more passes draw suggestive contours: every
 //! pixel's `n . v` and depth (an `Rg32Uint` texture), flags where `n . v` has a
 //! minimum across a smooth surface (their own `Rg8Unorm` texture: the edge texture's
@@ -51,6 +57,13 @@ pub use entity::EntityOutline;
 pub use settings::{CreaseStyle, Outlines, SilhouetteStyle, SuggestiveStyle, WidthFalloff};
 
 use bevy::prelude::*;
+
+/// On a camera with [`Outlines`]: its lines are drawn from edge flags a pixel a
+/// texel, never from flags in 2x2 blocks. The same lines, bit for bit, at a higher
+/// cost: the blocks' oracle in the rendering tests, not for games.
+#[doc(hidden)]
+#[derive(Component, Clone, Copy, Debug, Default)]
+pub struct PerPixelEdgeFlags;
 
 /// The outline stage.
 pub(crate) struct OutlinePlugin;

@@ -8,9 +8,12 @@
     edge_flags, edge_key, key_distance, under, coverage_colour, tap_coverage, lines_colour,
 }
 #import bevy_npr_ssao::outline_edges::{
-    EdgeTaps, BlockTaps, BlockTexels, line_mark, normal_texel, pixel_edges, block_pixel_bits,
+    EdgeTaps, BlockTaps, BlockTexels, line_mark, normal_texel, pixel_edges, block_pixel_flags,
+    flag_bits, width_scale,
 }
-#import bevy_npr_ssao::outline_blocks::{block_bits, nearest_within_one}
+#import bevy_npr_ssao::outline_blocks::{
+    block_texel, block_bits, nearest_within_one, scaled_lines_within_one, block_pixel_coverage,
+}
 #import bevy_npr_ssao::outline_suggestive::{facing, stored_facing, dips}
 
 // Pass 1, into a viewport-sized texture: `pixel_edges` of each pixel, from five depths
@@ -34,14 +37,15 @@ fn detect_edges(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32
     return pixel_edges(local, taps);
 }
 
-// Pass 1 for lines drawn straight from binary flags (`LineSource::EdgeBlocks` in
+// Pass 1 for lines drawn straight from flags in blocks (`LineSource::EdgeBlocks` in
 // pipeline.rs): one fragment per 2x2 block of pixels, into a texture of half the
 // viewport's size on each axis. The four pixels share their reads: 16 depths and 8
 // normal texels for the block, against up to 28 and 12 for four `detect_edges`
 // fragments on creases.
 // Each pixel's flags are `pixel_edges` of the same taps, bit for bit: 4 bits a pixel,
 // pixel (i, j) of the block at bit 4 (i + 2 j); a pixel beyond the viewport (an odd
-// size) has none.
+// size) has none. With `WIDTH_FALLOFF`, green holds each pixel's width scale in byte
+// i + 2 j, rounded to 8 bits as `detect_edges`'s `Rgba8Unorm` target rounds it.
 @fragment
 fn detect_edge_blocks(@builtin(position) position: vec4<f32>) -> @location(0) vec4<u32> {
     let origin = 2 * vec2<i32>(floor(position.xy));
@@ -64,11 +68,20 @@ fn detect_edge_blocks(@builtin(position) position: vec4<f32>) -> @location(0) ve
         array(normal_texel(origin + vec2(0, 1)), normal_texel(origin + vec2(1, 1)), normal_texel(origin + vec2(2, 1))),
         array(normal_texel(origin + vec2(0, 2)), normal_texel(origin + vec2(1, 2))),
     );
-    let bits = block_pixel_bits(origin, vec2(0, 0), taps, texels)
-        | block_pixel_bits(origin, vec2(1, 0), taps, texels) << 4u
-        | block_pixel_bits(origin, vec2(0, 1), taps, texels) << 8u
-        | block_pixel_bits(origin, vec2(1, 1), taps, texels) << 12u;
+    let flags = array(
+        block_pixel_flags(origin, vec2(0, 0), taps, texels),
+        block_pixel_flags(origin, vec2(1, 0), taps, texels),
+        block_pixel_flags(origin, vec2(0, 1), taps, texels),
+        block_pixel_flags(origin, vec2(1, 1), taps, texels),
+    );
+    let bits = flag_bits(flags[0]) | flag_bits(flags[1]) << 4u | flag_bits(flags[2]) << 8u
+        | flag_bits(flags[3]) << 12u;
+#ifdef WIDTH_FALLOFF
+    let scales = vec4(width_scale(flags[0]), width_scale(flags[1]), width_scale(flags[2]), width_scale(flags[3]));
+    return vec4(bits, pack4x8unorm(scales), 0u, 0u);
+#else
     return vec4(bits, 0u, 0u, 0u);
+#endif
 }
 
 // Pass 2: per class, the key (distance along the row and accent bit) of the nearest
@@ -144,9 +157,10 @@ fn draw_lines_direct(@builtin(position) position: vec4<f32>) -> @location(0) vec
 
 // Passes 2 and 3 in one, from pass 1's flags in 2x2 blocks (`detect_edge_blocks`): the
 // (r + 1)^2 blocks that hold the (2r + 1)^2 window (4 reads instead of 9 at the default
-// widths), each pixel of the window keyed as in `draw_lines_direct`, in integers. A
-// pixel beyond the viewport has no flags, where `draw_lines_direct` reads a border
-// pixel instead (also in the window, and nearer): the nearest key is the same.
+// widths), each pixel of the window keyed as in `draw_lines_direct`, in integers (or,
+// with `WIDTH_FALLOFF`, covering by its own width as there). A pixel beyond the
+// viewport has no flags, where `draw_lines_direct` reads a border pixel instead (also
+// in the window, and nearer): the nearest key, and the most coverage, are the same.
 @fragment
 fn draw_lines_from_blocks(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let local = vec2<i32>(floor(position.xy - view.viewport.xy));
@@ -154,6 +168,56 @@ fn draw_lines_from_blocks(@builtin(position) position: vec4<f32>) -> @location(0
     // The window's first pixel, its block, and where it starts in that block.
     let corner = local - vec2(radius);
     let first = corner >> vec2(1u);
+#ifdef WIDTH_FALLOFF
+#if SEARCH_RADIUS == 1
+    let start = corner & vec2(1);
+    let texels = array(
+        block_texel(first), block_texel(first + vec2(1, 0)),
+        block_texel(first + vec2(0, 1)), block_texel(first + vec2(1, 1)),
+    );
+    // Most pixels have no flagged pixel near: no line (what `coverage_colour` gives
+    // for no coverage), and none of the work below.
+    if (texels[0].x | texels[1].x | texels[2].x | texels[3].x) == 0u {
+        return vec4(0.0);
+    }
+    return scaled_lines_within_one(texels, start);
+#else
+    // The blocks' pixels outside the window are r + 1 away along a row or a column,
+    // where no line of width up to 2r covers (`line_coverage`): every pixel of every
+    // block is taken. The blocks are read first, and a pixel with no flagged pixel near
+    // (most) draws no line.
+    const BLOCKS = #{SEARCH_RADIUS} + 1;
+    var texels: array<vec2<u32>, BLOCKS * BLOCKS>;
+    var flagged = 0u;
+    for (var i = 0; i < BLOCKS * BLOCKS; i++) {
+        texels[i] = block_texel(first + vec2(i % BLOCKS, i / BLOCKS));
+        flagged |= texels[i].x;
+    }
+    if flagged == 0u {
+        return vec4(0.0);
+    }
+    var coverage = vec3(0.0);
+    var accent_coverage = vec3(0.0);
+    for (var i = 0; i < BLOCKS * BLOCKS; i++) {
+        let texel = texels[i];
+        let scales = unpack4x8unorm(texel.y);
+        // The block's first pixel from this one.
+        let offset = 2 * (first + vec2(i % BLOCKS, i / BLOCKS)) - local;
+        let covers = array(
+            block_pixel_coverage(texel.x, scales, 0u, offset),
+            block_pixel_coverage(texel.x, scales, 1u, offset + vec2(1, 0)),
+            block_pixel_coverage(texel.x, scales, 2u, offset + vec2(0, 1)),
+            block_pixel_coverage(texel.x, scales, 3u, offset + vec2(1, 1)),
+        );
+        coverage = max(coverage, max(max(covers[0][0], covers[1][0]), max(covers[2][0], covers[3][0])));
+        accent_coverage = max(
+            accent_coverage,
+            max(max(covers[0][1], covers[1][1]), max(covers[2][1], covers[3][1])),
+        );
+    }
+    return coverage_colour(coverage, accent_coverage >= coverage);
+#endif
+#else
     let start = corner & vec2(1);
     // The pixel rows of the blocks, 4 bits a pixel from the first block's left pixel.
     var rows: array<u32, 2 * (#{SEARCH_RADIUS} + 1)>;
@@ -194,6 +258,7 @@ fn draw_lines_from_blocks(@builtin(position) position: vec4<f32>) -> @location(0
         }
     }
     return lines_colour(vec3<f32>(nearest));
+#endif
 #endif
 }
 

@@ -23,6 +23,10 @@ pub(super) const EDGES_FORMAT: TextureFormat = TextureFormat::Rgba8Unorm;
 /// pixel (silhouette, ridge, valley, accent). An integer texture, which WebGL2 renders
 /// into without extensions.
 pub(super) const EDGE_BLOCKS_FORMAT: TextureFormat = TextureFormat::R32Uint;
+/// The same blocks with a width falloff: the flag bits in red, and in green each
+/// pixel's width scale in 8 bits (as `EDGES_FORMAT` stores it, bit for bit), so 2 bytes
+/// a pixel against its 4.
+pub(super) const SCALED_EDGE_BLOCKS_FORMAT: TextureFormat = TextureFormat::Rg32Uint;
 
 /// Group 1 of the line pass from blocked edge flags: the blocks at binding 1
 /// (`edge_blocks` in `blocks.wgsl`).
@@ -107,12 +111,12 @@ pub(super) enum OutlinePass {
     /// `entity_mask`: the view draws an `EntityOutline::Hidden` mesh into its entity
     /// mask, which the pass then reads (group 1) to leave those meshes unflagged.
     /// `merged_creases`: ridges and valleys are styled alike, so every crease is
-    /// flagged a ridge and no convexity test is made (`MERGED_CREASES`). `blocked`:
-    /// binary flags in 2x2 blocks (`LineSource::EdgeBlocks`).
+    /// flagged a ridge and no convexity test is made (`MERGED_CREASES`). `layout`: a
+    /// pixel a texel or 2x2 blocks (`LineSource::flag_layout`).
     Edges {
         entity_mask: bool,
         merged_creases: bool,
-        blocked: bool,
+        layout: FlagLayout,
     },
     Distance {
         radius: u32,
@@ -141,21 +145,35 @@ pub(super) enum OutlinePass {
 /// (2r + 1)^2 reads; wider lines take the separable two passes (2 (2r + 1) reads). At
 /// the default widths (radius 1) the direct pass is the cheaper (`forest --bench`).
 const DIRECT_SEARCH_MAX_RADIUS: u32 = 2;
-// `draw_lines_from_blocks` packs a row of its window's (r + 1) blocks, 8 bits each,
-// into one u32: a wider direct search would shift past 32 bits.
+// `draw_lines_from_blocks` without a falloff packs a row of its window's (r + 1)
+// blocks, 8 bits each, into one u32: a wider search would shift past 32 bits.
 const _: () = assert!(8 * (DIRECT_SEARCH_MAX_RADIUS + 1) <= 32);
 /// With a width falloff, radii up to this take the direct pass too (lines up to
-/// `2 * FALLOFF_SEARCH_MAX_RADIUS` = 16 px, 289 reads a pixel); wider lines keep their
-/// set widths in the separable passes.
+/// `2 * FALLOFF_SEARCH_MAX_RADIUS` = 16 px: 81 block reads a pixel, 289 from per-pixel
+/// flags); wider lines keep their set widths in the separable passes.
 const FALLOFF_SEARCH_MAX_RADIUS: u32 = 8;
 
-/// The format of a view's edge flags: in 2x2 blocks (`LineSource::EdgeBlocks`) or a
-/// pixel a texel. One choice for the edge pass's target and its texture.
-fn edge_flags_format(blocked: bool) -> TextureFormat {
-    if blocked {
-        EDGE_BLOCKS_FORMAT
-    } else {
-        EDGES_FORMAT
+/// How a view's edge flags are stored, which the edge pass's entry point, target and
+/// defs follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(super) enum FlagLayout {
+    /// A pixel a texel (`detect_edges`, `EDGES_FORMAT`).
+    Pixels,
+    /// Binary flags in 2x2 blocks (`detect_edge_blocks`, `EDGE_BLOCKS_FORMAT`).
+    Blocks,
+    /// Blocks with each pixel's width scale (`detect_edge_blocks` with
+    /// `WIDTH_FALLOFF`, `SCALED_EDGE_BLOCKS_FORMAT`).
+    ScaledBlocks,
+}
+
+impl FlagLayout {
+    /// The format of the flags: one choice for the edge pass's target and its texture.
+    fn format(self) -> TextureFormat {
+        match self {
+            Self::Pixels => EDGES_FORMAT,
+            Self::Blocks => EDGE_BLOCKS_FORMAT,
+            Self::ScaledBlocks => SCALED_EDGE_BLOCKS_FORMAT,
+        }
     }
 }
 
@@ -166,16 +184,19 @@ fn edge_flags_format(blocked: bool) -> TextureFormat {
 /// creases are decided apart).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub(super) enum LineSource {
-    /// Binary flags in 2x2 blocks (`detect_edge_blocks`, `EDGE_BLOCKS_FORMAT` at half
-    /// the viewport's size on each axis), the lines straight from them
-    /// (`draw_lines_from_blocks`). The block's pixels share their depth and normal
-    /// reads, and the line pass reads 4 texels instead of 9 at the default widths: the
-    /// same flags and lines as `EdgeFlags { falloff: false }`, bit for bit.
-    EdgeBlocks,
+    /// Flags in 2x2 blocks (`detect_edge_blocks`, at half the viewport's size on each
+    /// axis), the lines straight from them (`draw_lines_from_blocks`). The block's
+    /// pixels share their depth and normal reads, and the line pass reads (r + 1)^2
+    /// texels instead of (2r + 1)^2 (4 instead of 9 at the default widths) and skips
+    /// the blocks without a flag: the same lines as `EdgeFlags` of the same `falloff`,
+    /// bit for bit. `falloff`: each pixel's width scale is stored beside its bits
+    /// (`SCALED_EDGE_BLOCKS_FORMAT`) and the line pass takes `WIDTH_FALLOFF`, each
+    /// flagged pixel covering by its own width; without, binary flags
+    /// (`EDGE_BLOCKS_FORMAT`) and the nearest flagged pixel decides.
+    EdgeBlocks { falloff: bool },
     /// Flags a pixel (`detect_edges`, `EDGES_FORMAT`), the lines straight from them
-    /// (`draw_lines_direct`). `falloff`: the line pass takes `WIDTH_FALLOFF`, each
-    /// flagged pixel covering by its own width (its flag is its width scale), which is
-    /// more arithmetic than the nearest distance alone.
+    /// (`draw_lines_direct`), `falloff` as for `EdgeBlocks`: for the debug view, which
+    /// shows the flags a pixel a texel, and `PerPixelEdgeFlags`, the blocks' oracle.
     EdgeFlags { falloff: bool },
     /// Flags a pixel, then each row's nearest edge (`horizontal_distance`,
     /// `DISTANCE_FORMAT`), and the lines from those (`draw_lines`): the separable
@@ -184,29 +205,49 @@ pub(super) enum LineSource {
 }
 
 impl LineSource {
-    /// The source of a view's lines, in this order: with a width falloff, which stores
-    /// a width scale a pixel, lines up to `2 * FALLOFF_SEARCH_MAX_RADIUS` px take the
-    /// per-pixel flags (widths per edge pixel need the direct search; see
-    /// `WidthFalloff`), narrow ones too; lines wider than the direct pass draws (search
-    /// radius past `DIRECT_SEARCH_MAX_RADIUS`, or past the falloff's limit) keep their
-    /// set widths in the separable passes; the rest are drawn straight from flags in
-    /// blocks, unless the debug view shows the flags (it reads them a pixel a texel).
-    pub(super) fn of(outlines: &OutlineSettingsUniform, shows_edges: bool) -> Self {
-        let radius = outlines.search_radius();
-        if outlines.has_falloff() && radius <= FALLOFF_SEARCH_MAX_RADIUS {
-            Self::EdgeFlags { falloff: true }
-        } else if radius > DIRECT_SEARCH_MAX_RADIUS {
-            Self::Distances
-        } else if shows_edges {
-            Self::EdgeFlags { falloff: false }
+    /// The source of a view's lines, in this order: lines wider than the direct passes
+    /// draw (search radius past `FALLOFF_SEARCH_MAX_RADIUS` with a width falloff, past
+    /// `DIRECT_SEARCH_MAX_RADIUS` without) keep their set widths in the separable
+    /// passes (widths per edge pixel need the direct search; see `WidthFalloff`); the
+    /// rest are drawn straight from flags, a pixel a texel where `per_pixel_flags` (the
+    /// debug view shows the flags, or `PerPixelEdgeFlags`), in blocks
+    /// otherwise.
+    pub(super) fn of(outlines: &OutlineSettingsUniform, per_pixel_flags: bool) -> Self {
+        let falloff = outlines.has_falloff();
+        let direct_limit = if falloff {
+            FALLOFF_SEARCH_MAX_RADIUS
         } else {
-            Self::EdgeBlocks
+            DIRECT_SEARCH_MAX_RADIUS
+        };
+        if outlines.search_radius() > direct_limit {
+            Self::Distances
+        } else if per_pixel_flags {
+            Self::EdgeFlags { falloff }
+        } else {
+            Self::EdgeBlocks { falloff }
+        }
+    }
+
+    /// How the edge pass stores the flags.
+    pub(super) fn flag_layout(self) -> FlagLayout {
+        match self {
+            Self::EdgeBlocks { falloff: false } => FlagLayout::Blocks,
+            Self::EdgeBlocks { falloff: true } => FlagLayout::ScaledBlocks,
+            Self::EdgeFlags { .. } | Self::Distances => FlagLayout::Pixels,
         }
     }
 
     /// Whether the edge flags are found in 2x2 blocks.
     pub(super) fn blocked(self) -> bool {
-        self == Self::EdgeBlocks
+        matches!(self, Self::EdgeBlocks { .. })
+    }
+
+    /// Whether the line pass covers by each edge pixel's own width (`WIDTH_FALLOFF`).
+    fn falloff(self) -> bool {
+        matches!(
+            self,
+            Self::EdgeBlocks { falloff: true } | Self::EdgeFlags { falloff: true }
+        )
     }
 
     /// Whether the horizontal distance pass runs, with its texture.
@@ -217,7 +258,7 @@ impl LineSource {
     /// The size and format of the edge flags for a viewport of `size`.
     pub(super) fn edge_texture(self, size: UVec2) -> (UVec2, TextureFormat) {
         let size = if self.blocked() { (size + 1) / 2 } else { size };
-        (size, edge_flags_format(self.blocked()))
+        (size, self.flag_layout().format())
     }
 
     /// The layout of the line pass's input (group 1): the blocks, or a float texture
@@ -268,13 +309,13 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             OutlinePass::Edges {
                 entity_mask,
                 merged_creases,
-                blocked,
+                layout,
             } => (
                 "npr_outline_edges_pipeline",
-                if blocked {
-                    "detect_edge_blocks"
-                } else {
+                if layout == FlagLayout::Pixels {
                     "detect_edges"
+                } else {
+                    "detect_edge_blocks"
                 },
                 if entity_mask {
                     vec![view, texture_layout()]
@@ -289,9 +330,13 @@ impl SpecializedRenderPipeline for OutlinePipeline {
                         .then(|| "MERGED_CREASES".into())
                         .into_iter()
                         .collect(),
+                    (layout == FlagLayout::ScaledBlocks)
+                        .then(|| "WIDTH_FALLOFF".into())
+                        .into_iter()
+                        .collect(),
                 ]
                 .concat(),
-                ColorTargetState::from(edge_flags_format(blocked)),
+                ColorTargetState::from(layout.format()),
             ),
             OutlinePass::Distance { radius } => (
                 "npr_outline_distance_pipeline",
@@ -307,14 +352,14 @@ impl SpecializedRenderPipeline for OutlinePipeline {
             } => (
                 "npr_outline_lines_pipeline",
                 match source {
-                    LineSource::EdgeBlocks => "draw_lines_from_blocks",
+                    LineSource::EdgeBlocks { .. } => "draw_lines_from_blocks",
                     LineSource::EdgeFlags { .. } => "draw_lines_direct",
                     LineSource::Distances => "draw_lines",
                 },
                 vec![view, source.lines_input_layout()],
                 {
                     let mut defs = radius_def(radius);
-                    if source == (LineSource::EdgeFlags { falloff: true }) {
+                    if source.falloff() {
                         defs.push("WIDTH_FALLOFF".into());
                     }
                     defs
@@ -368,44 +413,51 @@ mod tests {
 
     /// What each view's lines are drawn from, by the widest line in physical pixels
     /// (the search radius is half of it, rounded up): blocks up to 4 px without a
-    /// falloff, per-pixel flags up to 16 px with one or in the debug view, the
-    /// separable passes beyond.
+    /// falloff and up to 16 px with one, per-pixel flags as far in the debug view (or
+    /// with `PerPixelEdgeFlags`), the separable passes beyond.
     #[test]
     fn line_source_follows_width_falloff_and_debug_view() {
         use LineSource::*;
+        let blocks = EdgeBlocks { falloff: false };
+        let scaled_blocks = EdgeBlocks { falloff: true };
         let cases = [
-            // (outlines, scale factor, debug view shows the flags, expected)
-            (Outlines::default(), 1.0, false, EdgeBlocks),
+            // (outlines, scale factor, flags a pixel a texel, expected)
+            (Outlines::default(), 1.0, false, blocks),
             (Outlines::default(), 1.0, true, EdgeFlags { falloff: false }),
             // Widths in physical pixels: the default 2 px are 4 at a scale of 2, 5 at
             // 2.5 (radius 3).
-            (Outlines::default(), 2.0, false, EdgeBlocks),
+            (Outlines::default(), 2.0, false, blocks),
             (Outlines::default(), 2.5, false, Distances),
-            (widest(4.0, false), 1.0, false, EdgeBlocks),
+            (widest(4.0, false), 1.0, false, blocks),
             (widest(5.0, false), 1.0, false, Distances),
             (widest(5.0, false), 1.0, true, Distances),
-            (widest(2.0, true), 1.0, false, EdgeFlags { falloff: true }),
+            (widest(2.0, true), 1.0, false, scaled_blocks),
             (widest(2.0, true), 1.0, true, EdgeFlags { falloff: true }),
-            (widest(16.0, true), 1.0, false, EdgeFlags { falloff: true }),
+            (widest(16.0, true), 1.0, false, scaled_blocks),
+            (widest(16.0, true), 1.0, true, EdgeFlags { falloff: true }),
             (widest(17.0, true), 1.0, false, Distances),
         ];
-        for (outlines, scale, shows_edges, expected) in cases {
+        for (outlines, scale, per_pixel_flags, expected) in cases {
             let settings = OutlineSettingsUniform::new(&outlines.sanitized().0, scale);
-            let source = LineSource::of(&settings, shows_edges);
+            let source = LineSource::of(&settings, per_pixel_flags);
             let width = outlines.silhouette.map(|s| s.width * scale);
             assert_eq!(
                 source,
                 expected,
-                "widest {width:?} px, falloff {}, debug view {shows_edges}",
+                "widest {width:?} px, falloff {}, flags a pixel a texel {per_pixel_flags}",
                 outlines.width_falloff.is_some()
             );
             assert_eq!(source.needs_distances(), expected == Distances);
+            let falloff = outlines.width_falloff.is_some() && expected != Distances;
+            assert_eq!(source.falloff(), falloff, "WIDTH_FALLOFF");
             let (size, format) = source.edge_texture(UVec2::new(101, 64));
-            if expected == EdgeBlocks {
-                assert_eq!((size, format), (UVec2::new(51, 32), EDGE_BLOCKS_FORMAT));
-            } else {
-                assert_eq!((size, format), (UVec2::new(101, 64), EDGES_FORMAT));
-            }
+            let half = UVec2::new(51, 32);
+            let expected_texture = match expected {
+                EdgeBlocks { falloff: false } => (half, EDGE_BLOCKS_FORMAT),
+                EdgeBlocks { falloff: true } => (half, SCALED_EDGE_BLOCKS_FORMAT),
+                _ => (UVec2::new(101, 64), EDGES_FORMAT),
+            };
+            assert_eq!((size, format), expected_texture);
         }
     }
 }

@@ -24,11 +24,15 @@ use crate::validation::{Fixes, Sanitize};
 ///
 /// # Cost
 /// Edge detection (7 depth and 3 normal reads per pixel, the outline mark in the
-/// normals' alpha), then the
-/// lines: for lines up to 4 pixels wide (the defaults) one pass of
-/// `(2 * ceil(widest / 2) + 1)^2` reads per pixel, for wider ones a separable distance
-/// search of `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes).
-/// Textures at the viewport's size: one `Rgba8Unorm`, two for wide lines. Where
+/// normals' alpha), then the lines. For lines up to 4 pixels wide (the defaults; 16
+/// with a [`WidthFalloff`]) the edges are found a 2x2 block of pixels at a time (the
+/// block's pixels share 16 depth and 8 normal reads) and one pass draws the lines from
+/// the `(ceil(widest / 2) + 1)^2` blocks around each pixel; the blocks are at half the
+/// viewport's size on each axis, 1 byte a pixel (`R32Uint`; 2 bytes, `Rg32Uint`, with
+/// a falloff). Wider lines take a separable distance search of
+/// `2 * ceil(widest / 2) + 1` reads per pixel in each direction (two passes) from flags
+/// a pixel a texel, with two `Rgba8Unorm` textures at the viewport's size (as
+/// [`NprDebugView::Edges`](crate::prelude::NprDebugView::Edges) takes one). Where
 /// [`ridge`](Self::ridge) and [`valley`](Self::valley) are styled alike (the default;
 /// [`Outlines::creases_alike`]) every crease is found as one class, with no test of
 /// which way it bends: the edge pass costs about a fifth less, and where a ridge meets a
@@ -68,9 +72,12 @@ pub struct Outlines {
 /// not shrink objects on screen, but lines still thin with depth.
 ///
 /// # Cost
-/// Widths are per edge pixel, so the line pass takes the direct search (every pixel
-/// within the widest line's reach, `(2 * ceil(widest / 2) + 1)^2` reads) for lines up
-/// to 16 pixels wide; wider lines keep the separable passes and their set widths.
+/// Widths are per edge pixel, so the line pass takes the direct search (every flagged
+/// pixel within the widest line's reach, from the `(ceil(widest / 2) + 1)^2` 2x2 blocks
+/// of flags around each pixel) for lines up to 16 pixels wide, where lines without a
+/// falloff take the separable passes past 4; wider lines keep the separable passes and
+/// their set widths. The blocks hold each pixel's width scale beside its flags: 2 bytes
+/// a pixel instead of 1.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, Clone, PartialEq)]
 pub struct WidthFalloff {

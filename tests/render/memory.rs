@@ -83,7 +83,7 @@ fn report(components: impl Bundle, toon: bool) -> (MemoryReport, Entity) {
 /// and box-blurred AO (`R8Unorm`); `TemporalAo` adds the accumulated AO (`R8Unorm`) and
 /// two `Rg32Uint` histories at the AO's size; `Outlines::default()` the edge flags in
 /// 2x2 blocks (`R32Uint`, half the target's size; its lines are narrow enough for the
-/// direct pass: no distance texture). Nothing is shared while no camera applies its AO in
+/// direct pass: no distance texture), `Rg32Uint` with a width falloff. Nothing is shared while no camera applies its AO in
 /// toon materials (one `Rg32Uint` texel of no occlusion and the `Rgba8Unorm` use
 /// texel), even under `AmbientOnly` while the camera sees no toon mesh; a camera that
 /// sees only toon meshes has them apply it, under `Multiply` too: its AO texels with
@@ -137,6 +137,19 @@ fn reported_textures_are_the_documented_ones() {
     assert_eq!(described(&all.cameras[&camera]), sorted(everything));
     let per_pixel = all.camera_bytes(camera) as f64 / texels(SIZE) as f64;
     println!("high() + TemporalAo + Outlines::default(): {per_pixel:.2} bytes a pixel");
+
+    // With a width falloff the blocks hold each pixel's width scale too (`Rg32Uint`).
+    let (thinning, camera) = report(
+        Outlines {
+            width_falloff: Some(WidthFalloff::default()),
+            ..default()
+        },
+        false,
+    );
+    assert_eq!(
+        described(&thinning.cameras[&camera]),
+        [("npr_outline_edges", 8, HALF)]
+    );
 
     // A camera whose toon materials apply its AO: the shared texture at its AO's size.
     let drawn = [

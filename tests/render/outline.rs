@@ -9,6 +9,7 @@ use bevy::{
 use bevy_npr_ssao::{
     headless::Frame,
     memory::{NprMemory, NprTexture},
+    outline::PerPixelEdgeFlags,
     prelude::*,
 };
 
@@ -358,32 +359,14 @@ fn marked_stairs_renderer(
     (renderer, id.unwrap())
 }
 
-/// The lines of `outlines` over the marked stairs, and the format and size of the edge
-/// flags the camera allocated.
-fn marked_stairs_lines(
-    size: UVec2,
-    outlines: Outlines,
-    camera: Camera,
-    msaa: Msaa,
-) -> (Frame, TextureFormat, UVec2) {
+/// The lines over the marked stairs of a camera with `components` (`Outlines` among
+/// them), and the format and size of the edge flags the camera allocated.
+fn marked_stairs_lines(size: UVec2, components: impl Bundle) -> (Frame, TextureFormat, UVec2) {
     let _gpu = gpu_lock();
-    let (mut renderer, id) = marked_stairs_renderer(size, (outlines, camera, msaa));
+    let (mut renderer, id) = marked_stairs_renderer(size, components);
     let frame = renderer.render().expect("renders");
     let edges = edge_flags(&mut renderer, id).expect("the camera has edge flags");
     (frame, edges.format, edges.size)
-}
-
-/// The same lines from the per-pixel edge flags: a width falloff that never thins a
-/// line (full width out to 1e9 m) takes the per-pixel edge pass and its direct line
-/// pass, the oracle of the blocked flags.
-fn with_per_pixel_flags(outlines: Outlines) -> Outlines {
-    Outlines {
-        width_falloff: Some(WidthFalloff {
-            full_width_distance: 1e9,
-            min_width: 1.0,
-        }),
-        ..outlines
-    }
 }
 
 /// How many pixels of two frames of one size differ.
@@ -409,29 +392,30 @@ fn edge_flags(
         .cloned()
 }
 
-/// One camera switched from blocked flags to per-pixel ones (a width falloff added) and
-/// back draws the same lines each time, from a texture of the new kind, and frees its
-/// flags when `Outlines` is removed: what a game that tunes its lines at run time does.
+/// One camera switched from blocked flags to per-pixel ones ([`PerPixelEdgeFlags`]
+/// added) and back draws the same lines each time, from a texture of the new kind, and
+/// frees its flags when `Outlines` is removed: a camera whose source of lines changes
+/// at run time (the debug view, a width falloff, wider lines) keeps drawing.
 #[test]
 fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
-    let blocked = Outlines {
+    let outlines = Outlines {
         accent_color: Color::srgb(1.0, 0.0, 0.0),
         ..default()
     };
-    let per_pixel = with_per_pixel_flags(blocked);
     let _gpu = gpu_lock();
-    let (mut renderer, camera) = marked_stairs_renderer(SIZE, blocked);
+    let (mut renderer, camera) = marked_stairs_renderer(SIZE, outlines);
     let mut frames = Vec::new();
-    for (step, outlines, format) in [
-        ("blocked", blocked, TextureFormat::R32Uint),
-        ("per_pixel", per_pixel, TextureFormat::Rgba8Unorm),
-        ("blocked_again", blocked, TextureFormat::R32Uint),
+    for (step, per_pixel, format) in [
+        ("blocked", false, TextureFormat::R32Uint),
+        ("per_pixel", true, TextureFormat::Rgba8Unorm),
+        ("blocked_again", false, TextureFormat::R32Uint),
     ] {
-        renderer
-            .app_mut()
-            .world_mut()
-            .entity_mut(camera)
-            .insert(outlines);
+        let world = renderer.app_mut().world_mut();
+        if per_pixel {
+            world.entity_mut(camera).insert(PerPixelEdgeFlags);
+        } else {
+            world.entity_mut(camera).remove::<PerPixelEdgeFlags>();
+        }
         let frame = renderer.render().expect("renders");
         assert_eq!(
             edge_flags(&mut renderer, camera).map(|t| t.format),
@@ -460,13 +444,16 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
     assert_eq!(switched, [0, 0], "a switch drew other lines");
 }
 
-/// Narrow lines without a width falloff find their edge flags in 2x2 blocks
-/// (`R32Uint` at half the viewport's size) and draw from those: the same frame, bit for
-/// bit, as the per-pixel passes. The oracle is [`with_per_pixel_flags`]; at 2 px lines
-/// it draws the coverage of the nearest edge pixel too. Cases: the
-/// default style (merged creases), ridges and valleys told apart with MSAA on an odd
-/// size, an odd viewport away from the target's corner, and lines 2 to 4 px wide
-/// (search radius 2, the widest the blocks serve).
+/// Lines drawn straight from their flags find them in 2x2 blocks and draw from those:
+/// the same frame, bit for bit, as the per-pixel passes ([`PerPixelEdgeFlags`], the
+/// oracle). Without a width falloff the blocks hold binary flags (`R32Uint` at half
+/// the viewport's size), with one each pixel's width scale too (`Rg32Uint`). Cases:
+/// the default style (merged creases), ridges and valleys told apart with MSAA on an
+/// odd size, an odd viewport away from the target's corner, lines 2 to 4 px wide
+/// (search radius 2, the widest binary blocks serve), and with a falloff that thins
+/// the stairs' lines: the default widths, lines up to 12 px with MSAA on an odd size,
+/// and 16 px lines (search radius 8, the widest the falloff's blocks serve) in a
+/// viewport.
 #[test]
 fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
     let apart = Outlines {
@@ -482,8 +469,8 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         ..default()
     };
     // Search radius 2. Where lines saturate at more than one distance (from 3 px), the
-    // oracle's accent colour is that of any edge pixel that covers fully, not of the
-    // nearest: every line is black here, so the colour cannot tell them apart.
+    // accent colour is that of any edge pixel that covers fully, not of the nearest:
+    // every line is black here, so the colour cannot tell them apart.
     let wide = Outlines {
         silhouette: Some(SilhouetteStyle {
             width: 4.0,
@@ -509,7 +496,37 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         }),
         ..apart
     };
+    // The stairs are 1.5 to 4 m from the camera: lines thin from 1.5 m to 37 % of
+    // their width, so the scales stored with the flags vary across the frame.
+    let thinning = Some(WidthFalloff {
+        full_width_distance: 1.5,
+        min_width: 0.75,
+    });
+    let falloff = Outlines {
+        width_falloff: thinning,
+        ..apart
+    };
+    let falloff_wide = Outlines {
+        silhouette: Some(SilhouetteStyle {
+            width: 12.0,
+            ..default()
+        }),
+        ridge: Some(CreaseStyle {
+            width: 7.0,
+            ..default()
+        }),
+        width_falloff: thinning,
+        ..apart
+    };
+    let falloff_widest = Outlines {
+        silhouette: Some(SilhouetteStyle {
+            width: 16.0,
+            ..default()
+        }),
+        ..falloff_wide
+    };
     let odd = UVec2::new(191, 177);
+    let in_viewport = || camera_in_viewport(UVec2::new(13, 8), UVec2::new(151, 133));
     let cases = [
         ("merged", SIZE, default_style, Camera::default(), Msaa::Off),
         (
@@ -519,41 +536,51 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
             Camera::default(),
             Msaa::Sample4,
         ),
-        (
-            "viewport",
-            SIZE,
-            default_style,
-            camera_in_viewport(UVec2::new(13, 8), UVec2::new(151, 133)),
-            Msaa::Off,
-        ),
+        ("viewport", SIZE, default_style, in_viewport(), Msaa::Off),
         ("radius_2", odd, wide, Camera::default(), Msaa::Off),
         (
             "radius_2_accent_msaa_viewport",
             SIZE,
             wide_accent,
-            camera_in_viewport(UVec2::new(13, 8), UVec2::new(151, 133)),
+            in_viewport(),
             Msaa::Sample4,
+        ),
+        ("falloff", SIZE, falloff, Camera::default(), Msaa::Off),
+        (
+            "falloff_wide_msaa_odd",
+            odd,
+            falloff_wide,
+            Camera::default(),
+            Msaa::Sample4,
+        ),
+        (
+            "falloff_radius_8_viewport",
+            SIZE,
+            falloff_widest,
+            in_viewport(),
+            Msaa::Off,
         ),
     ];
     for (name, size, outlines, camera, msaa) in cases {
-        let per_pixel = with_per_pixel_flags(outlines);
         let viewport = camera.viewport.as_ref().map_or(size, |v| v.physical_size);
-        let (blocked, format, blocks) = marked_stairs_lines(size, outlines, camera.clone(), msaa);
-        assert_eq!(format, TextureFormat::R32Uint, "{name}: not blocked");
+        let blocked_format = if outlines.width_falloff.is_some() {
+            TextureFormat::Rg32Uint
+        } else {
+            TextureFormat::R32Uint
+        };
+        let (blocked, format, blocks) = marked_stairs_lines(size, (outlines, camera.clone(), msaa));
+        assert_eq!(format, blocked_format, "{name}: not blocked");
         assert_eq!(blocks, (viewport + 1) / 2, "{name}");
-        let (oracle, format, _) = marked_stairs_lines(size, per_pixel, camera.clone(), msaa);
+        let (oracle, format, _) =
+            marked_stairs_lines(size, (outlines, camera.clone(), msaa, PerPixelEdgeFlags));
         assert_eq!(format, TextureFormat::Rgba8Unorm, "{name}: oracle blocked");
-        let (plain, ..) = marked_stairs_lines(
-            size,
-            Outlines {
-                silhouette: None,
-                ridge: None,
-                valley: None,
-                ..outlines
-            },
-            camera,
-            msaa,
-        );
+        let unlined = Outlines {
+            silhouette: None,
+            ridge: None,
+            valley: None,
+            ..outlines
+        };
+        let (plain, ..) = marked_stairs_lines(size, (unlined, camera.clone(), msaa));
         blocked
             .save_png(out_path(&format!("outline_blocked_{name}")))
             .unwrap();
@@ -579,6 +606,20 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
             "{name}: only {accented} accent pixels"
         );
         assert_eq!(changed, 0, "{name}: the blocked flags drew other lines");
+        if outlines.width_falloff.is_some() {
+            // The scales matter: the same lines at their set widths differ.
+            let set_widths = Outlines {
+                width_falloff: None,
+                ..outlines
+            };
+            let (unthinned, ..) = marked_stairs_lines(size, (set_widths, camera, msaa));
+            let thinned = differing_pixels(&blocked, &unthinned);
+            println!("{name}: {thinned} pixels differ from the lines at set widths");
+            assert!(
+                thinned > 500,
+                "{name}: the falloff thinned {thinned} pixels"
+            );
+        }
     }
 }
 
