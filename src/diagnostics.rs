@@ -67,23 +67,8 @@ mod tests {
     /// `time_span(.., "npr/..")` calls.
     #[test]
     fn every_recorded_span_is_listed() {
-        fn sources(dir: &std::path::Path, out: &mut Vec<String>) {
-            for entry in std::fs::read_dir(dir).unwrap() {
-                let path = entry.unwrap().path();
-                if path.is_dir() {
-                    sources(&path, out);
-                } else if path.extension().is_some_and(|e| e == "rs") {
-                    out.push(std::fs::read_to_string(path).unwrap());
-                }
-            }
-        }
-        let mut files = Vec::new();
-        sources(
-            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src"),
-            &mut files,
-        );
         let mut recorded = Vec::new();
-        for file in &files {
+        for (_, file) in &crate::crate_sources("rs") {
             for part in file.split("time_span(").skip(1) {
                 let label = part.split('"').nth(1).filter(|l| {
                     l.strip_prefix("npr/").is_some_and(|name| {

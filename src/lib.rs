@@ -45,10 +45,33 @@ pub mod memory;
 pub mod outline;
 pub mod prepass;
 mod schedule;
+#[cfg(test)]
+mod shader_checks;
 pub mod toon;
 pub mod validation;
 
 use bevy::{prelude::*, render::RenderApp};
+
+/// The crate's source files under `src` whose names end in `.{extension}`, each with
+/// its text: for the tests that read the sources.
+#[cfg(test)]
+fn crate_sources(extension: &str) -> Vec<(std::path::PathBuf, String)> {
+    fn walk(dir: &std::path::Path, extension: &str, out: &mut Vec<(std::path::PathBuf, String)>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(&path, extension, out);
+            } else if path.extension().is_some_and(|e| e == extension) {
+                let text = std::fs::read_to_string(&path).unwrap();
+                out.push((path, text));
+            }
+        }
+    }
+    let mut files = Vec::new();
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    walk(&src, extension, &mut files);
+    files
+}
 
 pub use schedule::NprSystems;
 

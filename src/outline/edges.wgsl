@@ -231,3 +231,10 @@ fn flag_bits(flags: vec4<f32>) -> u32 {
 fn width_scale(flags: vec4<f32>) -> f32 {
     return max(flags.r, max(flags.g, flags.b));
 }
+
+// `pack4x8unorm`, which is GLSL ES 3.1 and so not in WebGL2: each value rounded to 8
+// bits as an `Rgba8Unorm` target stores it, the first in the lowest byte.
+fn pack_unorm_bytes(values: vec4<f32>) -> u32 {
+    let bytes = vec4<u32>(floor(clamp(values, vec4(0.0), vec4(1.0)) * 255.0 + 0.5));
+    return bytes.x | (bytes.y << 8u) | (bytes.z << 16u) | (bytes.w << 24u);
+}

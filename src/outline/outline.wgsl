@@ -9,7 +9,7 @@
 }
 #import bevy_npr_ssao::outline_edges::{
     EdgeTaps, BlockTaps, BlockTexels, line_mark, normal_texel, pixel_edges, block_pixel_flags,
-    flag_bits, width_scale,
+    flag_bits, width_scale, pack_unorm_bytes,
 }
 #import bevy_npr_ssao::outline_blocks::{
     block_texel, block_bits, nearest_within_one, scaled_lines_within_one, block_pixel_coverage,
@@ -78,7 +78,7 @@ fn detect_edge_blocks(@builtin(position) position: vec4<f32>) -> @location(0) ve
         | flag_bits(flags[3]) << 12u;
 #ifdef WIDTH_FALLOFF
     let scales = vec4(width_scale(flags[0]), width_scale(flags[1]), width_scale(flags[2]), width_scale(flags[3]));
-    return vec4(bits, pack4x8unorm(scales), 0u, 0u);
+    return vec4(bits, pack_unorm_bytes(scales), 0u, 0u);
 #else
     return vec4(bits, 0u, 0u, 0u);
 #endif

@@ -187,11 +187,13 @@ pub(super) enum LineSource {
     /// Flags in 2x2 blocks (`detect_edge_blocks`, at half the viewport's size on each
     /// axis), the lines straight from them (`draw_lines_from_blocks`). The block's
     /// pixels share their depth and normal reads, and the line pass reads (r + 1)^2
-    /// texels instead of (2r + 1)^2 (4 instead of 9 at the default widths) and skips
-    /// the blocks without a flag: the same lines as `EdgeFlags` of the same `falloff`,
-    /// bit for bit. `falloff`: each pixel's width scale is stored beside its bits
-    /// (`SCALED_EDGE_BLOCKS_FORMAT`) and the line pass takes `WIDTH_FALLOFF`, each
-    /// flagged pixel covering by its own width; without, binary flags
+    /// texels instead of (2r + 1)^2 (4 instead of 9 at the default widths): the same
+    /// lines as `EdgeFlags` of the same `falloff`, bit for bit (on llvmpipe, where the
+    /// tests compare them: with a falloff that rests on the 8-bit scales rounding and
+    /// reading back as an `Rgba8Unorm` texel's do). `falloff`: each pixel's width scale
+    /// is stored beside its bits (`SCALED_EDGE_BLOCKS_FORMAT`) and the line pass takes
+    /// `WIDTH_FALLOFF`, each flagged pixel covering by its own width, and draws no line
+    /// where none of the blocks holds a flag; without, binary flags
     /// (`EDGE_BLOCKS_FORMAT`) and the nearest flagged pixel decides.
     EdgeBlocks { falloff: bool },
     /// Flags a pixel (`detect_edges`, `EDGES_FORMAT`), the lines straight from them
