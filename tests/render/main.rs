@@ -1,6 +1,7 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
 //! `ao_apply` (how the AO meets toon bands),
-//! `blur`, `outline` and `material_lines` (per-material lines), `toon` and `banding`
+//! `blur`, `outline`, `edge_blocks` (the default outlines' 2x2 flag blocks against flags a
+//! pixel) and `material_lines` (per-material lines), `toon` and `banding`
 //! (ramps, summed lights), `shadows` (the toon material's hard shadow lookups),
 //! `depth` for the shared depth math), and across stages:
 //! `msaa` (MSAA kept), `first_contact` (setup mistakes get one clear message),
@@ -35,6 +36,7 @@ mod common;
 mod cost;
 mod curved;
 mod depth;
+mod edge_blocks;
 mod entity_lines;
 mod examples;
 mod extremes;

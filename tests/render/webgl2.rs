@@ -37,7 +37,7 @@ const PROPERTY_TESTS: &[&str] = &[
     "toon::box_casts_a_shadow_on_a_toon_floor_per_light",
     "shadows::hard_shadows_are_bevys_hardware_filter",
     "outline::cube_on_floor_edges_are_classified",
-    "outline::blocked_edges_draw_the_lines_of_the_per_pixel_passes",
+    "edge_blocks::blocked_edges_draw_the_lines_of_the_per_pixel_passes",
     "material_lines::a_hidden_material_gets_no_silhouette",
     "banding::a_three_colour_ramp_gives_those_three_colours_on_a_lit_sphere",
     "banding::summed_banding_gives_bands_levels_under_two_lights",
