@@ -1,22 +1,21 @@
-//! The outline passes of one view: `Outlines` extracted and validated, its uniform,
-//! textures and bind groups, and its two to six fullscreen passes (`pipeline.rs`
-//! specialises them).
+//! What the outline passes of one view draw with: `Outlines` extracted and validated,
+//! its pipelines (`pipeline.rs` specialises them), uniform, textures and bind groups.
+//! `node.rs` draws its two to six fullscreen passes.
 
 use bevy::{
     asset::embedded_asset,
-    core_pipeline::{prepass::ViewPrepassTextures, schedule::Core3d},
+    core_pipeline::prepass::ViewPrepassTextures,
     ecs::query::QueryItem,
     prelude::*,
     render::{
         GpuResourceAppExt, Render, RenderApp, RenderSystems,
         camera::ExtractedCamera,
-        diagnostic::RecordDiagnostics,
         extract_component::{ExtractComponent, ExtractComponentPlugin},
         render_resource::*,
-        renderer::{RenderContext, RenderDevice, RenderQueue, ViewQuery},
+        renderer::{RenderDevice, RenderQueue},
         sync_component::SyncComponent,
         texture::{CachedTexture, TextureCache},
-        view::{ExtractedView, Msaa, ViewTarget, ViewUniformOffset, ViewUniforms},
+        view::{ExtractedView, Msaa, ViewTarget, ViewUniforms},
     },
 };
 
@@ -28,12 +27,9 @@ use super::pipeline::{
 };
 use super::settings::{OutlineSettingsUniform, Outlines};
 use crate::debug_view::NprDebugView;
-use crate::fullscreen::{
-    draw_fullscreen, draw_over_view, render_target_texture, texture_bind_group, texture_layout,
-};
+use crate::fullscreen::{render_target_texture, texture_bind_group, texture_layout};
 use crate::memory::{NprTexture, StageTextures, report_view_textures};
 use crate::prepass::{PrepassKey, StageUniform};
-use crate::schedule::NprSystems;
 use crate::validation::{Sanitize, validate};
 
 pub(crate) struct OutlineLinesPlugin;
@@ -68,8 +64,7 @@ impl Plugin for OutlineLinesPlugin {
                         .in_set(RenderSystems::PrepareBindGroups)
                         .in_set(OutlineBindGroupsPrepared),
                 ),
-            )
-            .add_systems(Core3d, outline_node.in_set(NprSystems::Outline));
+            );
     }
 }
 
@@ -126,11 +121,11 @@ impl ExtractComponent for Outlines {
 /// lines wider than the direct pass draws.
 #[derive(Component)]
 pub struct OutlinePipelineIds {
-    edges: CachedRenderPipelineId,
-    distance: Option<CachedRenderPipelineId>,
-    lines: CachedRenderPipelineId,
+    pub(super) edges: CachedRenderPipelineId,
+    pub(super) distance: Option<CachedRenderPipelineId>,
+    pub(super) lines: CachedRenderPipelineId,
     /// The suggestive contours' facing, flag and line passes, when they are drawn.
-    suggestive: Option<[CachedRenderPipelineId; 3]>,
+    pub(super) suggestive: Option<[CachedRenderPipelineId; 3]>,
 }
 
 fn prepare_outline_pipelines(
@@ -189,11 +184,11 @@ type OutlineUniform = StageUniform<OutlineSettingsUniform>;
 /// flags in 2x2 blocks at half its size on each axis).
 #[derive(Component)]
 pub struct OutlineTextures {
-    edges: CachedTexture,
+    pub(super) edges: CachedTexture,
     /// Only for lines wider than the direct pass draws.
-    distance: Option<CachedTexture>,
+    pub(super) distance: Option<CachedTexture>,
     /// Only with suggestive contours: their facing texture and flags.
-    suggestive: Option<[CachedTexture; 2]>,
+    pub(super) suggestive: Option<[CachedTexture; 2]>,
 }
 
 impl StageTextures for OutlineTextures {
@@ -270,13 +265,13 @@ pub(crate) struct OutlineBindGroupsPrepared;
 /// pass inputs.
 #[derive(Component)]
 pub struct OutlineBindGroups {
-    view: BindGroup,
+    pub(super) view: BindGroup,
     pub edges: BindGroup,
-    distance: Option<BindGroup>,
+    pub(super) distance: Option<BindGroup>,
     /// The facing texture for the flag pass, the flags for the line pass.
-    suggestive: Option<[BindGroup; 2]>,
+    pub(super) suggestive: Option<[BindGroup; 2]>,
     /// The entity mask for the edge pass, when it hides meshes in this view.
-    entity_mask: Option<BindGroup>,
+    pub(super) entity_mask: Option<BindGroup>,
 }
 
 /// A view's outline state that its bind groups are made of.
@@ -365,152 +360,4 @@ fn prepare_outline_bind_groups(
             }),
         });
     }
-}
-
-/// A pass's pipeline, its output texture and that output as the next pass's input.
-type PassDraw<'a> = (&'a RenderPipeline, &'a CachedTexture, &'a BindGroup);
-
-/// The suggestive contours' facing, flag and line pipelines, the facing and flag
-/// textures, and those as inputs.
-type SuggestiveDraw<'a> = (
-    [&'a RenderPipeline; 3],
-    &'a [CachedTexture; 2],
-    &'a [BindGroup; 2],
-);
-
-/// The horizontal-distance pass, if the lines take it (`Ok(None)`: they do not;
-/// `Err`: it is not ready, so no line is drawn this frame).
-fn distance_pass<'a>(
-    ids: &OutlinePipelineIds,
-    textures: &'a OutlineTextures,
-    bind_groups: &'a OutlineBindGroups,
-    pipeline: impl Fn(CachedRenderPipelineId) -> Option<&'a RenderPipeline>,
-) -> Result<Option<PassDraw<'a>>, ()> {
-    let Some(id) = ids.distance else {
-        return Ok(None);
-    };
-    match (
-        pipeline(id),
-        textures.distance.as_ref(),
-        bind_groups.distance.as_ref(),
-    ) {
-        (Some(pipeline), Some(texture), Some(group)) => Ok(Some((pipeline, texture, group))),
-        _ => Err(()),
-    }
-}
-
-/// The suggestive contours' passes, once they are ready (still compiling just after
-/// they are switched on: the other lines are drawn meanwhile).
-fn suggestive_passes<'a>(
-    ids: &OutlinePipelineIds,
-    textures: &'a OutlineTextures,
-    bind_groups: &'a OutlineBindGroups,
-    pipeline: impl Fn(CachedRenderPipelineId) -> Option<&'a RenderPipeline>,
-) -> Option<SuggestiveDraw<'a>> {
-    let [facing, flags, lines] = ids.suggestive?;
-    Some((
-        [pipeline(facing)?, pipeline(flags)?, pipeline(lines)?],
-        textures.suggestive.as_ref()?,
-        bind_groups.suggestive.as_ref()?,
-    ))
-}
-
-/// The suggestive contours: every pixel's facing ratio, the flags, and their lines over
-/// the view.
-fn draw_suggestive(
-    ctx: &mut RenderContext,
-    ([facing, flags, lines], [facing_texture, flags_texture], [facing_group, flags_group]): SuggestiveDraw,
-    view_group: (&BindGroup, &[u32]),
-    target: &ViewTarget,
-    camera: &ExtractedCamera,
-) {
-    draw_fullscreen(
-        ctx.command_encoder(),
-        "npr_outline_facing",
-        &facing_texture.default_view,
-        facing,
-        &[view_group],
-    );
-    draw_fullscreen(
-        ctx.command_encoder(),
-        "npr_outline_suggestive",
-        &flags_texture.default_view,
-        flags,
-        &[view_group, (facing_group, &[])],
-    );
-    draw_over_view(
-        ctx,
-        "npr_outline_suggestive_lines",
-        target.get_unsampled_color_attachment(),
-        camera.viewport.as_ref(),
-        lines,
-        &[view_group, (flags_group, &[])],
-    );
-}
-
-fn outline_node(
-    view: ViewQuery<(
-        &ExtractedCamera,
-        &ViewTarget,
-        &OutlineTextures,
-        &OutlineBindGroups,
-        &OutlinePipelineIds,
-        &ViewUniformOffset,
-    )>,
-    pipeline_cache: Res<PipelineCache>,
-    mut ctx: RenderContext,
-) {
-    let (camera, target, textures, bind_groups, ids, view_offset) = view.into_inner();
-    let pipeline = |id| pipeline_cache.get_render_pipeline(id);
-    let (Some(edges), Some(lines)) = (pipeline(ids.edges), pipeline(ids.lines)) else {
-        return;
-    };
-    let Ok(distance) = distance_pass(ids, textures, bind_groups, pipeline) else {
-        return;
-    };
-    let suggestive = suggestive_passes(ids, textures, bind_groups, pipeline);
-    let view_group = (&bind_groups.view, &[view_offset.offset][..]);
-    let diagnostics = ctx.diagnostic_recorder();
-    let diagnostics = diagnostics.as_deref();
-    let span = diagnostics.time_span(ctx.command_encoder(), "npr/outline");
-    // The pipeline and the bind group agree on the mask: both come from this frame's
-    // `EntityMaskViews`.
-    let edge_groups = match &bind_groups.entity_mask {
-        Some(mask) => vec![view_group, (mask, &[][..])],
-        None => vec![view_group],
-    };
-    draw_fullscreen(
-        ctx.command_encoder(),
-        "npr_outline_edges",
-        &textures.edges.default_view,
-        edges,
-        &edge_groups,
-    );
-    let lines_input = match distance {
-        Some((distance, texture, group)) => {
-            draw_fullscreen(
-                ctx.command_encoder(),
-                "npr_outline_distance",
-                &texture.default_view,
-                distance,
-                &[view_group, (&bind_groups.edges, &[])],
-            );
-            group
-        }
-        None => &bind_groups.edges,
-    };
-    // Onto the resolved image: with MSAA the lines are drawn once per pixel, already
-    // anti-aliased by their coverage ramp. Suggestive contours first, under the others.
-    if let Some(suggestive) = suggestive {
-        draw_suggestive(&mut ctx, suggestive, view_group, target, camera);
-    }
-    draw_over_view(
-        &mut ctx,
-        "npr_outline_lines",
-        target.get_unsampled_color_attachment(),
-        camera.viewport.as_ref(),
-        lines,
-        &[view_group, (lines_input, &[])],
-    );
-    span.end(ctx.command_encoder());
 }

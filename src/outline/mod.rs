@@ -49,6 +49,7 @@
 mod debug;
 mod entity;
 pub(crate) mod lines;
+mod node;
 mod pipeline;
 mod settings;
 mod suggestive;
@@ -72,6 +73,7 @@ impl Plugin for OutlinePlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<Outlines>().add_plugins((
             lines::OutlineLinesPlugin,
+            node::OutlineNodePlugin,
             entity::EntityOutlinePlugin,
             debug::OutlineDebugPlugin,
         ));
