@@ -74,13 +74,25 @@ fn marked_stairs_renderer(
     (renderer, id.unwrap())
 }
 
-/// The lines over the marked stairs of a camera with `components` (`Outlines` among
-/// them), and the format and size of the edge flags the camera allocated.
-fn marked_stairs_lines(size: UVec2, components: impl Bundle) -> (Frame, TextureFormat, UVec2) {
-    let _gpu = gpu_lock();
-    let (mut renderer, id) = marked_stairs_renderer(size, components);
+/// The lines over the marked stairs once the renderer's camera has `outlines`, and
+/// [`PerPixelEdgeFlags`] as `per_pixel` says, and the format and size of the edge flags
+/// it allocated. The caller holds the GPU.
+fn lines_with(
+    renderer: &mut bevy_npr_ssao::headless::HeadlessRenderer,
+    camera: Entity,
+    outlines: Outlines,
+    per_pixel: bool,
+) -> (Frame, TextureFormat, UVec2) {
+    let world = renderer.app_mut().world_mut();
+    let mut entity = world.entity_mut(camera);
+    entity.insert(outlines);
+    if per_pixel {
+        entity.insert(PerPixelEdgeFlags);
+    } else {
+        entity.remove::<PerPixelEdgeFlags>();
+    }
     let frame = renderer.render().expect("renders");
-    let edges = edge_flags(&mut renderer, id).expect("the camera has edge flags");
+    let edges = edge_flags(renderer, camera).expect("the camera has edge flags");
     (frame, edges.format, edges.size)
 }
 
@@ -308,11 +320,15 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
         } else {
             TextureFormat::R32Uint
         };
-        let (blocked, format, blocks) = marked_stairs_lines(size, (outlines, camera.clone(), msaa));
+        // One app a case, its camera's components switched between the frames (an app
+        // a frame took 72 s for the test): each frame asserts the flags of its kind, and
+        // the switching test that a switch and back draws the same lines.
+        let _gpu = gpu_lock();
+        let (mut renderer, id) = marked_stairs_renderer(size, (outlines, camera, msaa));
+        let (blocked, format, blocks) = lines_with(&mut renderer, id, outlines, false);
         assert_eq!(format, blocked_format, "{name}: not blocked");
         assert_eq!(blocks, (viewport + 1) / 2, "{name}");
-        let (oracle, format, _) =
-            marked_stairs_lines(size, (outlines, camera.clone(), msaa, PerPixelEdgeFlags));
+        let (oracle, format, _) = lines_with(&mut renderer, id, outlines, true);
         assert_eq!(format, TextureFormat::Rgba8Unorm, "{name}: oracle blocked");
         let unlined = Outlines {
             silhouette: None,
@@ -320,7 +336,7 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
             valley: None,
             ..outlines
         };
-        let (plain, ..) = marked_stairs_lines(size, (unlined, camera.clone(), msaa));
+        let (plain, ..) = lines_with(&mut renderer, id, unlined, false);
         blocked
             .save_png(out_path(&format!("outline_blocked_{name}")))
             .unwrap();
@@ -352,7 +368,7 @@ fn blocked_edges_draw_the_lines_of_the_per_pixel_passes() {
                 width_falloff: None,
                 ..outlines
             };
-            let (unthinned, ..) = marked_stairs_lines(size, (set_widths, camera, msaa));
+            let (unthinned, ..) = lines_with(&mut renderer, id, set_widths, false);
             let thinned = differing_pixels(&blocked, &unthinned);
             println!("{name}: {thinned} pixels differ from the lines at set widths");
             assert!(
