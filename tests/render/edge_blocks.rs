@@ -147,23 +147,12 @@ fn switching_between_blocked_and_per_pixel_flags_keeps_the_lines() {
         ("falloff_per_pixel", true, true, TextureFormat::Rgba8Unorm),
         ("blocked_again", false, false, TextureFormat::R32Uint),
     ] {
-        let world = renderer.app_mut().world_mut();
-        let mut entity = world.entity_mut(camera);
-        entity.insert(Outlines {
+        let stepped = Outlines {
             width_falloff: falloff.then_some(THINNING),
             ..outlines
-        });
-        if per_pixel {
-            entity.insert(PerPixelEdgeFlags);
-        } else {
-            entity.remove::<PerPixelEdgeFlags>();
-        }
-        let frame = renderer.render().expect("renders");
-        assert_eq!(
-            edge_flags(&mut renderer, camera).map(|t| t.format),
-            Some(format),
-            "{step}"
-        );
+        };
+        let (frame, flags, _) = lines_with(&mut renderer, camera, stepped, per_pixel);
+        assert_eq!(flags, format, "{step}");
         frame
             .save_png(out_path(&format!("outline_switch_{step}")))
             .unwrap();
