@@ -214,7 +214,9 @@ fn queue_entity_masks(
             let unreadable_depth = cfg!(target_arch = "wasm32") && view_key.msaa_samples() > 1;
             if unreadable_depth && !outline.x_ray && !std::mem::replace(&mut warned.0, true) {
                 warn!(
-                    "EntityOutline: WebGL2 cannot read a multisampled depth buffer, so lines                      are drawn through occluders (x-ray) on cameras with MSAA; spawn the                      camera with Msaa::Off for lines hidden where the entity is"
+                    "EntityOutline: WebGL2 cannot read a multisampled depth buffer, so lines \
+                     are drawn through occluders (x-ray) on cameras with MSAA; spawn the \
+                     camera with Msaa::Off for lines hidden where the entity is"
                 );
             }
             let key = EntityMaskKey {
