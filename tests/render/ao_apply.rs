@@ -716,6 +716,30 @@ fn multiplied_creases(
     frame
 }
 
+/// [`multiplied_creases`] without the ball and then, spawned into the same app, with it
+/// (`a_mesh_of_another_material_in_view_brings_the_composite_back` holds that frame to
+/// a fresh app's with the ball): (the toon materials' multiply, the composite's).
+fn multiplied_without_and_with_ball(
+    floats: bool,
+    tint: Color,
+    camera_extra: impl FnOnce(&mut EntityWorldMut),
+) -> (Frame, Frame) {
+    let _gpu = gpu_lock();
+    let mut renderer = crease_renderer(|_| {}, floats, multiplied_camera(tint, camera_extra));
+    let own = render_or_panic(&mut renderer);
+    assert!(
+        !composite_runs(&mut renderer),
+        "the composite runs without the ball"
+    );
+    spawn_ball(renderer.app_mut().world_mut());
+    let composite = render_or_panic(&mut renderer);
+    assert!(
+        composite_runs(&mut renderer),
+        "the composite does not run with the ball in view"
+    );
+    (own, composite)
+}
+
 /// Whether a pixel lies within `margin` pixels of the ball's centre on screen.
 fn near_ball(x: u32, y: u32, margin: f32) -> bool {
     let centre = crease_view().project(BALL, SIZE).as_vec2();
@@ -813,8 +837,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
             crease_view().project_exactly(BALL, SIZE)
         };
         let away = |x: u32, y: u32| Vec2::new(x as f32, y as f32).distance(ball) > 70.0;
-        let own = multiplied_creases(false, false, tint, camera);
-        let composite = multiplied_creases(true, false, tint, camera);
+        let (own, composite) = multiplied_without_and_with_ball(false, tint, camera);
         own.save_png(out_path(&format!("ao_apply_multiply_in_material_{name}")))
             .unwrap();
         composite
@@ -868,10 +891,7 @@ fn toon_materials_multiply_the_ao_as_the_composite_does() {
     let hdr = |c: &mut EntityWorldMut| {
         c.insert((Hdr, Msaa::Off));
     };
-    let (own, composite) = (
-        multiplied_creases(false, true, Color::BLACK, hdr),
-        multiplied_creases(true, true, Color::BLACK, hdr),
-    );
+    let (own, composite) = multiplied_without_and_with_ball(true, Color::BLACK, hdr);
     let (own_floats, composite_floats) = (own.floats.unwrap(), composite.floats.unwrap());
     let (mut largest, mut at) = (0.0f32, (0, 0));
     for (x, y) in away_from_ball() {

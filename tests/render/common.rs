@@ -33,9 +33,15 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
 }
 
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must
-/// stay off here.
+/// stay off here. Its suns' shadow maps are 512 texels a side rather than Bevy's 2048:
+/// the test images are a few hundred pixels wide, and the software driver spent up to
+/// half of a sunlit test's time drawing and clearing four 2048x2048 cascades.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
-    HeadlessRenderer::with_plugins(size, test_plugins)
+    let mut renderer = HeadlessRenderer::with_plugins(size, test_plugins);
+    renderer
+        .app_mut()
+        .insert_resource(bevy::light::DirectionalLightShadowMap { size: 512 });
+    renderer
 }
 
 /// The plugins of every test's renderer: no winit, warnings captured for

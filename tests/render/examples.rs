@@ -7,6 +7,17 @@ use bevy_npr_ssao::headless::Frame;
 
 use crate::common::*;
 
+/// Frames an example runs before its capture (1/30 s of animation each): enough for the
+/// temporal AO's eight-frame history and the scenes' first movements. The forest's
+/// shadow maps make each of its frames cost about 0.2 s at any size.
+pub const FRAMES: &str = "10";
+/// The forest's frames between which the tests look for movement, as `--frames` and
+/// `--also-at`: the 25 frames between (0.83 s) change 48 % of the pixels, and with a
+/// still camera the sun's shadows move on 0.65 % of them where nothing else moved (0.86 %
+/// in the 50 frames the test waited before; it asks for 0.2 %).
+const MOTION_FRAMES: &str = "30";
+const EARLY_FRAME: u32 = 5;
+
 /// The examples cargo built beside this test binary (`cargo test` builds them).
 fn example(name: &str) -> PathBuf {
     let deps = std::env::current_exe()
@@ -99,7 +110,7 @@ pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
     let tag = env.first().map_or(String::new(), |(_, v)| format!("_{v}"));
     let edges = run_with(
         name,
-        &["--frames", "30", "--debug-view", "edges"],
+        &["--frames", FRAMES, "--debug-view", "edges"],
         &format!("example_{name}_edges{tag}"),
         env,
     );
@@ -111,13 +122,14 @@ pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
     assert!(edge_pixels > 100, "{name}: only {edge_pixels} edge pixels");
     let ao = run_with(
         name,
-        &["--frames", "30", "--debug-view", "blurred-ao"],
+        &["--frames", FRAMES, "--debug-view", "blurred-ao"],
         &format!("example_{name}_ao{tag}"),
         env,
     );
     let dark = ao.values().iter().filter(|&&v| v < CREASE_AO).count();
     assert!(dark > 50, "{name}: only {dark} AO-darkened pixels");
     let open = ao.values().iter().filter(|&&v| v > OPEN_AO).count();
+    println!("{name}{tag}: {edge_pixels} edge pixels, {dark} AO-darkened, {open} unoccluded");
     assert!(open > 1000, "{name}: only {open} unoccluded pixels");
 }
 
@@ -125,13 +137,13 @@ pub fn check_npr_buffers(name: &str, env: &[(&str, &str)]) {
 fn statue_runs_and_draws() {
     assert_not_blank(
         "statue",
-        &run("statue", &["--frames", "30"], "example_statue"),
+        &run("statue", &["--frames", FRAMES], "example_statue"),
     );
     assert_not_blank(
         "statue figure",
         &run(
             "statue",
-            &["--frames", "30", "--figure"],
+            &["--frames", FRAMES, "--figure"],
             "example_statue_figure",
         ),
     );
@@ -140,14 +152,14 @@ fn statue_runs_and_draws() {
 
 #[test]
 fn compare_runs_and_draws() {
-    let frame = run("compare", &["--frames", "30"], "example_compare");
+    let frame = run("compare", &["--frames", FRAMES], "example_compare");
     assert_not_blank("compare", &frame);
     // With the SSAO cameras (right column) applying their AO as ambient only and band
     // shift, the cameras without AO (left column), which draw before and between them,
     // are unchanged, and the right column differs.
     let mixed = run(
         "compare",
-        &["--frames", "30", "--mixed-ao"],
+        &["--frames", FRAMES, "--mixed-ao"],
         "example_compare_mixed_ao",
     );
     let half = frame.size.x / 2;
@@ -169,7 +181,7 @@ fn texture_bands_runs_and_draws() {
         "texture_bands",
         &run(
             "texture_bands",
-            &["--frames", "30"],
+            &["--frames", FRAMES],
             "example_texture_bands",
         ),
     );
@@ -177,15 +189,14 @@ fn texture_bands_runs_and_draws() {
 
 #[test]
 fn forest_runs_draws_and_moves() {
-    // Frames 10 and 60 of one run.
     let (late, early) = run_also_at(
         "forest",
-        &["--frames", "60"],
+        &["--frames", MOTION_FRAMES],
         "example_forest",
         &[],
-        Some(10),
+        Some(EARLY_FRAME),
     );
-    let early = early.expect("the capture at frame 10");
+    let early = early.expect("the early capture");
     assert_not_blank("forest", &late);
     let changed = early
         .rgba
@@ -196,7 +207,8 @@ fn forest_runs_draws_and_moves() {
     let fraction = changed as f32 / (early.rgba.len() / 4) as f32;
     assert!(
         fraction > 0.02,
-        "forest: only {:.1} % of pixels changed between frames 10 and 60",
+        "forest: only {:.1} % of pixels changed between frames {EARLY_FRAME} and \
+         {MOTION_FRAMES}",
         100.0 * fraction
     );
     check_npr_buffers("forest", &[]);
@@ -211,16 +223,16 @@ fn shadow_mask(lit: &Frame, unlit: &Frame) -> Vec<bool> {
         .collect()
 }
 
-/// The forest with a still camera at frames 10 and 60 of one run, with shadow maps or
-/// without: (frame 10, frame 60).
+/// The forest with a still camera at frames `EARLY_FRAME` and `MOTION_FRAMES` of one
+/// run, with shadow maps or without: (the early frame, the late one).
 fn still_forest(shadows: bool) -> (Frame, Frame) {
-    let mut args = vec!["--frames", "60", "--still-camera"];
+    let mut args = vec!["--frames", MOTION_FRAMES, "--still-camera"];
     if !shadows {
         args.push("--no-shadows");
     }
     let png = format!("example_forest_still_shadows_{shadows}");
-    let (late, early) = run_also_at("forest", &args, &png, &[], Some(10));
-    (early.expect("the capture at frame 10"), late)
+    let (late, early) = run_also_at("forest", &args, &png, &[], Some(EARLY_FRAME));
+    (early.expect("the early capture"), late)
 }
 
 #[test]
@@ -264,11 +276,11 @@ fn forest_sun_shadows_move() {
 /// `--select` an orange line round the character that the plain run does not have.
 #[test]
 fn gltf_scene_runs_and_draws() {
-    let toon = run("gltf_scene", &["--frames", "30"], "example_gltf_scene");
+    let toon = run("gltf_scene", &["--frames", FRAMES], "example_gltf_scene");
     assert_not_blank("gltf_scene", &toon);
     let selected = run(
         "gltf_scene",
-        &["--frames", "30", "--select"],
+        &["--frames", FRAMES, "--select"],
         "example_gltf_scene_select",
     );
     let orange = |frame: &Frame| {

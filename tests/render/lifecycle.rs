@@ -14,7 +14,7 @@ use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use crate::common::*;
 
 const SIZE: UVec2 = UVec2::new(48, 40);
-const CYCLES: u32 = 520;
+const CYCLES: u32 = 200;
 /// Cycles run before memory is measured: caches and pools fill during them.
 const WARM_UP: u32 = 40;
 

@@ -6,7 +6,7 @@
 use std::process::Command;
 
 use crate::common::*;
-use crate::examples::{assert_not_blank, check_npr_buffers, run_with};
+use crate::examples::{FRAMES, assert_not_blank, check_npr_buffers, run_with};
 
 const WEBGL2: &[(&str, &str)] = &[("WGPU_SETTINGS_PRIO", "webgl2")];
 
@@ -15,7 +15,7 @@ fn examples_render_under_webgl2_limits() {
     for name in ["statue", "compare", "forest", "gltf_scene"] {
         let frame = run_with(
             name,
-            &["--frames", "30"],
+            &["--frames", FRAMES],
             &format!("example_{name}_webgl2"),
             WEBGL2,
         );
