@@ -1,5 +1,6 @@
 //! Rendering tests, in one binary so Bevy is linked once. A module per stage (`ssao`,
-//! `ao_apply` (how the AO meets toon bands),
+//! `ao_apply` (how the AO meets toon bands), `material_multiply` (toon materials
+//! multiplying the AO in as the composite would),
 //! `blur`, `outline`, `edge_blocks` (the default outlines' 2x2 flag blocks against flags a
 //! pixel) and `material_lines` (per-material lines), `toon` and `banding`
 //! (ramps, summed lights), `shadows` (the toon material's hard shadow lookups),
@@ -48,6 +49,7 @@ mod inspector;
 mod lifecycle;
 mod line_width;
 mod material_lines;
+mod material_multiply;
 mod memory;
 mod msaa;
 mod outline;

@@ -48,7 +48,7 @@ const PROPERTY_TESTS: &[&str] = &[
     "ao_apply::ambient_only_keeps_a_sunlit_crease_and_darkens_a_shadowed_one",
     "ao_apply::band_shift_gives_only_band_colours",
     "ao_apply::material_ao_reallocation_rebinds_toon_materials_without_asset_events",
-    "ao_apply::toon_materials_multiply_the_ao_as_the_composite_does",
+    "material_multiply::toon_materials_multiply_the_ao_as_the_composite_does",
     "suggestive::a_torus_gets_suggestive_contours_and_a_plane_none",
     "entity_lines::only_the_marked_sphere_gets_its_line",
     "entity_lines::an_x_ray_line_shows_through_a_wall",
