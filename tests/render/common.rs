@@ -37,7 +37,16 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
 /// the test images are a few hundred pixels wide, and the software driver spent up to
 /// half of a sunlit test's time drawing and clearing four 2048x2048 cascades.
 pub fn renderer(size: UVec2) -> HeadlessRenderer {
-    let mut renderer = HeadlessRenderer::with_plugins(size, test_plugins);
+    renderer_with(size, |plugins| plugins)
+}
+
+/// [`renderer`] with `adjust` applied to its plugins after [`test_plugins`].
+pub fn renderer_with(
+    size: UVec2,
+    adjust: impl FnOnce(bevy::app::PluginGroupBuilder) -> bevy::app::PluginGroupBuilder,
+) -> HeadlessRenderer {
+    let mut renderer =
+        HeadlessRenderer::with_plugins(size, |plugins| adjust(test_plugins(plugins)));
     renderer
         .app_mut()
         .insert_resource(bevy::light::DirectionalLightShadowMap { size: 512 });

@@ -23,8 +23,8 @@ const PRIMITIVES: usize = 16;
 const GLASS: usize = 1;
 
 fn camp_renderer() -> HeadlessRenderer {
-    HeadlessRenderer::with_plugins(UVec2::new(128, 96), |plugins| {
-        test_plugins(plugins).set(AssetPlugin {
+    renderer_with(UVec2::new(128, 96), |plugins| {
+        plugins.set(AssetPlugin {
             file_path: concat!(env!("CARGO_MANIFEST_DIR"), "/assets").into(),
             ..default()
         })

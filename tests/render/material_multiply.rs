@@ -4,7 +4,10 @@
 //! oracle is the composite itself, drawn when a `StandardMaterial` ball is in view.
 
 use bevy::{camera::Hdr, prelude::*};
-use bevy_npr_ssao::{headless::Frame, prelude::*};
+use bevy_npr_ssao::{
+    headless::{Frame, HeadlessRenderer},
+    prelude::*,
+};
 
 use crate::ao_apply::{
     HALF_SIZE, SIZE, SUNLIT_CREASE, VIEWPORT_AT, VIEWPORT_SIZE, bytes_at, composite_runs,
@@ -48,10 +51,22 @@ fn multiplied_camera(
     }
 }
 
+/// Renders, and asserts that the composite ran exactly when the ball is in view
+/// (`ball`); `step` names the frame in the message.
+fn render_with_composite_iff(renderer: &mut HeadlessRenderer, ball: bool, step: &str) -> Frame {
+    let frame = render_or_panic(renderer);
+    assert_eq!(
+        composite_runs(renderer),
+        ball,
+        "{step}: the composite runs only with the ball in view"
+    );
+    frame
+}
+
 /// The crease scene under `Multiply` (towards `tint`), seen by a camera with
 /// `camera_extra`; with `ball`, a small `StandardMaterial` ball beside the box, so that
 /// the camera runs the composite over every pixel instead of having its toon materials
-/// multiply the AO in. Also whether the composite ran, which the test asserts.
+/// multiply the AO in (asserted by its time span).
 fn multiplied_creases(
     ball: bool,
     floats: bool,
@@ -65,13 +80,7 @@ fn multiplied_creases(
         }
     };
     let mut renderer = crease_renderer(scene, floats, multiplied_camera(tint, camera_extra));
-    let frame = render_or_panic(&mut renderer);
-    assert_eq!(
-        composite_runs(&mut renderer),
-        ball,
-        "the composite runs only with the ball in view"
-    );
-    frame
+    render_with_composite_iff(&mut renderer, ball, "a fresh app")
 }
 
 /// [`multiplied_creases`] without the ball and then, spawned into the same app, with it
@@ -84,17 +93,9 @@ fn multiplied_without_and_with_ball(
 ) -> (Frame, Frame) {
     let _gpu = gpu_lock();
     let mut renderer = crease_renderer(|_| {}, floats, multiplied_camera(tint, camera_extra));
-    let own = render_or_panic(&mut renderer);
-    assert!(
-        !composite_runs(&mut renderer),
-        "the composite runs without the ball"
-    );
+    let own = render_with_composite_iff(&mut renderer, false, "before the ball");
     spawn_ball(renderer.app_mut().world_mut());
-    let composite = render_or_panic(&mut renderer);
-    assert!(
-        composite_runs(&mut renderer),
-        "the composite does not run with the ball in view"
-    );
+    let composite = render_with_composite_iff(&mut renderer, true, "with the ball");
     (own, composite)
 }
 
@@ -299,9 +300,8 @@ fn a_mesh_of_another_material_in_view_brings_the_composite_back() {
             }
             _ => {}
         }
-        let frame = render_or_panic(&mut renderer);
         let with_ball = step == "with the ball";
-        assert_eq!(composite_runs(&mut renderer), with_ball, "{step}");
+        let frame = render_with_composite_iff(&mut renderer, with_ball, step);
         assert_eq!(material_ao_size(&mut renderer), HALF_SIZE, "{step}");
         let expected = if with_ball { &fresh_ball } else { &fresh_toon };
         let difference = max_difference(&frame, expected);
