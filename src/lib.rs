@@ -33,6 +33,7 @@
 #![warn(missing_docs)]
 
 pub mod ao;
+mod bevy_workarounds;
 pub mod debug_view;
 pub mod diagnostics;
 mod fullscreen;
@@ -107,6 +108,7 @@ impl Plugin for NprPlugin {
             outline::OutlinePlugin,
             toon::ToonPlugin,
             debug_view::DebugViewPlugin,
+            bevy_workarounds::BevyWorkaroundsPlugin,
         ));
         let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
             return;

@@ -1,7 +1,8 @@
 //! Hundreds of lifecycles: cameras with every component spawned, rendered, resized,
 //! toggled and despawned, toon lights and meshes spawned and despawned. Our
-//! render-world state returns to nothing after each cycle, and the process grows no
-//! faster than the same loop with plain Bevy cameras that have the same prepasses.
+//! render-world state returns to nothing after each cycle, wgpu holds no more objects
+//! of any kind after a cycle than before it, and the process grows no faster than the
+//! same loop with plain Bevy cameras that have the same prepasses.
 
 use bevy::{
     camera::RenderTarget,
@@ -60,6 +61,32 @@ fn pipelines(renderer: &mut HeadlessRenderer) -> usize {
         .resource::<bevy::render::render_resource::PipelineCache>()
         .pipelines()
         .count()
+}
+
+/// The wgpu objects the app holds, by kind: a kind whose count grows from one cycle to
+/// the next is kept for views, lights or meshes that are gone (Bevy 0.19.1 kept 4 bind
+/// groups of every despawned camera; see `src/bevy_workarounds.rs`).
+fn wgpu_objects(renderer: &mut HeadlessRenderer) -> Vec<(&'static str, usize)> {
+    let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
+    let report = render_world
+        .resource::<bevy::render::renderer::RenderInstance>()
+        .0
+        .generate_report()
+        .expect("wgpu-core reports the objects it holds");
+    let hub = &report.hub;
+    [
+        ("bind groups", &hub.bind_groups),
+        ("bind group layouts", &hub.bind_group_layouts),
+        ("buffers", &hub.buffers),
+        ("textures", &hub.textures),
+        ("texture views", &hub.texture_views),
+        ("samplers", &hub.samplers),
+        ("render pipelines", &hub.render_pipelines),
+        ("compute pipelines", &hub.compute_pipelines),
+    ]
+    .into_iter()
+    .map(|(kind, registry)| (kind, registry.num_kept_from_user))
+    .collect()
 }
 
 /// Resident memory of this process, in kilobytes.
@@ -170,17 +197,19 @@ fn run(npr: bool) -> f64 {
     spawn_box_on_plane(renderer.app_mut().world_mut(), 1.0, true);
     renderer.settle().unwrap_or_else(|e| panic!("{e}"));
     let baseline = our_render_components(&mut renderer);
-    let (mut start_kb, mut start_pipelines) = (0, 0);
+    let (mut start_kb, mut start_pipelines, mut start_objects) = (0, 0, Vec::new());
     for i in 0..CYCLES {
         if i == WARM_UP {
             start_kb = resident_kb();
             start_pipelines = pipelines(&mut renderer);
+            start_objects = wgpu_objects(&mut renderer);
         }
         if i > WARM_UP && i % 40 == 0 {
             println!(
-                "cycle {i}: {} KB resident, {} pipelines",
+                "cycle {i}: {} KB resident, {} pipelines, wgpu objects {:?}",
                 resident_kb(),
-                pipelines(&mut renderer)
+                pipelines(&mut renderer),
+                wgpu_objects(&mut renderer)
             );
         }
         cycle(&mut renderer, npr, i);
@@ -195,6 +224,17 @@ fn run(npr: bool) -> f64 {
         start_pipelines,
         "pipelines keep being created"
     );
+    // Every cycle ends in the same state, so each kind's count is back where it was
+    // after the warm-up.
+    let objects = wgpu_objects(&mut renderer);
+    for ((kind, start), (_, end)) in start_objects.iter().zip(&objects) {
+        assert!(
+            end <= start,
+            "{} cycles kept {} {kind} more ({start} after the warm-up, {end} at the end)",
+            CYCLES - WARM_UP,
+            end - start
+        );
+    }
     let grown = resident_kb() as f64 - start_kb as f64;
     grown / (CYCLES - WARM_UP) as f64
 }
