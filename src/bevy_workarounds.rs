@@ -26,8 +26,9 @@ impl Plugin for BevyWorkaroundsPlugin {
 /// those of a view that is gone (Bevy prunes its `BinUnpackingBuffers` and work-item
 /// buffers, but not these). Each despawned camera, and each despawned shadowed light's
 /// shadow views, leaves its bind groups behind, and with them the GPU buffers they
-/// bind: the lifecycle test's loop grew by 4 bind groups and 15-25 KB of resident
-/// memory a camera, with plain Bevy cameras as with ours. A view that draws again gets
+/// bind: the lifecycle test's loop grew by 4 bind groups a camera, and 8 more a
+/// shadowed point light (78-81 KB of resident memory a cycle, plain Bevy cameras as
+/// well as ours). A view that draws again gets
 /// its entries back the next frame, before anything reads them, so keeping only this
 /// frame's views changes nothing that is drawn. Remove when Bevy prunes the map itself.
 fn forget_bin_unpacking_of_gone_views(

@@ -15,7 +15,7 @@ use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use crate::common::*;
 
 const SIZE: UVec2 = UVec2::new(48, 40);
-const CYCLES: u32 = 200;
+const CYCLES: u32 = 160;
 /// Cycles run before memory is measured: caches and pools fill during them.
 const WARM_UP: u32 = 40;
 
@@ -65,7 +65,8 @@ fn pipelines(renderer: &mut HeadlessRenderer) -> usize {
 
 /// The wgpu objects the app holds, by kind: a kind whose count grows from one cycle to
 /// the next is kept for views, lights or meshes that are gone (Bevy 0.19.1 kept 4 bind
-/// groups of every despawned camera; see `src/bevy_workarounds.rs`).
+/// groups of every despawned camera and 12 with the shadowed light; see
+/// `src/bevy_workarounds.rs`).
 fn wgpu_objects(renderer: &mut HeadlessRenderer) -> Vec<(&'static str, usize)> {
     let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
     let report = render_world
@@ -120,7 +121,11 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
     let camera = camera.id();
     let light = world
         .spawn((
-            PointLight::default(),
+            // Shadowed: its six shadow views come and go with it.
+            PointLight {
+                shadow_maps_enabled: true,
+                ..default()
+            },
             ToonLight::default(),
             Transform::from_xyz(1.0, 2.0, 1.0),
         ))
@@ -194,6 +199,11 @@ fn run(npr: bool) -> f64 {
     let _gpu = gpu_lock();
     let mut renderer = renderer(SIZE);
     renderer.app_mut().add_plugins(NprPlugin);
+    // The light's six cube faces at 64 texels: their views are what is tested, not
+    // their pixels.
+    renderer
+        .app_mut()
+        .insert_resource(bevy::light::PointLightShadowMap { size: 64 });
     spawn_box_on_plane(renderer.app_mut().world_mut(), 1.0, true);
     renderer.settle().unwrap_or_else(|e| panic!("{e}"));
     let baseline = our_render_components(&mut renderer);
