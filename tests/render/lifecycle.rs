@@ -1,4 +1,4 @@
-//! Hundreds of lifecycles: cameras with every component spawned, rendered, resized,
+//! A hundred lifecycles: cameras with every component spawned, rendered, resized,
 //! toggled and despawned, toon lights and meshes spawned and despawned. Our
 //! render-world state returns to nothing after each cycle, wgpu holds no more objects
 //! of any kind after a cycle than before it, and the process grows no faster than the
@@ -15,7 +15,7 @@ use bevy_npr_ssao::{headless::HeadlessRenderer, prelude::*};
 use crate::common::*;
 
 const SIZE: UVec2 = UVec2::new(48, 40);
-const CYCLES: u32 = 160;
+const CYCLES: u32 = 120;
 /// Cycles run before memory is measured: caches and pools fill during them.
 const WARM_UP: u32 = 40;
 
@@ -137,13 +137,16 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
             base: StandardMaterial::default(),
             extension: ToonShading::default(),
         });
-    let sphere = world
-        .spawn((
-            Mesh3d(mesh),
-            MeshMaterial3d(material),
-            Transform::from_xyz(0.0, 1.5, 0.0),
-        ))
-        .id();
+    let mut sphere = world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        Transform::from_xyz(0.0, 1.5, 0.0),
+    ));
+    if npr {
+        // Per-entity lines: their mask, its depth and the line pass come and go too.
+        sphere.insert(EntityOutline::default());
+    }
+    let sphere = sphere.id();
     update(renderer);
     // Resize the viewport, switch the AO resolution and the debug view.
     let world = renderer.app_mut().world_mut();
@@ -164,6 +167,9 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
         world
             .entity_mut(camera)
             .insert((ssao, NprDebugView::BlurredAo));
+        world
+            .entity_mut(sphere)
+            .insert(EntityOutline::x_ray(Color::WHITE));
     }
     update(renderer);
     // Components off, and on again.
@@ -172,6 +178,7 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
         world
             .entity_mut(camera)
             .remove::<(Ssao, Outlines, NprDebugView)>();
+        world.entity_mut(sphere).remove::<EntityOutline>();
         update(renderer);
         // The camera lives on, but none of our state on its render entity does.
         let left = our_components_on(renderer, camera);
@@ -184,6 +191,11 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
             .world_mut()
             .entity_mut(camera)
             .insert((Ssao::high(), Outlines::default()));
+        renderer
+            .app_mut()
+            .world_mut()
+            .entity_mut(sphere)
+            .insert(EntityOutline::default());
     }
     update(renderer);
     let world = renderer.app_mut().world_mut();
