@@ -18,14 +18,52 @@ pub const FRAMES: &str = "10";
 const MOTION_FRAMES: &str = "30";
 const EARLY_FRAME: u32 = 5;
 
-/// The examples cargo built beside this test binary (`cargo test` builds them).
+/// The examples cargo built beside this test binary (`cargo test` builds them; `cargo
+/// test --test render` does not, so a binary older than the code it is built from fails
+/// here instead of testing that older code).
 fn example(name: &str) -> PathBuf {
     let deps = std::env::current_exe()
         .unwrap()
         .parent()
         .unwrap()
         .to_path_buf();
-    deps.parent().unwrap().join("examples").join(name)
+    let binary = deps.parent().unwrap().join("examples").join(name);
+    if let Ok(built) = std::fs::metadata(&binary).and_then(|m| m.modified()) {
+        let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        let sources = [manifest.join("src"), manifest.join("examples")];
+        if let Some((changed, path)) = newest_file(&sources)
+            && changed > built
+        {
+            panic!(
+                "{name} was built before {path:?} last changed: `cargo test --test render` \
+                 does not build the examples; run the README's `cargo test --features \
+                 inspector,headless`, or `cargo build --features inspector,headless \
+                 --examples` first"
+            );
+        }
+    }
+    binary
+}
+
+/// The most recently modified file under `roots`, with its time.
+fn newest_file(roots: &[PathBuf]) -> Option<(std::time::SystemTime, PathBuf)> {
+    let mut stack = roots.to_vec();
+    let mut newest = None;
+    while let Some(path) = stack.pop() {
+        let Ok(metadata) = std::fs::metadata(&path) else {
+            continue;
+        };
+        if metadata.is_dir() {
+            if let Ok(entries) = std::fs::read_dir(&path) {
+                stack.extend(entries.flatten().map(|entry| entry.path()));
+            }
+        } else if let Ok(modified) = metadata.modified()
+            && newest.as_ref().is_none_or(|(time, _)| modified > *time)
+        {
+            newest = Some((modified, path));
+        }
+    }
+    newest
 }
 
 /// Runs `name` headless and reads back its PNG.
