@@ -1,4 +1,4 @@
-//! A hundred lifecycles: cameras with every component spawned, rendered, resized,
+//! 120 lifecycles (twice: with our components and without): cameras with every component spawned, rendered, resized,
 //! toggled and despawned, toon lights and meshes spawned and despawned. Our
 //! render-world state returns to nothing after each cycle, wgpu holds no more objects
 //! of any kind after a cycle than before it, and the process grows no faster than the
@@ -63,10 +63,9 @@ fn pipelines(renderer: &mut HeadlessRenderer) -> usize {
         .count()
 }
 
-/// The wgpu objects the app holds, by kind: a kind whose count grows from one cycle to
-/// the next is kept for views, lights or meshes that are gone (Bevy 0.19.1 kept 4 bind
-/// groups of every despawned camera and 12 with the shadowed light; see
-/// `src/bevy_workarounds.rs`).
+/// The wgpu objects the app holds, by kind: a kind whose count grows over the cycles is
+/// kept for views, lights or meshes that are gone (as Bevy 0.19.1 kept bind groups of
+/// despawned views; see `src/bevy_workarounds.rs`).
 fn wgpu_objects(renderer: &mut HeadlessRenderer) -> Vec<(&'static str, usize)> {
     let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
     let report = render_world
@@ -249,6 +248,10 @@ fn run(npr: bool) -> f64 {
     // Every cycle ends in the same state, so each kind's count is back where it was
     // after the warm-up.
     let objects = wgpu_objects(&mut renderer);
+    assert!(
+        !start_objects.is_empty() && start_objects.len() == objects.len(),
+        "the object counts were not taken after the warm-up"
+    );
     for ((kind, start), (_, end)) in start_objects.iter().zip(&objects) {
         assert!(
             end <= start,
