@@ -400,3 +400,52 @@ pub fn take_warnings() -> Vec<String> {
         .filter(|line| !line.contains("only supports software rendering"))
         .collect()
 }
+
+/// The wgpu objects the app holds, by kind: a kind whose count grows over the cycles is
+/// kept for views, lights or meshes that are gone (as Bevy 0.19.1 kept bind groups of
+/// despawned views; see `src/bevy_workarounds.rs`).
+pub fn wgpu_objects(renderer: &mut HeadlessRenderer) -> Vec<(&'static str, usize)> {
+    let render_world = renderer
+        .app_mut()
+        .sub_app_mut(bevy::render::RenderApp)
+        .world_mut();
+    let report = render_world
+        .resource::<bevy::render::renderer::RenderInstance>()
+        .0
+        .generate_report()
+        .expect("wgpu-core reports the objects it holds");
+    let hub = &report.hub;
+    [
+        ("bind groups", &hub.bind_groups),
+        ("bind group layouts", &hub.bind_group_layouts),
+        ("buffers", &hub.buffers),
+        ("textures", &hub.textures),
+        ("texture views", &hub.texture_views),
+        ("samplers", &hub.samplers),
+        ("render pipelines", &hub.render_pipelines),
+        ("compute pipelines", &hub.compute_pipelines),
+    ]
+    .into_iter()
+    .map(|(kind, registry)| (kind, registry.num_kept_from_user))
+    .collect()
+}
+
+/// Fails unless every kind of [`wgpu_objects`] counted in `end` is at most as many as
+/// in `start`, taken `cycles` identical cycles before.
+pub fn assert_no_object_kind_grew(
+    start: &[(&'static str, usize)],
+    end: &[(&'static str, usize)],
+    cycles: u32,
+) {
+    assert!(
+        !start.is_empty() && start.len() == end.len(),
+        "the object counts were not both taken: {start:?}, {end:?}"
+    );
+    for ((kind, start), (_, end)) in start.iter().zip(end) {
+        assert!(
+            end <= start,
+            "{cycles} cycles kept {} {kind} more ({start} before them, {end} after)",
+            end - start
+        );
+    }
+}

@@ -213,3 +213,73 @@ fn warnings_name_toon_materials_as_their_user_knows_them() {
         "a generic type name: {warnings:?}"
     );
 }
+
+/// Scenes that come and go: the camp spawned, drawn and despawned again and again. Its
+/// toon copies go with its meshes and are made again for the next instance (the cache
+/// holds them by id), and neither the copies, the scene's entities nor any kind of wgpu
+/// object grows from one instance to the next.
+#[test]
+fn a_despawned_gltf_scene_leaves_nothing_behind() {
+    const WARM_UP: u32 = 2;
+    const CYCLES: u32 = 6;
+    let _gpu = gpu_lock();
+    let mut renderer = camp_renderer();
+    renderer.app_mut().add_plugins(NprPlugin);
+    let target = renderer.target();
+    let world = renderer.app_mut().world_mut();
+    world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
+        Msaa::Off,
+        Ssao::high(),
+        Outlines::default(),
+    ));
+    // The file stays loaded: what is tested is the instances, not reloading.
+    let _scene = world
+        .resource::<AssetServer>()
+        .load::<WorldAsset>(GltfAssetLabel::Scene(0).from_asset("models/camp.glb"));
+    // (entities, toon materials, wgpu objects) once the instance is gone.
+    let mut after_warm_up = None;
+    for cycle in 0..CYCLES {
+        let world = renderer.app_mut().world_mut();
+        let root = camp(world);
+        renderer.render().expect("the camp renders");
+        let world = renderer.app_mut().world_mut();
+        assert_eq!(
+            census(world).0,
+            PRIMITIVES - GLASS,
+            "cycle {cycle}: converted"
+        );
+        world.entity_mut(root).despawn();
+        for _ in 0..3 {
+            renderer.update().unwrap_or_else(|e| panic!("{e}"));
+        }
+        let world = renderer.app_mut().world_mut();
+        let state = (
+            world.entities().count_spawned(),
+            world.resource::<Assets<ToonMaterial>>().len(),
+        );
+        assert_eq!(state.1, 0, "cycle {cycle}: toon copies outlive their scene");
+        if cycle + 1 == WARM_UP {
+            after_warm_up = Some((state, wgpu_objects(&mut renderer)));
+        }
+    }
+    let (state, objects) = after_warm_up.unwrap();
+    let world = renderer.app_mut().world_mut();
+    assert_eq!(
+        world.entities().count_spawned(),
+        state.0,
+        "entities left by {} instances",
+        CYCLES - WARM_UP
+    );
+    assert_no_object_kind_grew(&objects, &wgpu_objects(&mut renderer), CYCLES - WARM_UP);
+    let conversions = renderer
+        .app_mut()
+        .world()
+        .resource::<ToonSceneCache>()
+        .conversions();
+    // Each instance made its copies anew (none was alive to reuse).
+    assert_eq!(conversions, CYCLES as usize * (MATERIALS - 1));
+    assert!(take_warnings().is_empty());
+}

@@ -63,32 +63,6 @@ fn pipelines(renderer: &mut HeadlessRenderer) -> usize {
         .count()
 }
 
-/// The wgpu objects the app holds, by kind: a kind whose count grows over the cycles is
-/// kept for views, lights or meshes that are gone (as Bevy 0.19.1 kept bind groups of
-/// despawned views; see `src/bevy_workarounds.rs`).
-fn wgpu_objects(renderer: &mut HeadlessRenderer) -> Vec<(&'static str, usize)> {
-    let render_world = renderer.app_mut().sub_app_mut(RenderApp).world_mut();
-    let report = render_world
-        .resource::<bevy::render::renderer::RenderInstance>()
-        .0
-        .generate_report()
-        .expect("wgpu-core reports the objects it holds");
-    let hub = &report.hub;
-    [
-        ("bind groups", &hub.bind_groups),
-        ("bind group layouts", &hub.bind_group_layouts),
-        ("buffers", &hub.buffers),
-        ("textures", &hub.textures),
-        ("texture views", &hub.texture_views),
-        ("samplers", &hub.samplers),
-        ("render pipelines", &hub.render_pipelines),
-        ("compute pipelines", &hub.compute_pipelines),
-    ]
-    .into_iter()
-    .map(|(kind, registry)| (kind, registry.num_kept_from_user))
-    .collect()
-}
-
 /// Resident memory of this process, in kilobytes.
 fn resident_kb() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -247,19 +221,11 @@ fn run(npr: bool) -> f64 {
     );
     // Every cycle ends in the same state, so each kind's count is back where it was
     // after the warm-up.
-    let objects = wgpu_objects(&mut renderer);
-    assert!(
-        !start_objects.is_empty() && start_objects.len() == objects.len(),
-        "the object counts were not taken after the warm-up"
+    assert_no_object_kind_grew(
+        &start_objects,
+        &wgpu_objects(&mut renderer),
+        CYCLES - WARM_UP,
     );
-    for ((kind, start), (_, end)) in start_objects.iter().zip(&objects) {
-        assert!(
-            end <= start,
-            "{} cycles kept {} {kind} more ({start} after the warm-up, {end} at the end)",
-            CYCLES - WARM_UP,
-            end - start
-        );
-    }
     let grown = resident_kb() as f64 - start_kb as f64;
     grown / (CYCLES - WARM_UP) as f64
 }
