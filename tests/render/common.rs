@@ -27,9 +27,13 @@ pub fn camera_in_viewport(at: UVec2, size: UVec2) -> Camera {
     }
 }
 
-/// Holds the GPU for one render.
+/// Holds the GPU for one render. Warnings logged before it (a test that held the GPU
+/// last and left its warnings untaken) are dropped, so what the holder finds in
+/// [`take_warnings`] is its own.
 pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    GPU.lock().unwrap_or_else(|e| e.into_inner())
+    let guard = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    WARNINGS.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    guard
 }
 
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must

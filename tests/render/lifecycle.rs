@@ -1,12 +1,13 @@
-//! 120 lifecycles (twice: with our components and without): cameras with every component spawned, rendered, resized,
-//! toggled and despawned, toon lights and meshes spawned and despawned. Our
-//! render-world state returns to nothing after each cycle, wgpu holds no more objects
-//! of any kind after a cycle than before it, and the process grows no faster than the
-//! same loop with plain Bevy cameras that have the same prepasses.
+//! 120 lifecycles (twice: with our components and without): cameras, every other one
+//! deferred, with every component spawned, rendered, resized, toggled and despawned;
+//! shadowed toon lights and outlined meshes spawned and despawned. Our render-world
+//! state returns to nothing after each cycle, wgpu holds no more objects of any kind
+//! after the cycles than before them, and the process grows no faster than the same
+//! loop with plain Bevy cameras that have the same prepasses.
 
 use bevy::{
     camera::RenderTarget,
-    core_pipeline::prepass::{DepthPrepass, NormalPrepass},
+    core_pipeline::prepass::{DeferredPrepass, DepthPrepass, NormalPrepass},
     prelude::*,
     render::{RenderApp, sync_world::RenderEntity},
 };
@@ -88,6 +89,10 @@ fn cycle(renderer: &mut HeadlessRenderer, npr: bool, i: u32) {
         DepthPrepass,
         NormalPrepass,
     ));
+    if i % 2 == 1 {
+        // Every other camera is deferred (toon meshes are then drawn forward).
+        camera.insert(DeferredPrepass);
+    }
     if npr {
         camera.insert((Ssao::high(), Outlines::default(), NprDebugView::Off));
     }
