@@ -27,13 +27,9 @@ pub fn camera_in_viewport(at: UVec2, size: UVec2) -> Camera {
     }
 }
 
-/// Holds the GPU for one render. Warnings logged before it (a test that held the GPU
-/// last and left its warnings untaken) are dropped, so what the holder finds in
-/// [`take_warnings`] is its own.
+/// Holds the GPU for one render.
 pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
-    let guard = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    WARNINGS.lock().unwrap_or_else(|e| e.into_inner()).clear();
-    guard
+    GPU.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// A headless renderer; the tests link Bevy with winit (for the examples), which must

@@ -231,6 +231,9 @@ fn run(npr: bool) -> f64 {
         &wgpu_objects(&mut renderer),
         CYCLES - WARM_UP,
     );
+    // Its deferred cameras warn that toon meshes are drawn forward: taken here, while it
+    // holds the GPU, so that the next test's warnings are its own.
+    let _ = take_warnings();
     let grown = resident_kb() as f64 - start_kb as f64;
     grown / (CYCLES - WARM_UP) as f64
 }
