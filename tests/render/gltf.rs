@@ -35,10 +35,27 @@ fn camp(world: &mut World) -> Entity {
     camp_with(world, ToonShading::default())
 }
 
-fn camp_with(world: &mut World, shading: ToonShading) -> Entity {
-    let scene = world
+/// The camp's scene, loading or loaded.
+fn camp_scene(world: &World) -> Handle<WorldAsset> {
+    world
         .resource::<AssetServer>()
-        .load(GltfAssetLabel::Scene(0).from_asset("models/camp.glb"));
+        .load(GltfAssetLabel::Scene(0).from_asset("models/camp.glb"))
+}
+
+/// A camera with `Ssao::high()` and `Outlines::default()` looking at the camp.
+fn spawn_npr_camera(world: &mut World, target: Handle<Image>) {
+    world.spawn((
+        Camera3d::default(),
+        RenderTarget::Image(target.into()),
+        Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
+        Msaa::Off,
+        Ssao::high(),
+        Outlines::default(),
+    ));
+}
+
+fn camp_with(world: &mut World, shading: ToonShading) -> Entity {
+    let scene = camp_scene(world);
     world.insert_resource(AwaitedAssets(vec![scene.clone().untyped()]));
     world
         .spawn((
@@ -71,14 +88,7 @@ fn a_gltf_scene_is_toon_shaded_in_one_line() {
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
     let first = camp(world);
-    world.spawn((
-        Camera3d::default(),
-        RenderTarget::Image(target.into()),
-        Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
-        Msaa::Off,
-        Ssao::high(),
-        Outlines::default(),
-    ));
+    spawn_npr_camera(world, target);
     let frame = renderer.render().expect("the camp renders");
     frame.save_png(out_path("gltf_camp")).unwrap();
     assert!(take_warnings().is_empty());
@@ -227,18 +237,9 @@ fn a_despawned_gltf_scene_leaves_nothing_behind() {
     renderer.app_mut().add_plugins(NprPlugin);
     let target = renderer.target();
     let world = renderer.app_mut().world_mut();
-    world.spawn((
-        Camera3d::default(),
-        RenderTarget::Image(target.into()),
-        Transform::from_xyz(0.6, 1.7, 4.6).looking_at(Vec3::new(0.0, 0.8, -0.6), Vec3::Y),
-        Msaa::Off,
-        Ssao::high(),
-        Outlines::default(),
-    ));
+    spawn_npr_camera(world, target);
     // The file stays loaded: what is tested is the instances, not reloading.
-    let _scene = world
-        .resource::<AssetServer>()
-        .load::<WorldAsset>(GltfAssetLabel::Scene(0).from_asset("models/camp.glb"));
+    let _scene = camp_scene(world);
     // (entities, toon materials, wgpu objects) once the instance is gone.
     let mut after_warm_up = None;
     for cycle in 0..CYCLES {
